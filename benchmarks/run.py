@@ -1,0 +1,40 @@
+"""Benchmark runner: ``python benchmarks/run.py [PREFIX]``.
+
+Every module ``benchmarks/bench_*.py`` defines ``BENCHMARKS``: a dict mapping a stable benchmark name
+(e.g. ``"dynamics.rk4_3mass"``) to a function that returns ``(value, unit)``. Only names starting with
+PREFIX run. Each result is printed as one line ``BENCH <name> <value> <unit>``.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+def discover() -> dict:
+    found = {}
+    for path in sorted(HERE.glob("bench_*.py")):
+        spec = importlib.util.spec_from_file_location(path.stem, path)
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        found.update(module.BENCHMARKS)
+    return found
+
+
+def main(argv: list[str]) -> int:
+    prefix = argv[0] if argv else ""
+    benchmarks = {k: v for k, v in discover().items() if k.startswith(prefix)}
+    if not benchmarks:
+        print(f"no benchmark name starts with {prefix!r}", file=sys.stderr)
+        return 2
+    for name, function in benchmarks.items():
+        value, unit = function()
+        print(f"BENCH {name} {value:.6g} {unit}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

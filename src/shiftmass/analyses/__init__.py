@@ -1,0 +1,1 @@
+"""Analyses: one module per study or figure of the paper (each writes PNG + netCDF)."""

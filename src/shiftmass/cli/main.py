@@ -1,0 +1,49 @@
+"""Entry point of the ``shiftmass`` console script.
+
+Each command lives in its own module under ``shiftmass.cli`` and exposes ``register(subparsers)``,
+which adds one sub-parser and sets ``handler`` (a callable taking the parsed namespace and returning an
+exit code). Registration must stay cheap: heavy imports belong inside the handlers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from shiftmass import __version__
+
+COMMAND_MODULES: tuple[str, ...] = (
+    "shiftmass.cli.tour",
+)
+
+EXIT_USAGE = 2
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="shiftmass",
+        description="Attitude control with internal shifting masses in very low Earth orbit.",
+    )
+    parser.add_argument("--version", action="version", version=f"shiftmass {__version__}")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(subparsers)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if getattr(args, "handler", None) is None:
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return int(args.handler(args) or 0)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"shiftmass {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

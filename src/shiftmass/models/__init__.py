@@ -1,0 +1,1 @@
+"""Models: mass properties, environment, aerodynamics, actuators and controllers as small typed objects."""

@@ -1,0 +1,1 @@
+"""Simulation: scenarios, integrator loops, ensembles, campaigns and storage."""
