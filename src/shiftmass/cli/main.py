@@ -15,6 +15,7 @@ from shiftmass import __version__
 
 COMMAND_MODULES: tuple[str, ...] = (
     "shiftmass.cli.tour",
+    "shiftmass.cli.figure",
 )
 
 EXIT_USAGE = 2

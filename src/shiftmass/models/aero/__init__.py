@@ -1,0 +1,1 @@
+"""Aerodynamics: Sentman gas-surface interaction, sphere and panel bodies, truth and on-board estimate models."""
