@@ -1,0 +1,177 @@
+"""Sentman free-molecular gas-surface interaction (paper Eqs. 23-32, Sutton notation).
+
+Pure numba kernels on floats and preallocated arrays; SI units; no validation (the typed wrappers in
+``shiftmass.models.aero`` validate). Notation:
+
+- ``gamma = cos(phi)``: cosine of the incidence angle phi between the *upstream* flow direction and the
+  outward surface normal, ``gamma = i_F . n`` with ``i_F = v_rel/|v_rel|`` (conventions: the gas streams
+  along ``-i_F``). ``gamma = 1``: element faces the flow; ``gamma < 0``: lee side (thermal molecules
+  still hit it, so the coefficients are defined for all ``gamma`` in [-1, 1]).
+- ``s = v_inf / v_th``: speed ratio, ``v_th = sqrt(2 k T / m)`` the most probable thermal speed.
+- ``vr = v_r / v_inf``: most probable speed of the diffusely re-emitted molecules over the bulk speed.
+
+Coefficients are per unit element area (``dA = A_ref``) and normalised by the dynamic pressure
+``q = rho v_inf^2 / 2``.
+
+Paper erratum: Eq. (26) prints ``G = 1/s^2``; the momentum balance (and Sutton 2009, Doornbos 2012) gives
+``G = 1/(2 s^2)``, which is what makes ``Q = 1 + G`` and the sphere closed form consistent. We use
+``G = 1/(2 s^2)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit, vectorize
+
+SQRT_PI = math.sqrt(math.pi)
+
+KOPPENWALLNER = 0
+"""Re-emission law code: Koppenwallner, Eq. (28), ``vr^2 = [1 + sigma (4 R_g T_w / v^2 - 1)] / 2``."""
+REFLECTED_TEMPERATURE = 1
+"""Re-emission law code: reflected kinetic temperature (Moe et al. 2004),
+``T_r = T_k + sigma (T_w - T_k)`` with ``T_k = v^2 / (3 R_g)``, so ``vr^2 = 2 R_g T_r / v^2``."""
+
+
+@njit(cache=True)
+def drag_and_lift_per_sine(gamma, s, vr):
+    """Local drag coefficient and lift coefficient divided by ``l = sin(phi)`` of a surface element.
+
+    Returns ``(C_d, C_l / l)`` for ``gamma = cos(phi)`` in [-1, 1], speed ratio ``s > 0`` and
+    ``vr = v_r/v_inf``. ``C_l / l`` stays finite at ``l = 0`` (normal incidence), which the panel force
+    needs. Drag acts along ``-i_F``; lift along ``-(n - gamma i_F)/l``.
+    """
+    g = 0.5 / (s * s)  # Eq. (26), G = 1/(2 s^2) (see module docstring)
+    p = math.exp(-gamma * gamma * s * s) / s  # Eq. (26)
+    q = 1.0 + g  # Eq. (27)
+    z = 1.0 + math.erf(gamma * s)  # Eq. (27)
+    reemitted = 0.5 * vr * (gamma * SQRT_PI * z + p)
+    c_d = p / SQRT_PI + gamma * q * z + gamma * reemitted  # Eq. (23)
+    c_l_per_sine = g * z + reemitted  # Eq. (24) divided by l
+    return c_d, c_l_per_sine
+
+
+@njit(cache=True)
+def local_drag_lift(phi, s, vr):
+    """Local ``(C_d, C_l)`` (Eqs. 23-27) of an element at incidence ``phi`` (rad, 0 = facing the flow)."""
+    c_d, c_l_per_sine = drag_and_lift_per_sine(math.cos(phi), s, vr)  # Eq. (25): gamma = cos(phi)
+    return c_d, c_l_per_sine * math.sin(phi)  # Eq. (25): l = sin(phi)
+
+
+@njit(cache=True)
+def reemission_speed_ratio(speed, gas_constant, wall_temperature, accommodation, law):
+    """``v_r / v_inf`` of diffusely re-emitted molecules.
+
+    ``speed``: bulk relative speed v_inf (m/s); ``gas_constant``: specific gas constant R_g = k/m
+    (J/(kg K)); ``wall_temperature``: T_w (K); ``accommodation``: energy accommodation sigma_a in
+    [0, 1]; ``law``: ``KOPPENWALLNER`` (Eq. 28) or ``REFLECTED_TEMPERATURE``.
+
+    Both laws neglect the thermal energy of the incident gas against its bulk kinetic energy
+    ``E_i = m v^2 / 2`` and apply ``E_r = E_i + sigma (E_w - E_i)``. Koppenwallner takes the energy
+    carried per diffusely re-emitted molecule, ``2 k T`` (flux weighted), giving Eq. (28); the reflected-
+    temperature form takes ``3 k T / 2`` (Moe et al.), i.e. ``T_k = v^2/(3 R_g)``. At sigma = 1 both give
+    ``v_r = sqrt(2 R_g T_w)``; at sigma = 0 they give ``sqrt(1/2)`` and ``sqrt(2/3)``.
+    """
+    wall_term = 2.0 * gas_constant * wall_temperature / (speed * speed)
+    if law == KOPPENWALLNER:
+        return math.sqrt(0.5 * (1.0 + accommodation * (2.0 * wall_term - 1.0)))  # Eq. (28)
+    return math.sqrt((2.0 / 3.0) * (1.0 - accommodation) + accommodation * wall_term)
+
+
+@njit(cache=True)
+def sphere_drag_coefficient(s, vr):
+    """Closed-form Sentman sphere drag coefficient, ``A_ref = pi R^2``.
+
+    ``C_D = e^{-s^2} (1 + 2 s^2) / (sqrt(pi) s^3) + (4 s^4 + 4 s^2 - 1) erf(s) / (2 s^4)
+    + (2 sqrt(pi) / 3) v_r/v_inf``, the integral of Eq. (23) over the sphere
+    (``C_D = 2 * int_{-1}^{1} C_d(gamma) dgamma``). The first two terms cancel to O(1/s) from O(1/s^3),
+    so the relative round-off is about 1e-16 / s^2 (negligible for orbital s > 0.1).
+    """
+    s2 = s * s
+    s4 = s2 * s2
+    incident = (math.exp(-s2) * (1.0 + 2.0 * s2) / (SQRT_PI * s2 * s)
+                + (4.0 * s4 + 4.0 * s2 - 1.0) * math.erf(s) / (2.0 * s4))
+    return incident + (2.0 * SQRT_PI / 3.0) * vr
+
+
+@vectorize(["float64(float64, float64)"], cache=True)
+def sphere_drag_coefficient_ufunc(s, vr):
+    """NumPy ufunc (broadcasting) of :func:`sphere_drag_coefficient`."""
+    return sphere_drag_coefficient(s, vr)
+
+
+@njit(cache=True)
+def panel_force_torque(flow_dir, normals, areas, centroids, about, dynamic_pressure,
+                       speed_ratios, vr_ratios, weights, force_out, torque_out):
+    """Aerodynamic force and torque on a convex flat-faced body, written into ``force_out``/``torque_out``.
+
+    ``flow_dir``: unit ``i_F`` (3,) in body axes; ``normals`` (n, 3) unit outward normals, ``areas`` (n,)
+    m^2, ``centroids`` (n, 3) m, all in body axes; ``about`` (3,) the point the torque is taken about (m);
+    ``dynamic_pressure`` = rho v^2/2 (Pa) of the whole mixture; per species k: ``speed_ratios[k]``,
+    ``vr_ratios[k]`` and ``weights[k]`` (mass fractions rho_k/rho, summing to 1). Force in N, torque in
+    N m, body axes. Each face gets a uniform load (gamma is constant on a flat face) acting at its
+    centroid:
+
+        dF = q A [-C_d i_F - (C_l/l) (n - gamma i_F)]
+
+    No shadowing: on a convex body no face hides another from the free stream.
+    """
+    fx = 0.0
+    fy = 0.0
+    fz = 0.0
+    tx = 0.0
+    ty = 0.0
+    tz = 0.0
+    for i in range(areas.shape[0]):
+        nx = normals[i, 0]
+        ny = normals[i, 1]
+        nz = normals[i, 2]
+        gamma = flow_dir[0] * nx + flow_dir[1] * ny + flow_dir[2] * nz
+        c_d = 0.0
+        c_l_per_sine = 0.0
+        for k in range(weights.shape[0]):
+            d, l = drag_and_lift_per_sine(gamma, speed_ratios[k], vr_ratios[k])
+            c_d += weights[k] * d
+            c_l_per_sine += weights[k] * l
+        qa = dynamic_pressure * areas[i]
+        # along -i_F: drag (Eqs. 21, 23); along -(n - gamma i_F): lift (Eqs. 22, 24)
+        along_flow = qa * (c_l_per_sine * gamma - c_d)
+        along_normal = -qa * c_l_per_sine
+        dfx = along_flow * flow_dir[0] + along_normal * nx
+        dfy = along_flow * flow_dir[1] + along_normal * ny
+        dfz = along_flow * flow_dir[2] + along_normal * nz
+        rx = centroids[i, 0] - about[0]
+        ry = centroids[i, 1] - about[1]
+        rz = centroids[i, 2] - about[2]
+        fx += dfx
+        fy += dfy
+        fz += dfz
+        tx += ry * dfz - rz * dfy
+        ty += rz * dfx - rx * dfz
+        tz += rx * dfy - ry * dfx
+    force_out[0] = fx
+    force_out[1] = fy
+    force_out[2] = fz
+    torque_out[0] = tx
+    torque_out[1] = ty
+    torque_out[2] = tz
+
+
+@njit(cache=True)
+def sphere_force_torque(flow_dir, drag, centre, force_out, torque_out):
+    """Sphere force (Eq. 29) and torque about the body origin (Eqs. 31-32), into the outputs.
+
+    ``flow_dir``: unit ``i_F`` in body axes; ``drag``: D = q pi R^2 C_D (N); ``centre``: sphere centre
+    in body axes (m), ``[-d_c, 0, 0]`` for the paper's host. The resultant acts along the flow axis
+    through the centre (axial symmetry), so ``tau = p_CoP x F = centre x F`` for any CoP on that axis.
+    """
+    fx = -drag * flow_dir[0]  # Eq. (29): F = R_BF [-D, 0, 0]
+    fy = -drag * flow_dir[1]
+    fz = -drag * flow_dir[2]
+    force_out[0] = fx
+    force_out[1] = fy
+    force_out[2] = fz
+    torque_out[0] = centre[1] * fz - centre[2] * fy  # Eq. (32)
+    torque_out[1] = centre[2] * fx - centre[0] * fz
+    torque_out[2] = centre[0] * fy - centre[1] * fx
+
