@@ -1,0 +1,104 @@
+"""Geodetic → quasi-dipole (QD) coordinates, QD base vectors and magnetic local time (MODEL.md §6.2–6.3).
+
+Uses the fixed epoch-1994 expansion of ``gd2qd.dat``; geodetic latitude is used as spherical latitude.
+Internal SI interface: angles in rad, time in s; 1-D arrays of points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from shiftmass.models.environment.hwm14_basis import latitude_functions
+from shiftmass.models.environment.hwm14_files import QuasiDipoleCoefficients
+
+SIN_OBLIQUITY = 0.39781868  # MODEL.md §3: sin ε of the low-precision solar declination
+EQUINOX_DAY = 80.0  # MODEL.md §3: equinox offset (days)
+SECONDS_PER_DAY = 86400.0
+EARTH_ROTATION_PHASE_RATE = 2.0 * np.pi / SECONDS_PER_DAY  # rad/s (15°/h)
+
+
+@dataclass(frozen=True)
+class QuasiDipole:
+    """QD latitude and longitude (rad) and the geographic east/north components of the QD base
+    vectors f1 (eastward) and f2 (northward), dimensionless."""
+
+    mlat: np.ndarray
+    qlon: np.ndarray
+    f1e: np.ndarray
+    f1n: np.ndarray
+    f2e: np.ndarray
+    f2n: np.ndarray
+
+
+def _term_table(nmax: int, mmax: int) -> list[tuple[int, int, str]]:
+    """(n, m, kind) in file order: (n, 0, "c") for n = 0..N, then for m ≥ 1, n = m..N: "c", "s" (§2.3)."""
+    terms = [(n, 0, "c") for n in range(nmax + 1)]
+    for m in range(1, mmax + 1):
+        for n in range(m, nmax + 1):
+            terms += [(n, m, "c"), (n, m, "s")]
+    return terms
+
+
+def _harmonics(colat_rad, lon_rad, coeffs: QuasiDipoleCoefficients, gradients: bool):
+    """Scalar harmonics S_k and, if asked, G^θ_k = ∂S/∂θ and G^φ_k = (1/sin θ) ∂S/∂φ (MODEL.md §6.2).
+
+    Each is (nterm, npoints) in the term order of the file.
+    """
+    lat = latitude_functions(colat_rad, coeffs.nmax, coeffs.mmax)
+    cos_m = [np.cos(m * lon_rad) for m in range(coeffs.mmax + 1)]
+    sin_m = [np.sin(m * lon_rad) for m in range(coeffs.mmax + 1)]
+    terms = _term_table(coeffs.nmax, coeffs.mmax)
+    s = np.empty((len(terms), colat_rad.size))
+    g_theta, g_phi = np.empty_like(s), np.empty_like(s)
+    for k, (n, m, kind) in enumerate(terms):
+        along, across = (cos_m[m], -sin_m[m]) if kind == "c" else (sin_m[m], cos_m[m])
+        np.multiply(lat.p[n, m], along, out=s[k])
+        if gradients:
+            root = np.sqrt(n * (n + 1.0))
+            np.multiply(root * lat.v[n, m], along, out=g_theta[k])
+            np.multiply(root * lat.w[n, m], across, out=g_phi[k])
+    return s, g_theta, g_phi
+
+
+def geodetic_to_qd(glat_rad: np.ndarray, glon_rad: np.ndarray, coeffs: QuasiDipoleCoefficients) -> QuasiDipole:
+    """QD coordinates and base-vector components at geodetic (latitude, longitude) in rad (MODEL.md §6.2)."""
+    s, g_theta, g_phi = _harmonics(0.5 * np.pi - glat_rad, glon_rad, coeffs, gradients=True)
+    xyz = np.stack([coeffs.x, coeffs.y, coeffs.z])
+    x, y, z = xyz @ s
+    x_t, y_t, z_t = xyz @ g_theta
+    x_p, y_p, z_p = xyz @ g_phi
+    qlon = np.arctan2(y, x)
+    cos_l, sin_l = np.cos(qlon), np.sin(qlon)
+    rho = x * cos_l + y * sin_l
+    return QuasiDipole(
+        mlat=np.arctan2(z, rho),
+        qlon=qlon,
+        f1e=z * (x_t * cos_l + y_t * sin_l) - rho * z_t,  # "e" components from θ-derivatives
+        f1n=z * (x_p * cos_l + y_p * sin_l) - rho * z_p,  # "n" components from φ-derivatives
+        f2e=y_t * cos_l - x_t * sin_l,
+        f2n=y_p * cos_l - x_p * sin_l,
+    )
+
+
+def antisolar_point(day: np.ndarray, ut_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Low-precision antisolar latitude δ_a and longitude λ_a in rad (MODEL.md §6.3 step 1).
+
+    The day count D + UT/1 d − 80 is deliberately used as an angle in degrees; UT is not wrapped.
+    """
+    day_angle = np.deg2rad(np.asarray(day, dtype=np.float64) + ut_s / SECONDS_PER_DAY - EQUINOX_DAY)
+    declination = -np.arcsin(np.sin(day_angle) * SIN_OBLIQUITY)
+    return declination, -EARTH_ROTATION_PHASE_RATE * ut_s
+
+
+def qd_longitude(glat_rad: np.ndarray, glon_rad: np.ndarray, coeffs: QuasiDipoleCoefficients) -> np.ndarray:
+    """QD longitude (rad) from the x and y sums only (MODEL.md §6.3 step 2)."""
+    s, _, _ = _harmonics(0.5 * np.pi - glat_rad, glon_rad, coeffs, gradients=False)
+    return np.arctan2(coeffs.y @ s, coeffs.x @ s)
+
+
+def magnetic_local_time_angle(day, ut_s, qlon_rad, coeffs: QuasiDipoleCoefficients) -> np.ndarray:
+    """Magnetic local time as the angle ϕ = λ_q − λ_qa (rad, not wrapped; MLT in hours = ϕ/15°), §6.3."""
+    lat_a, lon_a = antisolar_point(day, ut_s)
+    return qlon_rad - qd_longitude(lat_a, lon_a, coeffs)
