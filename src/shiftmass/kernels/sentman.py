@@ -78,6 +78,12 @@ def reemission_speed_ratio(speed, gas_constant, wall_temperature, accommodation,
     return math.sqrt((2.0 / 3.0) * (1.0 - accommodation) + accommodation * wall_term)
 
 
+@vectorize(["float64(float64, float64, float64, float64, int64)"], cache=True)
+def reemission_speed_ratio_ufunc(speed, gas_constant, wall_temperature, accommodation, law):
+    """NumPy ufunc (broadcasting) of :func:`reemission_speed_ratio`."""
+    return reemission_speed_ratio(speed, gas_constant, wall_temperature, accommodation, law)
+
+
 @njit(cache=True)
 def sphere_drag_coefficient(s, vr):
     """Closed-form Sentman sphere drag coefficient, ``A_ref = pi R^2``.
