@@ -6,7 +6,9 @@ models are published in (km, degrees, sfu) and broadcast against each other.
 """
 
 from shiftmass.models.environment.atmosphere import atmosphere
+from shiftmass.models.environment.hwm14 import hwm14
 
 __all__ = [
     "atmosphere",
+    "hwm14",
 ]

@@ -16,6 +16,7 @@ from shiftmass import __version__
 COMMAND_MODULES: tuple[str, ...] = (
     "shiftmass.cli.tour",
     "shiftmass.cli.figure",
+    "shiftmass.cli.data",
 )
 
 EXIT_USAGE = 2
