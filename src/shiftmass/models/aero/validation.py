@@ -10,7 +10,7 @@ def require_in_range(name: str, value, low: float, high: float) -> None:
     array = np.asarray(value, dtype=float)
     bad = ~np.isfinite(array) | (array < low) | (array > high)
     if np.any(bad):
-        raise ValueError(f"{name} = {array[bad].flat[0]!r} is outside the allowed range [{low}, {high}]")
+        raise ValueError(f"{name} = {float(array[bad].flat[0])!r} is outside the allowed range [{low}, {high}]")
 
 
 def require_positive(name: str, value, unit: str) -> None:
@@ -18,7 +18,7 @@ def require_positive(name: str, value, unit: str) -> None:
     array = np.asarray(value, dtype=float)
     bad = ~np.isfinite(array) | (array <= 0.0)
     if np.any(bad):
-        raise ValueError(f"{name} = {array[bad].flat[0]!r} {unit} is not allowed; it must be finite and > 0 {unit}")
+        raise ValueError(f"{name} = {float(array[bad].flat[0])!r} {unit} is not allowed; it must be finite and > 0 {unit}")
 
 
 def require_nonnegative(name: str, value, unit: str) -> None:
@@ -26,4 +26,4 @@ def require_nonnegative(name: str, value, unit: str) -> None:
     array = np.asarray(value, dtype=float)
     bad = ~np.isfinite(array) | (array < 0.0)
     if np.any(bad):
-        raise ValueError(f"{name} = {array[bad].flat[0]!r} {unit} is not allowed; it must be finite and >= 0 {unit}")
+        raise ValueError(f"{name} = {float(array[bad].flat[0])!r} {unit} is not allowed; it must be finite and >= 0 {unit}")
