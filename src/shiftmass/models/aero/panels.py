@@ -44,7 +44,7 @@ class PanelBody:
                              "must have shapes (n,), (n, 3), (n, 3) with n >= 1")
         for i in range(n):
             if not (np.isfinite(areas[i]) and areas[i] > 0.0):
-                raise ValueError(f"areas[{i}] = {areas[i]!r} m^2 is degenerate; face areas must be finite and > 0")
+                raise ValueError(f"areas[{i}] = {float(areas[i])!r} m^2 is degenerate; face areas must be finite and > 0")
             norm = float(np.linalg.norm(normals[i]))
             if not abs(norm - 1.0) <= NORMAL_TOLERANCE:
                 raise ValueError(f"normals[{i}] = {normals[i].tolist()} has norm {norm!r}; outward normals "
@@ -56,8 +56,8 @@ class PanelBody:
         protrusion = np.einsum("ik,ijk->ij", normals, centroids[None, :, :] - centroids[:, None, :])
         i, j = np.unravel_index(np.argmax(protrusion), protrusion.shape)
         if protrusion[i, j] > CONVEXITY_TOLERANCE * size:
-            raise ValueError(f"faces are not convex: centroid of face {j} lies {protrusion[i, j]!r} m outside "
-                             f"the plane of face {i} (allowed range: <= {CONVEXITY_TOLERANCE * size!r} m); "
+            raise ValueError(f"faces are not convex: centroid of face {j} lies {float(protrusion[i, j])!r} m outside "
+                             f"the plane of face {i} (allowed range: <= {CONVEXITY_TOLERANCE * size:.3g} m); "
                              "only convex bodies are supported because shadowing is ignored")
         object.__setattr__(self, "areas", areas)
         object.__setattr__(self, "normals", normals)
