@@ -54,14 +54,18 @@ def high_latitude_mask(mlt_angle_rad, mlat_rad, kp, coeffs: DisturbanceCoefficie
     return 1.0 / (1.0 + np.exp(-(np.abs(mlat_rad) - mask_latitude(mlt_angle_rad, kp)) / coeffs.mask_width_rad))
 
 
+def vsh_term_count(nmax: int, mmax: int) -> int:
+    """Number of VSH terms: 2 for m = 0 plus 4 per order 1..min(n, mmax), summed over n (MODEL.md §6.4.1)."""
+    return sum(2 + 4 * min(n, mmax) for n in range(1, nmax + 1))
+
+
 def vsh_terms(mlt_angle_rad, mlat_rad, nmax: int, mmax: int) -> tuple[np.ndarray, np.ndarray]:
     """The VSH terms (T^mer, T^zon) in the order of MODEL.md §6.4.1, each (nterms + 1, npoints).
 
     The extra last row is 1: it stands for the "no VSH term" (999) entries of the coupling table.
     """
     lat = latitude_functions(0.5 * np.pi - mlat_rad, nmax, mmax)
-    nterms = sum(2 + 4 * min(n, mmax) for n in range(1, nmax + 1))
-    mer = np.zeros((nterms + 1, mlat_rad.size))
+    mer = np.zeros((vsh_term_count(nmax, mmax) + 1, mlat_rad.size))
     zon = np.zeros_like(mer)
     mer[-1] = zon[-1] = 1.0
     cos_m = [np.cos(m * mlt_angle_rad) for m in range(mmax + 1)]
@@ -93,8 +97,7 @@ def coupling_matrix(coeffs: DisturbanceCoefficients) -> tuple[list[tuple[int, bo
     keys = list(zip(coeffs.kp_index.tolist(), coeffs.masked.tolist()))
     factors = sorted(set(keys))
     rows = [factors.index(key) for key in keys]
-    nterms = sum(2 + 4 * min(n, coeffs.mmax) for n in range(1, coeffs.nmax + 1))
-    matrix = np.zeros((len(factors), nterms + 1))
+    matrix = np.zeros((len(factors), vsh_term_count(coeffs.nmax, coeffs.mmax) + 1))
     np.add.at(matrix, (rows, coeffs.term_index), coeffs.coefficients)
     return factors, matrix
 
@@ -119,8 +122,9 @@ def magnetic_wind(mlt_angle_rad, mlat_rad, kp, coeffs: DisturbanceCoefficients):
     return mer, zon
 
 
-def disturbance_wind(day, ut_s, alt_m, glat_rad, glon_rad, ap, coeffs: DisturbanceCoefficients,
-                     qd_coeffs: QuasiDipoleCoefficients):
+def disturbance_wind(
+    day, ut_s, alt_m, glat_rad, glon_rad, ap, coeffs: DisturbanceCoefficients, qd_coeffs: QuasiDipoleCoefficients
+):
     """DWM07 (meridional, zonal) disturbance wind in m/s, geographic north/east (MODEL.md §6, §7 step 3).
 
     ``day`` is the integer day number, ``ap`` the 3-hour index (clamped to [0, 400]).

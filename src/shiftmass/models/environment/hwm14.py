@@ -17,19 +17,19 @@ from __future__ import annotations
 import numpy as np
 
 from shiftmass.models.environment.dwm07 import disturbance_wind, magnetic_wind
-from shiftmass.models.environment.hwm14_files import load_coefficients
+from shiftmass.models.environment.hwm14_basis import HOUR_ANGLE_RATE
+from shiftmass.models.environment.hwm14_files import KM, load_coefficients
 from shiftmass.models.environment.hwm14_quiet import quiet_wind
 
-KM = 1.0e3  # m per km
 DAY_RANGE = (0, 999)  # MODEL.md §9: any integer day number 0..999 is used as is (no leap-year logic)
-MLT_HOUR_ANGLE = np.deg2rad(15.0)  # rad per hour of magnetic local time
+MLT_RAD_PER_HOUR = HOUR_ANGLE_RATE * 3600.0  # ϕ = 15°·MLT
 
 
 def _finite(name: str, value) -> np.ndarray:
     array = np.asarray(value, dtype=np.float64)
     bad = ~np.isfinite(array)
     if bad.any():
-        raise ValueError(f"{name} must be finite; got {array[bad].flat[0]!r} ({int(bad.sum())} non-finite value(s))")
+        raise ValueError(f"{name} must be finite; got {float(array[bad].flat[0])!r} ({int(bad.sum())} non-finite value(s))")
     return array
 
 
@@ -37,7 +37,7 @@ def _within(name: str, array: np.ndarray, low: float, high: float, unit: str) ->
     bad = (array < low) | (array > high)
     if bad.any():
         raise ValueError(
-            f"{name} must lie in [{low:g}, {high:g}] {unit}; got {array[bad].flat[0]!r} "
+            f"{name} must lie in [{low:g}, {high:g}] {unit}; got {float(array[bad].flat[0])!r} "
             f"({int(bad.sum())} value(s) out of range)"
         )
 
@@ -48,7 +48,7 @@ def _day_number(day_of_year) -> np.ndarray:
     if fractional.any():
         raise ValueError(
             f"day_of_year must be an integer day number in [{DAY_RANGE[0]}, {DAY_RANGE[1]}]; got "
-            f"{day[fractional].flat[0]!r} (put the fraction of the day into ut_seconds)"
+            f"{float(day[fractional].flat[0])!r} (put the fraction of the day into ut_seconds)"
         )
     _within("day_of_year", day, *DAY_RANGE, "(integer day number)")
     return day
@@ -139,6 +139,6 @@ def dwm07b(mlt_h, mlat_deg, kp):
     mlt, mlat, kp = np.broadcast_arrays(mlt, mlat, kp)
     shape = mlt.shape
     mer, zon = magnetic_wind(
-        MLT_HOUR_ANGLE * mlt.ravel(), np.deg2rad(mlat.ravel()), kp.ravel(), load_coefficients().disturbance
+        MLT_RAD_PER_HOUR * mlt.ravel(), np.deg2rad(mlat.ravel()), kp.ravel(), load_coefficients().disturbance
     )
     return mer.reshape(shape), zon.reshape(shape)

@@ -1,4 +1,4 @@
-"""Basis functions shared by the HWM14 quiet model, the quasi-dipole conversion and DWM07.
+"""Basis functions and time constants shared by the HWM14 quiet model, the quasi-dipole conversion and DWM07.
 
 - Fully normalised associated Legendre functions P̄_n^m (no Condon–Shortley phase) and the vector
   spherical harmonic latitude functions V_n^m, W_n^m (MODEL.md §4), regular at the poles.
@@ -12,6 +12,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+SECONDS_PER_DAY = 86400.0  # MODEL.md §3: the model's day is 24 h of UT
+HOUR_ANGLE_RATE = 2.0 * np.pi / SECONDS_PER_DAY  # rad/s (15°/h): local-time phase, antisolar longitude, MLT
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from shiftmass.models.environment.hwm14_basis import bspline_basis, latitude_functions
+from shiftmass.models.environment.hwm14_basis import HOUR_ANGLE_RATE, bspline_basis, latitude_functions
 from shiftmass.models.environment.hwm14_files import QuietCoefficients
 
 SCALE_HEIGHT_M = 60.0e3  # MODEL.md §3: e-folding scale H above 200 km
 DAYS_PER_YEAR = 365.25  # MODEL.md §3: seasonal argument
-EARTH_ROTATION_PHASE_RATE = 2.0 * np.pi / 86400.0  # rad/s: local-time phase per second of UT
 CHUNK_POINTS = 1024  # points per block of basis evaluation (bounds memory to ~15 MB)
 
 
@@ -24,7 +23,7 @@ def seasonal_phase(day_of_year: np.ndarray) -> np.ndarray:
 
 def local_time_phase(ut_s: np.ndarray, glon_rad: np.ndarray) -> np.ndarray:
     """τ = 2π t / 24 with t = UT + longitude/15° (rad); no wrapping is needed (MODEL.md §5.1)."""
-    return EARTH_ROTATION_PHASE_RATE * ut_s + glon_rad
+    return HOUR_ANGLE_RATE * ut_s + glon_rad
 
 
 def level_weights(alt_m: np.ndarray, quiet: QuietCoefficients) -> np.ndarray:

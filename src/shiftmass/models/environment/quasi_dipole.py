@@ -10,13 +10,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shiftmass.models.environment.hwm14_basis import latitude_functions
+from shiftmass.models.environment.hwm14_basis import HOUR_ANGLE_RATE, SECONDS_PER_DAY, latitude_functions
 from shiftmass.models.environment.hwm14_files import QuasiDipoleCoefficients
 
 SIN_OBLIQUITY = 0.39781868  # MODEL.md §3: sin ε of the low-precision solar declination
 EQUINOX_DAY = 80.0  # MODEL.md §3: equinox offset (days)
-SECONDS_PER_DAY = 86400.0
-EARTH_ROTATION_PHASE_RATE = 2.0 * np.pi / SECONDS_PER_DAY  # rad/s (15°/h)
 
 
 @dataclass(frozen=True)
@@ -44,14 +42,16 @@ def _term_table(nmax: int, mmax: int) -> list[tuple[int, int, str]]:
 def _harmonics(colat_rad, lon_rad, coeffs: QuasiDipoleCoefficients, gradients: bool):
     """Scalar harmonics S_k and, if asked, G^θ_k = ∂S/∂θ and G^φ_k = (1/sin θ) ∂S/∂φ (MODEL.md §6.2).
 
-    Each is (nterm, npoints) in the term order of the file.
+    Returns (S, G^θ, G^φ), each (nterm, npoints) in the term order of the file; the gradients are
+    None unless ``gradients``.
     """
     lat = latitude_functions(colat_rad, coeffs.nmax, coeffs.mmax)
     cos_m = [np.cos(m * lon_rad) for m in range(coeffs.mmax + 1)]
     sin_m = [np.sin(m * lon_rad) for m in range(coeffs.mmax + 1)]
     terms = _term_table(coeffs.nmax, coeffs.mmax)
     s = np.empty((len(terms), colat_rad.size))
-    g_theta, g_phi = np.empty_like(s), np.empty_like(s)
+    g_theta = np.empty_like(s) if gradients else None
+    g_phi = np.empty_like(s) if gradients else None
     for k, (n, m, kind) in enumerate(terms):
         along, across = (cos_m[m], -sin_m[m]) if kind == "c" else (sin_m[m], cos_m[m])
         np.multiply(lat.p[n, m], along, out=s[k])
@@ -89,7 +89,7 @@ def antisolar_point(day: np.ndarray, ut_s: np.ndarray) -> tuple[np.ndarray, np.n
     """
     day_angle = np.deg2rad(np.asarray(day, dtype=np.float64) + ut_s / SECONDS_PER_DAY - EQUINOX_DAY)
     declination = -np.arcsin(np.sin(day_angle) * SIN_OBLIQUITY)
-    return declination, -EARTH_ROTATION_PHASE_RATE * ut_s
+    return declination, -HOUR_ANGLE_RATE * ut_s
 
 
 def qd_longitude(glat_rad: np.ndarray, glon_rad: np.ndarray, coeffs: QuasiDipoleCoefficients) -> np.ndarray:
