@@ -10,6 +10,7 @@ from __future__ import annotations
 import importlib
 
 FIGURES: dict[str, str] = {
+    "fig4": "shiftmass.analyses.fig4_sphere_cd",
 }
 
 
