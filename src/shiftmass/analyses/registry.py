@@ -10,6 +10,8 @@ from __future__ import annotations
 import importlib
 
 FIGURES: dict[str, str] = {
+    "fig2": "shiftmass.analyses.fig2_density",
+    "fig3": "shiftmass.analyses.fig3_winds",
     "fig4": "shiftmass.analyses.fig4_sphere_cd",
 }
 

@@ -1,0 +1,96 @@
+"""Fig. 2: density variation from the orbit mean along a 10:30 LTAN circular sun-synchronous orbit at
+250, 300, 350, 400 and 450 km, moderate activity (paper, "Atmospheric Density Model").
+
+Conditions: NRLMSISE-00 (total mass density incl. anomalous O), moderate activity (F10.7 = F10.7a = 140,
+Ap = 15), epoch 2024-06-21T00:00 UTC at the ascending node, mean-Sun LTAN 10:30, secular J2 circular
+orbit (altitude above the equatorial radius; the geodetic height rises by ≈ 21 km over the poles, which
+is part of the variation), three nodal periods sampled every 10 s (quick: one period, 60 s).
+Variation = ρ / ρ̄ − 1 with ρ̄ the time mean over the plotted orbits.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from shiftmass.models.environment.activity import solar_activity
+from shiftmass.models.environment.orbit import sun_synchronous_orbit
+from shiftmass.models.environment.track import evaluate_environment
+
+EPOCH = np.datetime64("2024-06-21T00:00:00", "ns")
+LTAN_H = 10.5
+ACTIVITY = "moderate"
+ALTITUDES_KM = (250.0, 300.0, 350.0, 400.0, 450.0)
+NETCDF_ENGINE = "scipy"
+"""netCDF-3 writer: the shared environment has h5netcdf but not h5py, without which h5netcdf cannot write."""
+
+
+def orbit_phase_grid(quick: bool) -> np.ndarray:
+    """Sample times in nodal periods (orbits): three orbits at ≈ 10 s, or one orbit at ≈ 60 s when quick."""
+    orbits, samples_per_orbit = (1, 90) if quick else (3, 540)
+    return np.arange(orbits * samples_per_orbit + 1) / samples_per_orbit
+
+
+def compute(quick: bool = False) -> xr.Dataset:
+    """Density along the orbit at each altitude (kg/m³) and its variation from the orbit mean (%)."""
+    phase = orbit_phase_grid(quick)
+    activity = solar_activity(ACTIVITY)
+    density, height, latitude = [], [], []
+    for altitude in ALTITUDES_KM:
+        orbit = sun_synchronous_orbit(altitude * 1e3, LTAN_H, EPOCH)
+        samples = evaluate_environment(orbit, phase * orbit.period, activity, wind="corotation")
+        density.append(samples.density)
+        height.append(samples.altitude / 1e3)
+        latitude.append(np.degrees(samples.latitude))
+    density = np.array(density)
+    mean = density.mean(axis=1)
+    dims = ("altitude", "orbit_phase")
+    return xr.Dataset(
+        {
+            "density": (dims, density, {"units": "kg m-3", "long_name": "NRLMSISE-00 total mass density"}),
+            "density_variation": (dims, 100.0 * (density / mean[:, None] - 1.0),
+                                  {"units": "percent", "long_name": "variation from the orbit-mean density"}),
+            "mean_density": ("altitude", mean, {"units": "kg m-3", "long_name": "orbit-mean density"}),
+            "geodetic_height": (dims, np.array(height), {"units": "km", "long_name": "WGS-84 geodetic height"}),
+            "geodetic_latitude": (dims, np.array(latitude), {"units": "degrees_north",
+                                                             "long_name": "WGS-84 geodetic latitude"}),
+        },
+        coords={
+            "altitude": ("altitude", np.array(ALTITUDES_KM), {"units": "km",
+                                                               "long_name": "circular-orbit altitude a - R_E"}),
+            "orbit_phase": ("orbit_phase", phase, {"units": "orbits",
+                                                   "long_name": "time since the ascending node / nodal period"}),
+        },
+        attrs={"title": "Fig. 2: density variation along a 10:30 LTAN sun-synchronous orbit",
+               "epoch": str(EPOCH), "ltan_h": LTAN_H, "ltan_reference": "mean Sun", "activity": ACTIVITY,
+               "f107": activity.f107, "f107a": activity.f107a, "ap": activity.ap,
+               "atmosphere": "NRLMSISE-00 (pymsis version 0)"},
+    )
+
+
+def _plot(data: xr.Dataset, path: Path) -> None:
+    figure = Figure(figsize=(8.0, 4.5), layout="constrained")
+    axes = figure.subplots()
+    for altitude in data.altitude.values:
+        axes.plot(data.orbit_phase, data.density_variation.sel(altitude=altitude), label=f"{altitude:.0f} km")
+    axes.axhline(0.0, color="0.5", linewidth=0.8)
+    axes.set(xlabel="time since ascending node (orbits)", ylabel="density variation from orbit mean (%)",
+             title=f"10:30 LTAN SSO, {data.attrs['activity']} activity, NRLMSISE-00, epoch {data.attrs['epoch'][:10]}")
+    axes.grid(alpha=0.3)
+    axes.legend(title="altitude")
+    figure.savefig(path, dpi=150)
+
+
+def run(out_dir: Path, quick: bool = False) -> list[Path]:
+    """Write ``fig2_density.png`` and the plotted data ``fig2_density.nc`` into ``out_dir``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    data = compute(quick)
+    netcdf = out_dir / "fig2_density.nc"
+    png = out_dir / "fig2_density.png"
+    data.to_netcdf(netcdf, engine=NETCDF_ENGINE)
+    _plot(data, png)
+    return [png, netcdf]

@@ -1,0 +1,241 @@
+"""Environment tracks: everything the attitude simulation needs along an orbit, evaluated once on a
+uniform time grid (≤ 10 s) in vectorised calls and interpolated with not-a-knot cubic splines
+(``shiftmass.kernels.interpolation``), so the integrator's hot loop never calls an environment model.
+
+Per sample: position and inertial velocity (ECI), WGS-84 geodetic latitude/longitude/height, NRLMSISE-00
+(or NRLMSIS 2.1) mass density, temperature and species number densities, the atmosphere's velocity
+(co-rotation, + HWM14 wind) and the relative velocity v_rel in the orbit frame with the flow angles, the
+IGRF field (ECI, T), the Sun position (ECI, m) and the eclipse state (cylindrical shadow).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+import xarray as xr
+
+from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients
+from shiftmass.models.environment.activity import SolarActivity, solar_activity
+from shiftmass.models.environment.atmosphere import MODELS, SPECIES, atmosphere_si
+from shiftmass.models.environment.checks import array_in_range, choice, finite_array
+from shiftmass.models.environment.flow import flow_angles, relative_velocity_orbit
+from shiftmass.models.environment.frames import (
+    earth_angular_velocity_eci,
+    ecef_from_eci_matrix,
+    geodetic_from_ecef,
+    rotate,
+)
+from shiftmass.models.environment.geomagnetic import igrf_eci
+from shiftmass.models.environment.orbit import CircularOrbit, NumericalOrbit, sun_synchronous_orbit
+from shiftmass.models.environment.sun import shadow_margin, sun_position_eci
+from shiftmass.models.environment.winds import WIND_MODELS, atmosphere_velocity_eci
+
+MAX_STEP_S = 10.0
+"""Largest grid spacing (s) for which the cubic interpolation meets 0.1 % in density and 0.001° in flow angles."""
+
+REFERENCE_EPOCH = np.datetime64("2024-06-21T00:00:00", "ns")
+"""Default epoch of ``mean_density`` (June solstice 2024, used by the paper's figures)."""
+
+Orbit = CircularOrbit | NumericalOrbit
+
+# name, units, description (the xarray export and the documentation of the fields)
+_VARIABLES: dict[str, tuple[str, str]] = {
+    "r_eci": ("m", "position, ECI (GCRS)"),
+    "v_eci": ("m s-1", "inertial velocity, ECI"),
+    "latitude": ("rad", "WGS-84 geodetic latitude"),
+    "longitude": ("rad", "east longitude"),
+    "altitude": ("m", "height above the WGS-84 ellipsoid"),
+    "density": ("kg m-3", "total mass density incl. anomalous O"),
+    "temperature": ("K", "neutral temperature"),
+    "number_density": ("m-3", "species number densities"),
+    "wind_eci": ("m s-1", "horizontal wind (HWM14) relative to the rotating Earth, ECI components"),
+    "air_velocity_eci": ("m s-1", "inertial velocity of the air: co-rotation + wind, ECI"),
+    "v_rel_orbit": ("m s-1", "spacecraft velocity relative to the air, orbit-frame components"),
+    "speed": ("m s-1", "|v_rel|"),
+    "theta_flow": ("rad", "flow pitch angle"),
+    "psi_flow": ("rad", "flow yaw (sideslip) angle"),
+    "b_eci": ("T", "IGRF-14 magnetic field, ECI"),
+    "sun_eci": ("m", "geocentric Sun position, ECI"),
+    "shadow_margin": ("m", "signed distance from the cylindrical shadow boundary, < 0 in eclipse"),
+}
+
+
+@dataclass(frozen=True)
+class EnvironmentSamples:
+    """The environment at times ``t_s`` (s after ``epoch``); arrays (n,) or (n, 3), number_density (n, 9)."""
+
+    epoch: np.datetime64
+    t_s: np.ndarray
+    r_eci: np.ndarray
+    v_eci: np.ndarray
+    latitude: np.ndarray
+    longitude: np.ndarray
+    altitude: np.ndarray
+    density: np.ndarray
+    temperature: np.ndarray
+    number_density: np.ndarray
+    wind_eci: np.ndarray
+    air_velocity_eci: np.ndarray
+    v_rel_orbit: np.ndarray
+    speed: np.ndarray
+    theta_flow: np.ndarray
+    psi_flow: np.ndarray
+    b_eci: np.ndarray
+    sun_eci: np.ndarray
+    shadow_margin: np.ndarray
+
+    @property
+    def eclipse(self) -> np.ndarray:
+        """True inside the Earth's cylindrical shadow."""
+        return self.shadow_margin < 0.0
+
+    @property
+    def times(self) -> np.ndarray:
+        """UTC instants (``datetime64[ns]``)."""
+        return self.epoch + np.rint(self.t_s * 1e9).astype("timedelta64[ns]")
+
+
+def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str = "hwm14",
+                         atmosphere_model: str = "nrlmsise00") -> EnvironmentSamples:
+    """Evaluate every model directly at ``t_s`` (s after the orbit epoch), vectorised over the times.
+
+    The IGRF coefficients are taken at the middle of the time span (see ``geomagnetic.py``).
+    """
+    choice("wind", wind, WIND_MODELS)
+    choice("atmosphere_model", atmosphere_model, MODELS)
+    t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
+    times = orbit.times(t)
+    r, v = orbit.state_eci(t)
+    ecef_from_eci = ecef_from_eci_matrix(times)
+    lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
+    air = atmosphere_si(times, alt, lat, lon, activity, atmosphere_model)
+    air_velocity, wind_eci = atmosphere_velocity_eci(wind, times, r, earth_angular_velocity_eci(times), lat, lon,
+                                                     alt, ecef_from_eci, activity.ap)
+    v_rel = relative_velocity_orbit(r, v, air_velocity)
+    speed, theta, psi = flow_angles(v_rel)
+    middle = times.min() + (times.max() - times.min()) / 2
+    sun = sun_position_eci(times)
+    return EnvironmentSamples(
+        epoch=orbit.epoch, t_s=t, r_eci=r, v_eci=v, latitude=lat, longitude=lon, altitude=alt,
+        density=air.mass_density, temperature=air.temperature, number_density=air.number_density,
+        wind_eci=wind_eci, air_velocity_eci=air_velocity, v_rel_orbit=v_rel, speed=speed, theta_flow=theta,
+        psi_flow=psi, b_eci=igrf_eci(r, ecef_from_eci, middle), sun_eci=sun, shadow_margin=shadow_margin(r, sun),
+    )
+
+
+@dataclass(frozen=True)
+class TrackInterpolant:
+    """Cubic-spline coefficients of a track for ``cubic_evaluate(coefficients, t0, step, exp_mask, t, out)``.
+
+    ``channels`` names the entries of ``out`` (e.g. "density", "v_rel_orbit_x", "n_O"); ``t`` is in
+    seconds after the orbit epoch. Density and species densities are interpolated in log and returned
+    exponentiated (``exp_mask``).
+    """
+
+    coefficients: np.ndarray
+    t0: float
+    step: float
+    exp_mask: np.ndarray
+    channels: tuple[str, ...]
+
+    def index(self, name: str) -> int:
+        """Position of channel ``name`` in the output array."""
+        return self.channels.index(choice("channel", name, self.channels))
+
+    def __call__(self, t: float) -> np.ndarray:
+        """All channels at time ``t`` (s after the epoch), as a new array (convenience; the integrator calls
+        ``cubic_evaluate`` with its own buffer)."""
+        out = np.empty(len(self.channels))
+        cubic_evaluate(self.coefficients, self.t0, self.step, self.exp_mask, float(t), out)
+        return out
+
+
+@dataclass(frozen=True)
+class EnvironmentTrack:
+    """Environment samples on a uniform grid plus the settings that produced them."""
+
+    samples: EnvironmentSamples
+    step_s: float
+    activity: SolarActivity
+    wind: str
+    atmosphere_model: str
+
+    def interpolant(self) -> TrackInterpolant:
+        """Spline coefficients of every smooth channel (vectors by component; positive species in log)."""
+        s = self.samples
+        columns: list[np.ndarray] = []
+        names: list[str] = []
+        logs: list[bool] = []
+
+        def add(name: str, values: np.ndarray, log: bool = False) -> None:
+            if values.ndim == 2:
+                for axis, component in enumerate("xyz"):
+                    add(f"{name}_{component}", values[:, axis])
+                return
+            columns.append(np.log(values) if log else values)
+            names.append(name)
+            logs.append(log)
+
+        for name in ("r_eci", "v_eci", "air_velocity_eci", "v_rel_orbit", "speed", "theta_flow", "psi_flow",
+                     "temperature", "b_eci", "sun_eci", "shadow_margin", "altitude", "latitude"):
+            add(name, getattr(s, name))
+        add("density", s.density, log=True)
+        for k, species in enumerate(SPECIES):
+            values = s.number_density[:, k]
+            if np.all(values > 0.0):
+                add(f"n_{species}", values, log=True)
+        coefficients = cubic_spline_coefficients(np.ascontiguousarray(np.stack(columns, axis=-1)), self.step_s)
+        return TrackInterpolant(coefficients, float(s.t_s[0]), self.step_s, np.array(logs), tuple(names))
+
+    def to_xarray(self) -> xr.Dataset:
+        """The samples as an xarray Dataset (dims time, xyz, species), with units and descriptions."""
+        s = self.samples
+        data = {}
+        for field in fields(EnvironmentSamples):
+            if field.name not in _VARIABLES:
+                continue
+            values = getattr(s, field.name)
+            dims = ("time",) if values.ndim == 1 else ("time", "species" if field.name == "number_density" else "xyz")
+            units, description = _VARIABLES[field.name]
+            data[field.name] = xr.Variable(dims, values, {"units": units, "long_name": description})
+        data["eclipse"] = xr.Variable(("time",), s.eclipse.astype(np.int8),
+                                      {"units": "1", "long_name": "1 inside the cylindrical Earth shadow"})
+        return xr.Dataset(
+            data,
+            coords={"time": s.times, "t_s": ("time", s.t_s, {"units": "s", "long_name": "time after the epoch"}),
+                    "xyz": ["x", "y", "z"], "species": list(SPECIES)},
+            attrs={"epoch": str(s.epoch), "step_s": self.step_s, "f107": self.activity.f107,
+                   "f107a": self.activity.f107a, "ap": self.activity.ap, "wind": self.wind,
+                   "atmosphere_model": self.atmosphere_model},
+        )
+
+
+def environment_track(orbit: Orbit, duration_s: float, step_s: float = MAX_STEP_S,
+                      activity: str | SolarActivity = "moderate", wind: str = "hwm14",
+                      atmosphere_model: str = "nrlmsise00", start_s: float = 0.0) -> EnvironmentTrack:
+    """Evaluate the environment on the grid start_s, start_s + step_s, … covering ``duration_s`` (s).
+
+    ``step_s`` in (0, 10] s; ``activity`` a preset name or ``SolarActivity``; ``wind`` "hwm14" or
+    "corotation"; ``atmosphere_model`` "nrlmsise00" or "nrlmsis2.1".
+    """
+    step = float(array_in_range("step_s", step_s, 1e-3, MAX_STEP_S, "s"))
+    duration = float(array_in_range("duration_s", duration_s, 3.0 * step, np.inf, "s"))
+    start = float(finite_array("start_s", start_s, "s"))
+    level = solar_activity(activity)
+    count = int(np.ceil(duration / step - 1e-9)) + 1
+    t = start + step * np.arange(count)
+    samples = evaluate_environment(orbit, t, level, wind, atmosphere_model)
+    return EnvironmentTrack(samples, step, level, wind, atmosphere_model)
+
+
+def mean_density(alt_m: float, activity: str | SolarActivity = "moderate", epoch=REFERENCE_EPOCH,
+                 ltan_h: float = 10.5, atmosphere_model: str = "nrlmsise00") -> float:
+    """Orbit-averaged mass density (kg/m³) of a circular SSO at altitude ``alt_m`` (m): the time mean over one
+    nodal period (10 s samples) starting at the ascending node at ``epoch``; the on-board estimate ρ̂."""
+    orbit = sun_synchronous_orbit(alt_m, ltan_h, epoch)
+    t = np.arange(0.0, orbit.period, MAX_STEP_S)
+    times = orbit.times(t)
+    r, _ = orbit.state_eci(t)
+    lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci_matrix(times), r))
+    return float(np.mean(atmosphere_si(times, alt, lat, lon, solar_activity(activity), atmosphere_model).mass_density))
