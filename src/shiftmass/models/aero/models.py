@@ -18,7 +18,7 @@ from shiftmass.models.aero import small_angle
 from shiftmass.models.aero.gas import SurfaceInteraction, flow_terms
 from shiftmass.models.aero.panels import PanelBody
 from shiftmass.models.aero.sphere import SphereBody
-from shiftmass.models.aero.validation import require_nonnegative, require_positive
+from shiftmass.models.aero.validation import require_nonnegative, require_positive, require_vector
 from shiftmass.models.environment.atmosphere import AtmosphereState
 
 NOMINAL_DRAG_COEFFICIENT = 2.2
@@ -26,19 +26,10 @@ NOMINAL_DRAG_COEFFICIENT = 2.2
 
 
 def _speed_and_direction(name: str, velocity):
-    velocity = np.asarray(velocity, dtype=float)
-    if velocity.shape != (3,) or not np.all(np.isfinite(velocity)):
-        raise ValueError(f"{name} = {velocity.tolist()!r} must be 3 finite components in m/s")
+    velocity = require_vector(name, velocity, "m/s")
     speed = float(np.linalg.norm(velocity))
     require_positive(f"|{name}|", speed, "m/s")
     return speed, velocity / speed
-
-
-def _point(name: str, value) -> np.ndarray:
-    point = np.asarray(value, dtype=float)
-    if point.shape != (3,) or not np.all(np.isfinite(point)):
-        raise ValueError(f"{name} = {value!r} must be 3 finite coordinates in m")
-    return point
 
 
 @dataclass(frozen=True)
@@ -66,7 +57,7 @@ class TruthAero:
         require_nonnegative("mass_density", atmosphere.mass_density, "kg/m^3")
         terms = flow_terms(speed, atmosphere.temperature, atmosphere.number_density, self.interaction)
         dynamic_pressure = 0.5 * float(atmosphere.mass_density) * speed**2
-        return self.body.force_torque(flow_dir, dynamic_pressure, terms, _point("about", about))
+        return self.body.force_torque(flow_dir, dynamic_pressure, terms, require_vector("about", about, "m"))
 
 
 @dataclass(frozen=True)
@@ -83,7 +74,7 @@ class EstimatedAero:
         require_positive("mean_density", self.mean_density, "kg/m^3")
         require_positive("reference_area", self.reference_area, "m^2")
         require_positive("drag_coefficient", self.drag_coefficient, "(dimensionless)")
-        centre = _point("centre_of_pressure", self.centre_of_pressure)
+        centre = require_vector("centre_of_pressure", self.centre_of_pressure, "m")
         object.__setattr__(self, "centre_of_pressure", tuple(float(c) for c in centre))
 
     @classmethod
@@ -110,7 +101,7 @@ class EstimatedAero:
         speed, flow_dir = _speed_and_direction("v_inertial_body", v_inertial_body)
         force = np.empty(3)
         torque = np.empty(3)
-        lever = np.asarray(self.centre_of_pressure) - _point("about", about)
+        lever = np.asarray(self.centre_of_pressure) - require_vector("about", about, "m")
         sentman.sphere_force_torque(flow_dir, float(self.drag(speed)), lever, force, torque)
         return force, torque
 

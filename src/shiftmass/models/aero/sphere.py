@@ -16,7 +16,7 @@ from scipy.integrate import quad
 
 from shiftmass.kernels import sentman
 from shiftmass.models.aero.gas import FlowTerms, sphere_drag_coefficient
-from shiftmass.models.aero.validation import require_positive
+from shiftmass.models.aero.validation import require_positive, require_vector
 
 _QUAD_OPTIONS = {"epsabs": 1e-13, "epsrel": 1e-13, "limit": 400}
 
@@ -76,9 +76,7 @@ class SphereBody:
 
     def __post_init__(self):
         require_positive("radius", self.radius, "m")
-        centre = np.asarray(self.centre, dtype=float)
-        if centre.shape != (3,) or not np.all(np.isfinite(centre)):
-            raise ValueError(f"centre = {self.centre!r} must be 3 finite coordinates in m")
+        centre = require_vector("centre", self.centre, "m")
         object.__setattr__(self, "centre", tuple(float(c) for c in centre))
 
     @classmethod

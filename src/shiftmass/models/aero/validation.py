@@ -27,3 +27,11 @@ def require_nonnegative(name: str, value, unit: str) -> None:
     bad = ~np.isfinite(array) | (array < 0.0)
     if np.any(bad):
         raise ValueError(f"{name} = {float(array[bad].flat[0])!r} {unit} is not allowed; it must be finite and >= 0 {unit}")
+
+
+def require_vector(name: str, value, unit: str) -> np.ndarray:
+    """``value`` as a float (3,) array of finite components, else ValueError."""
+    vector = np.asarray(value, dtype=float)
+    if vector.shape != (3,) or not np.all(np.isfinite(vector)):
+        raise ValueError(f"{name} = {value!r} must be 3 finite components in {unit}")
+    return vector
