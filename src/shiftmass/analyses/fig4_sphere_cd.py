@@ -1,12 +1,12 @@
 """Fig. 4: Sentman sphere drag coefficient versus altitude and solar activity (a) and versus the energy
 accommodation coefficient (b).
 
-Conditions (documented in docs/aerodynamics.md): NRLMSISE-00 at the March equinox 2024-03-20 12:00 UTC,
-averaged over a global latitude/longitude grid with cos(latitude) weights (all local times, so day and
-night sides count); the shaded band of (a) is the range over the grid. Relative speed = circular orbital
-speed ``sqrt(GM / (R_E + h))`` (co-rotation and winds change it by < 0.5 %); wall temperature 300 K;
-Koppenwallner re-emission (Eq. 28); mass-weighted mixture of the MSIS species. (a) uses sigma_a = 0.9
-(middle of the 0.8-1 range of the paper), (b) moderate activity.
+Conditions (documented in docs/aerodynamics.md): orbit averages along the 10:30 LTAN circular
+sun-synchronous orbit of Figs. 2-3 (epoch 2024-06-21T00:00 UTC at the ascending node, one nodal period
+sampled every 10 s; quick: 60 s), NRLMSISE-00 temperature and composition at each sample, relative speed
+|v_rel| including the co-rotating atmosphere, wall temperature 300 K, Koppenwallner re-emission (Eq. 28),
+mass-weighted mixture of the MSIS species. The curves are time means over the orbit, the bands of (a) the
+range along it. (a) uses sigma_a = 0.9 (middle of the paper's 0.8-1 range), (b) moderate activity.
 """
 
 from __future__ import annotations
@@ -18,72 +18,61 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from shiftmass import aero
-from shiftmass.environment import atmosphere
+from shiftmass.analyses.fig2_density import EPOCH, LTAN_H, NETCDF_ENGINE
 from shiftmass.models.environment.activity import ACTIVITY_PRESETS
-from shiftmass.models.environment.constants import MU_EARTH, R_EARTH
+from shiftmass.models.environment.orbit import sun_synchronous_orbit
+from shiftmass.models.environment.track import evaluate_environment
 
-EPOCH = np.datetime64("2024-03-20T12:00:00", "ns")
 WALL_TEMPERATURE_K = 300.0
 ACCOMMODATION_A = 0.9
 ACTIVITY_B = "moderate"
 ALTITUDES_B_KM = (200.0, 300.0, 400.0, 500.0)
-NETCDF_ENGINE = "scipy"
-"""netCDF-3 writer: the shared environment has h5netcdf but not h5py, without which h5netcdf cannot write."""
 
 
-def _grid(quick: bool):
-    latitudes = np.linspace(-75.0, 75.0, 4 if quick else 16)
-    longitudes = np.arange(0.0, 360.0, 90.0 if quick else 15.0)
-    lat, lon = np.meshgrid(latitudes, longitudes, indexing="ij")
-    weights = np.cos(np.radians(lat))
-    return lat, lon, weights / weights.sum()
-
-
-def _sphere_cd_on_grid(alt_km, activity, accommodation, quick: bool):
-    """C_D over the grid (lat, lon) at altitudes ``alt_km`` (km) for each accommodation: (n_alt, n_sigma, lat, lon)."""
-    lat, lon, _ = _grid(quick)
-    alt = np.asarray(alt_km, dtype=float)[:, None, None]
-    state = atmosphere(EPOCH, alt, lat, lon, activity.f107, activity.f107a, activity.ap)
-    speed = np.sqrt(MU_EARTH / (R_EARTH + alt * 1e3))
-    return np.stack([aero.sphere_cd(speed, state.temperature, state.number_density, sigma, WALL_TEMPERATURE_K)
-                     for sigma in accommodation], axis=1)
+def _sphere_cd_along_orbit(alt_km: float, activity, accommodations, quick: bool) -> np.ndarray:
+    """C_D at the samples of one nodal period of the SSO at ``alt_km`` (km): (n_sigma, n_samples)."""
+    orbit = sun_synchronous_orbit(alt_km * 1e3, LTAN_H, EPOCH)
+    t_s = np.arange(0.0, orbit.period, 60.0 if quick else 10.0)
+    samples = evaluate_environment(orbit, t_s, activity, wind="corotation")
+    return np.array([aero.sphere_cd(samples.speed, samples.temperature, samples.number_density, sigma,
+                                    WALL_TEMPERATURE_K) for sigma in accommodations])
 
 
 def compute(quick: bool = False) -> xr.Dataset:
     """The data of Fig. 4 as an xarray Dataset (C_D dimensionless, altitude km, sigma_a dimensionless)."""
     altitudes = np.linspace(200.0, 500.0, 4 if quick else 31)
     accommodations = np.linspace(0.8, 1.0, 3 if quick else 11)
-    _, _, weights = _grid(quick)
-    mean, low, high = [], [], []
-    for activity in ACTIVITY_PRESETS.values():
-        cd = _sphere_cd_on_grid(altitudes, activity, [ACCOMMODATION_A], quick)[:, 0]
-        mean.append(np.sum(cd * weights, axis=(-2, -1)))
-        low.append(cd.min(axis=(-2, -1)))
-        high.append(cd.max(axis=(-2, -1)))
-    cd_b = _sphere_cd_on_grid(ALTITUDES_B_KM, ACTIVITY_PRESETS[ACTIVITY_B], accommodations, quick)
+    along = [[_sphere_cd_along_orbit(h, activity, [ACCOMMODATION_A], quick)[0] for h in altitudes]
+             for activity in ACTIVITY_PRESETS.values()]
+    mean, low, high = (np.array([[reduce(cd) for cd in row] for row in along]) for reduce in (np.mean, np.min, np.max))
+    cd_b = np.array([_sphere_cd_along_orbit(h, ACTIVITY_PRESETS[ACTIVITY_B], accommodations, quick).mean(axis=-1)
+                     for h in ALTITUDES_B_KM])
     dims_a = ("activity", "altitude")
     coefficient = {"units": "1", "long_name": "sphere drag coefficient, A_ref = pi R^2"}
     return xr.Dataset(
         {
-            "cd_vs_altitude": (dims_a, np.array(mean), {**coefficient, "description": "grid-mean C_D, (a)"}),
-            "cd_vs_altitude_min": (dims_a, np.array(low), {**coefficient, "description": "grid minimum, (a)"}),
-            "cd_vs_altitude_max": (dims_a, np.array(high), {**coefficient, "description": "grid maximum, (a)"}),
-            "cd_vs_accommodation": (("altitude_b", "accommodation"), np.sum(cd_b * weights, axis=(-2, -1)),
-                                    {**coefficient, "description": f"grid-mean C_D, {ACTIVITY_B} activity, (b)"}),
+            "cd_vs_altitude": (dims_a, mean, {**coefficient, "description": "orbit-mean C_D, (a)"}),
+            "cd_vs_altitude_min": (dims_a, low, {**coefficient, "description": "orbit minimum, (a)"}),
+            "cd_vs_altitude_max": (dims_a, high, {**coefficient, "description": "orbit maximum, (a)"}),
+            "cd_vs_accommodation": (("altitude_b", "accommodation"), cd_b,
+                                    {**coefficient, "description": f"orbit-mean C_D, {ACTIVITY_B} activity, (b)"}),
             "f107": ("activity", [a.f107 for a in ACTIVITY_PRESETS.values()], {"units": "sfu"}),
             "ap": ("activity", [a.ap for a in ACTIVITY_PRESETS.values()], {"units": "1"}),
         },
         coords={
             "activity": ("activity", list(ACTIVITY_PRESETS), {"long_name": "solar activity preset"}),
-            "altitude": ("altitude", altitudes, {"units": "km", "long_name": "geodetic altitude"}),
-            "altitude_b": ("altitude_b", np.array(ALTITUDES_B_KM), {"units": "km", "long_name": "geodetic altitude"}),
+            "altitude": ("altitude", altitudes, {"units": "km", "long_name": "circular-orbit altitude a - R_E"}),
+            "altitude_b": ("altitude_b", np.array(ALTITUDES_B_KM),
+                           {"units": "km", "long_name": "circular-orbit altitude a - R_E"}),
             "accommodation": ("accommodation", accommodations,
                               {"units": "1", "long_name": "energy accommodation coefficient sigma_a"}),
         },
         attrs={
             "title": "Fig. 4: Sentman sphere drag coefficient",
-            "atmosphere": f"NRLMSISE-00 at {EPOCH} UTC, cos(latitude)-weighted mean over a global lat/lon grid",
-            "speed": "circular orbital speed sqrt(GM/(R_E + h))",
+            "orbit": f"circular sun-synchronous, LTAN {LTAN_H} h, epoch {EPOCH} UTC at the ascending node",
+            "averaging": "time mean over one nodal period (10 s samples; quick: 60 s)",
+            "atmosphere": "NRLMSISE-00",
+            "speed": "|v_rel| relative to the co-rotating atmosphere",
             "wall_temperature_K": WALL_TEMPERATURE_K,
             "accommodation_panel_a": ACCOMMODATION_A,
             "reemission_law": "koppenwallner (Eq. 28)",
@@ -99,8 +88,8 @@ def _plot(data: xr.Dataset, path: Path) -> None:
         line, = panel_a.plot(data.altitude, data.cd_vs_altitude.sel(activity=activity), label=f"{activity} activity")
         panel_a.fill_between(data.altitude, data.cd_vs_altitude_min.sel(activity=activity),
                              data.cd_vs_altitude_max.sel(activity=activity), color=line.get_color(), alpha=0.2)
-    panel_a.set(xlabel="altitude h (km)", ylabel="sphere drag coefficient C_D (-)",
-                title=f"(a) σ_a = {data.attrs['accommodation_panel_a']}, T_w = 300 K (bands: range over the globe)")
+    panel_a.set(xlabel="orbit altitude h = a − R_E (km)", ylabel="sphere drag coefficient C_D (-)",
+                title=f"(a) σ_a = {data.attrs['accommodation_panel_a']}, T_w = 300 K (bands: range along the orbit)")
     for altitude in data.altitude_b.values:
         panel_b.plot(data.accommodation, data.cd_vs_accommodation.sel(altitude_b=altitude), marker="o",
                      markersize=3, label=f"h = {altitude:.0f} km")
