@@ -14,7 +14,7 @@ import numpy as np
 def _describe(name: str, array: np.ndarray, bad: np.ndarray) -> str:
     index = tuple(int(i) for i in np.argwhere(bad)[0])
     where = f"{name}[{', '.join(map(str, index))}]" if array.ndim else name
-    return f"{where} = {array[index]!r}"
+    return f"{where} = {float(array[index])!r}"
 
 
 def finite_array(name: str, value, unit: str = "") -> np.ndarray:

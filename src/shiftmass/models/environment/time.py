@@ -12,6 +12,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from shiftmass.models.environment.checks import finite_array
+
 TT_MINUS_UTC_S = 69.184
 """TT − UTC (s) assumed for every date (37 s leap seconds + 32.184 s)."""
 
@@ -45,10 +47,7 @@ def utc(value, name: str = "time_utc") -> np.ndarray:
 
 def after(epoch: np.datetime64, seconds, name: str = "seconds") -> np.ndarray:
     """UTC instants ``epoch + seconds`` (``seconds`` finite, float s) as ``datetime64[ns]``."""
-    offsets = np.asarray(seconds, dtype=np.float64)
-    bad = ~np.isfinite(offsets)
-    if bad.any():
-        raise ValueError(f"{name} = {offsets[bad].ravel()[0]!r}: times must be finite")
+    offsets = finite_array(name, seconds, "s")
     return utc(epoch, "epoch") + np.rint(offsets * NS_PER_S).astype("timedelta64[ns]")
 
 
