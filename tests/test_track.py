@@ -101,6 +101,19 @@ def test_bad_track_input(orbit, arguments, message):
         environment_track(orbit, **values)
 
 
+def test_missing_hwm14_files_stop_the_wind_track_only(orbit, tmp_path, monkeypatch):
+    """Without the coefficient files an HWM14 track stops with install instructions; co-rotation still works."""
+    monkeypatch.setenv("SHIFTMASS_DATA_DIR", str(tmp_path))
+    with pytest.raises(FileNotFoundError, match="shiftmass data install hwm14"):
+        environment_track(orbit, 600.0, wind="hwm14")
+    assert environment_track(orbit, 600.0, wind="corotation").samples.density.size == 61
+
+
+def test_orbit_above_the_atmosphere_model_is_rejected():
+    with pytest.raises(ValueError, match=r"alt_m\[0\] = 1100000\.0+\d*: allowed range is \[0, 1e\+06\] m"):
+        environment_track(sun_synchronous_orbit(1100e3, 10.5, EPOCH), 600.0, wind="corotation")
+
+
 def test_interpolant_rejects_times_outside_the_grid(track):
     with pytest.raises(ValueError, match="outside the interpolation grid"):
         track.interpolant()(track.samples.t_s[-1] + 5.0)

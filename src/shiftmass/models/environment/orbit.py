@@ -10,7 +10,7 @@ mean-element rates (e = 0)
 
     dΩ/dt = −(3/2) n J2 (R/a)² cos i,        du/dt = n [1 + (3/2) J2 (R/a)² (4 cos² i − 1)],
 
-n = √(μ/a³). Short-period J2 terms (≈ ±10 km in radius) are left out; ``NumericalOrbit`` has them.
+n = √(μ/a³). Short-period J2 terms (≈ ±7 km in radius at 300 km) are left out; ``NumericalOrbit`` has them.
 Sun-synchronous: dΩ/dt = 2π / 365.2422 d, solved for i. "Altitude" of a circular orbit is a − R_E
 (equatorial radius), so its WGS-84 geodetic height grows by up to 21 km over the poles.
 
@@ -190,8 +190,9 @@ class NumericalOrbit:
 
     Initial state: the position and velocity direction of ``initial`` at its epoch, with the speed set to
     the local circular speed √(r g_r) of the J2 field, so the osculating orbit starts near-circular (the
-    secular model's mean-element speed would start an e ≈ 0.004 ellipse). Its phase slowly departs from
-    the secular solution (≈ 0.3 % of the mean motion is J2 short-period and mean-element bookkeeping).
+    secular model's mean-element speed would start an e ≈ 0.004 ellipse). It is not the osculating
+    equivalent of the secular mean elements, so its along-track phase departs from the secular solution
+    (≈ 18 km after 4 orbits at 300 km).
 
     Drag (optional): a = −½ ρ B |v_rel| v_rel, v_rel = v − ω_E ẑ × r, with ballistic coefficient
     B = C_D A / m (m²/kg) and ``density(t_s, r_eci) -> kg/m³``.

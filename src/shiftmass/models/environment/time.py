@@ -51,12 +51,6 @@ def after(epoch: np.datetime64, seconds, name: str = "seconds") -> np.ndarray:
     return utc(epoch, "epoch") + np.rint(offsets * NS_PER_S).astype("timedelta64[ns]")
 
 
-def seconds_since(epoch: np.datetime64, times) -> np.ndarray:
-    """Seconds (float64) from ``epoch`` to ``times``."""
-    delta = utc(times) - utc(epoch, "epoch")
-    return delta.astype(np.int64) / NS_PER_S
-
-
 def day_of_year(times) -> np.ndarray:
     """Day of the year, 1 on January 1st (int64)."""
     t = utc(times)

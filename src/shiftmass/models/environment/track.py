@@ -29,6 +29,7 @@ from shiftmass.models.environment.frames import (
 from shiftmass.models.environment.geomagnetic import igrf_eci
 from shiftmass.models.environment.orbit import CircularOrbit, NumericalOrbit, sun_synchronous_orbit
 from shiftmass.models.environment.sun import shadow_margin, sun_position_eci
+from shiftmass.models.environment.time import after
 from shiftmass.models.environment.winds import WIND_MODELS, atmosphere_velocity_eci
 
 MAX_STEP_S = 10.0
@@ -93,7 +94,7 @@ class EnvironmentSamples:
     @property
     def times(self) -> np.ndarray:
         """UTC instants (``datetime64[ns]``)."""
-        return self.epoch + np.rint(self.t_s * 1e9).astype("timedelta64[ns]")
+        return after(self.epoch, self.t_s)
 
 
 def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str = "hwm14",
