@@ -51,6 +51,27 @@ def test_corotation_sideslip_matches_closed_form(altitude_km):
     assert psi[0] < 0.0
 
 
+def test_closed_form_is_exact_with_osculating_elements():
+    """With j = −h/|h|, ψ_flow = atan(−ω r sin i cos u / (v − ω r cos i)) holds exactly when i and u are the
+    osculating inclination and argument of latitude about the rotation axis (the mean-element version above
+    differs by the node-drift velocity Ω̇ ẑ × r, ≈ 1e-4°)."""
+    orbit = sun_synchronous_orbit(300e3, 10.5, EPOCH)
+    t = np.linspace(0.0, orbit.period, 97)
+    r, v = orbit.state_eci(t)
+    omega = earth_angular_velocity_eci(orbit.times(t))
+    pole = omega / np.linalg.norm(omega, axis=1, keepdims=True)
+    h = np.cross(r, v)
+    inclination = np.arccos(np.sum(pole * h, axis=1) / np.linalg.norm(h, axis=1))
+    node = np.cross(pole, h)
+    node /= np.linalg.norm(node, axis=1, keepdims=True)
+    r_hat = r / np.linalg.norm(r, axis=1, keepdims=True)
+    u = np.arctan2(np.sum(np.cross(node, r_hat) * h, axis=1) / np.linalg.norm(h, axis=1), np.sum(node * r_hat, axis=1))
+    w_r = OMEGA_EARTH * np.linalg.norm(r, axis=1)
+    beta = np.arctan(-w_r * np.sin(inclination) * np.cos(u) / (np.linalg.norm(v, axis=1) - w_r * np.cos(inclination)))
+    _, _, psi = flow_angles(relative_velocity_orbit(r, v, corotation_velocity_eci(r, omega)))
+    np.testing.assert_allclose(psi, beta, atol=1e-12)
+
+
 def test_track_path_gives_the_same_corotation_sideslip():
     orbit = sun_synchronous_orbit(300e3, 10.5, EPOCH)
     t = np.linspace(0.0, orbit.period, 60)

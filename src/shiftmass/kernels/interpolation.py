@@ -22,7 +22,7 @@ GRID_TOLERANCE = 1e-9
 
 @njit(cache=True, error_model="numpy")
 def cubic_spline_coefficients(values, step):
-    """Not-a-knot cubic-spline coefficients (n − 1, channels, 4) of ``values`` (n ≥ 4, channels) at spacing ``step``."""
+    """Not-a-knot cubic-spline coefficients (n − 1, channels, 4) of ``values`` (n ≥ 4, channels), spacing ``step``."""
     n, channels = values.shape
     if n < 4:
         raise ValueError("cubic_spline_coefficients needs at least 4 samples")
