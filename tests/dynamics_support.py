@@ -1,4 +1,4 @@
-"""Shared test support for the dynamics tests: random valid systems, prescribed mass motion, and a second,
+"""Shared test support for the dynamics tests: random valid systems and a second,
 independent formulation of the rotational dynamics written here (not in the package).
 
 Second formulation: Euler's equation about the *system* CoM in the rotating body frame,
@@ -11,9 +11,6 @@ the system CoM and h_rel the angular momentum of the relative motion; its B0-fra
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
-
-from shiftmass.kernels import multibody
 
 
 def skew(v):
@@ -69,40 +66,3 @@ def second_formulation(I0, M0, m, In, r, v, a, wrel, wdrel, omega, tau, force):
     H_cm = A @ omega + h_rel
     tau_cm = tau - np.cross(S / total, force)
     return np.linalg.solve(A, tau_cm - np.cross(omega, H_cm) - A_dot @ omega - h_rel_dot)
-
-
-@njit(cache=True)
-def propagate_sinusoidal(y0, h, n_steps, amplitude, frequency, phase, I0, M0, m, axis, home, In, sample_every):
-    """RK4 with prescribed travels s_n(t) = A_n sin(Ω_n t + φ_n); returns the state and H_cm (inertial) every
-    ``sample_every`` steps (rows: samples)."""
-    n_masses = m.shape[0]
-    size = y0.shape[0]
-    y = y0.copy()
-    work = np.zeros((5, size))
-    rva = np.zeros((3, n_masses, 3))
-    zeros = np.zeros((n_masses, 3))
-    acc0 = np.zeros(n_masses)
-    acc_mid = np.zeros(n_masses)
-    acc1 = np.zeros(n_masses)
-    no_load = np.zeros(3)
-    n_samples = n_steps // sample_every + 1
-    momentum = np.zeros((n_samples, 3))
-    multibody.slider_angular_momentum(y, I0, M0, m, axis, home, In, rva, momentum[0])
-    for step in range(n_steps):
-        t = step * h
-        for n in range(n_masses):
-            w2 = -amplitude[n] * frequency[n] ** 2
-            acc0[n] = w2 * np.sin(frequency[n] * t + phase[n])
-            acc_mid[n] = w2 * np.sin(frequency[n] * (t + 0.5 * h) + phase[n])
-            acc1[n] = w2 * np.sin(frequency[n] * (t + h) + phase[n])
-        multibody.slider_rk4_step(h, y, acc0, acc_mid, acc1, no_load, no_load, I0, M0, m, axis, home, In,
-                                  work, rva, zeros, y)
-        if (step + 1) % sample_every == 0:
-            multibody.slider_angular_momentum(y, I0, M0, m, axis, home, In, rva,
-                                              momentum[(step + 1) // sample_every])
-    return y, momentum
-
-
-def sinusoidal_initial_state(q, omega, amplitude, frequency, phase):
-    """State at t = 0 consistent with s_n(t) = A_n sin(Ω_n t + φ_n)."""
-    return np.concatenate([q, omega, amplitude * np.sin(phase), amplitude * frequency * np.cos(phase)])

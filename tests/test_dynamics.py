@@ -8,15 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dynamics_support import (
-    propagate_sinusoidal,
-    random_inertia,
-    second_formulation,
-    sinusoidal_initial_state,
-    skew_square,
-)
+from dynamics_support import random_inertia, second_formulation, skew_square
 from shiftmass.kernels import multibody
-from shiftmass.models.mass import MassSystem, ShiftingMass, SphereHost
+from shiftmass.kernels.prescribed import propagate_sinusoidal, sinusoidal_initial_state
+from shiftmass.models.mass import MassSystem, RigidHost, ShiftingMass, SphereHost
 
 
 def three_mass_system():
@@ -92,10 +87,14 @@ def random_state(rng, n_masses=3, with_inertia=True):
     return I0, M0, m, In, r, v, a, wrel, wdrel, omega, tau, force
 
 
+def pack(I0, M0, m, In, r, v, a, wrel, wdrel, omega, tau, force):
+    """Arguments of the kernel from the separate quantities."""
+    return (I0, M0, m, In, np.ascontiguousarray(np.stack([r, v, a])), np.ascontiguousarray(np.stack([wrel, wdrel])),
+            omega[0], omega[1], omega[2], tau, force)
+
+
 def kernel_omega_dot(*args):
-    out = np.zeros(3)
-    multibody.angular_acceleration(*args, out)
-    return out
+    return np.array(multibody.angular_acceleration(*pack(*args)))
 
 
 def test_second_formulation_agrees_at_1000_random_states():
@@ -123,8 +122,7 @@ def test_compiled_kernel_matches_plain_python_path():
     for _ in range(20):
         args = random_state(rng)
         compiled = kernel_omega_dot(*args)
-        plain = np.zeros(3)
-        multibody.angular_acceleration.py_func(*args, plain)
+        plain = np.array(multibody.angular_acceleration.py_func(*pack(*args)))
         np.testing.assert_allclose(compiled, plain, rtol=1e-13, atol=1e-18)
 
 
@@ -168,7 +166,6 @@ def test_frozen_masses_precess_like_axisymmetric_rigid_body():
     with Ia, It the composite inertia about the system CoM."""
     host = SphereHost(density=500.0, radius=0.1, kappa=0.1, d_mp=0.0)
     It_host = host.inertia[0, 0]
-    from shiftmass.models.mass import RigidHost
     rigid = RigidHost(host.mass, np.diag([It_host, It_host, 1.4 * It_host]))
     masses = [ShiftingMass(0.05, [0, 0, 1], [0, 0, 0.04], name="a"), ShiftingMass(0.08, [0, 0, 1], [0, 0, -0.02], name="b")]
     system = MassSystem(rigid, masses)

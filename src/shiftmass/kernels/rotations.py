@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, error_model="numpy")
 def quat_multiply(a, b, out):
     """Hamilton product ``out = a ⊗ b`` of scalar-first quaternions."""
     a0, a1, a2, a3 = a[0], a[1], a[2], a[3]
@@ -28,7 +28,7 @@ def quat_multiply(a, b, out):
     out[3] = a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def quat_to_dcm(q, out):
     """Direction-cosine matrix ``R_AB`` of the unit quaternion ``q_AB`` (3×3 into ``out``)."""
     q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
@@ -43,7 +43,7 @@ def quat_to_dcm(q, out):
     out[2, 2] = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
 def quat_rotate_xyz(q, x, y, z):
     """Components in A of the B-vector (x, y, z), for ``q = q_AB``; returns a 3-tuple (no allocation)."""
     q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
@@ -58,20 +58,20 @@ def quat_rotate_xyz(q, x, y, z):
     )
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def quat_rotate(q, v, out):
     """``out = R(q) v``: components in A of a vector given in B, for ``q = q_AB``."""
     out[0], out[1], out[2] = quat_rotate_xyz(q, v[0], v[1], v[2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def quat_rotate_inverse(q, v, out):
     """``out = R(q)ᵀ v``: components in B of a vector given in A, for ``q = q_AB``."""
     conj = (q[0], -q[1], -q[2], -q[3])
     out[0], out[1], out[2] = quat_rotate_xyz(conj, v[0], v[1], v[2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dcm_to_quat(R, out):
     """Unit quaternion ``q_AB`` (scalar part ≥ 0) of the direction-cosine matrix ``R_AB`` (Shepperd)."""
     trace = R[0, 0] + R[1, 1] + R[2, 2]
@@ -104,7 +104,7 @@ def dcm_to_quat(R, out):
             out[i] = -out[i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def euler321_from_dcm(R, out):
     """Roll φ, pitch θ, yaw ψ (rad) of B relative to A from ``R_AB = R_z(ψ) R_y(θ) R_x(φ)``."""
     sin_pitch = -R[2, 0]
@@ -117,7 +117,7 @@ def euler321_from_dcm(R, out):
     out[2] = math.atan2(R[1, 0], R[0, 0])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def dcm_from_euler321(roll, pitch, yaw, out):
     """``R_AB = R_z(yaw) R_y(pitch) R_x(roll)`` (angles in rad) into ``out``."""
     cf, sf = math.cos(roll), math.sin(roll)
@@ -134,18 +134,24 @@ def dcm_from_euler321(roll, pitch, yaw, out):
     out[2, 2] = ct * cf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy", inline="always")
+def quat_rates(q0, q1, q2, q3, w0, w1, w2):
+    """Attitude kinematics ``q̇_IB = ½ q_IB ⊗ [0, ω]`` (ω in body components, rad/s) as a 4-tuple."""
+    return (
+        -0.5 * (q1 * w0 + q2 * w1 + q3 * w2),
+        0.5 * (q0 * w0 + q2 * w2 - q3 * w1),
+        0.5 * (q0 * w1 + q3 * w0 - q1 * w2),
+        0.5 * (q0 * w2 + q1 * w1 - q2 * w0),
+    )
+
+
+@njit(cache=True, error_model="numpy")
 def quat_kinematics(q, omega, out):
-    """Attitude kinematics ``q̇_IB = ½ q_IB ⊗ [0, ω]`` with ω in body components (rad/s)."""
-    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
-    w0, w1, w2 = omega[0], omega[1], omega[2]
-    out[0] = -0.5 * (q1 * w0 + q2 * w1 + q3 * w2)
-    out[1] = 0.5 * (q0 * w0 + q2 * w2 - q3 * w1)
-    out[2] = 0.5 * (q0 * w1 + q3 * w0 - q1 * w2)
-    out[3] = 0.5 * (q0 * w2 + q1 * w1 - q2 * w0)
+    """Attitude kinematics ``q̇_IB = ½ q_IB ⊗ [0, ω]`` into ``out`` (4,)."""
+    out[0], out[1], out[2], out[3] = quat_rates(q[0], q[1], q[2], q[3], omega[0], omega[1], omega[2])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def euler321_relative(q_ib, r_io, out):
     """Roll, pitch, yaw (rad) of the body relative to a reference frame O, for a stack of samples.
 
