@@ -11,7 +11,7 @@ from shiftmass.cli.main import main
 
 
 def _open(path):
-    return xr.open_dataset(path, engine="scipy")
+    return xr.open_dataset(path, engine="h5netcdf")
 
 
 def test_fig2_density(tmp_path):

@@ -67,8 +67,8 @@ def test_xarray_export(tmp_path, track):
     assert dataset.b_eci.dims == ("time", "xyz")
     assert dataset.attrs["wind"] == "hwm14" and dataset.attrs["f107"] == 140.0
     path = tmp_path / "track.nc"
-    dataset.to_netcdf(path, engine="scipy")
-    with xr.open_dataset(path, engine="scipy") as loaded:
+    dataset.to_netcdf(path, engine="h5netcdf")
+    with xr.open_dataset(path, engine="h5netcdf") as loaded:
         np.testing.assert_allclose(loaded.density.values, track.samples.density)
 
 

@@ -16,16 +16,11 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
+from shiftmass.analyses.common import ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, write_dataset
 from shiftmass.models.environment.activity import solar_activity
 from shiftmass.models.environment.orbit import sun_synchronous_orbit
 from shiftmass.models.environment.track import evaluate_environment
 
-EPOCH = np.datetime64("2024-06-21T00:00:00", "ns")
-LTAN_H = 10.5
-ACTIVITY = "moderate"
-ALTITUDES_KM = (250.0, 300.0, 350.0, 400.0, 450.0)
-NETCDF_ENGINE = "scipy"
-"""netCDF-3 writer: the shared environment has h5netcdf but not h5py, without which h5netcdf cannot write."""
 
 
 def orbit_phase_grid(quick: bool) -> np.ndarray:
@@ -91,6 +86,6 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     data = compute(quick)
     netcdf = out_dir / "fig2_density.nc"
     png = out_dir / "fig2_density.png"
-    data.to_netcdf(netcdf, engine=NETCDF_ENGINE)
+    write_dataset(data, netcdf)
     _plot(data, png)
     return [png, netcdf]

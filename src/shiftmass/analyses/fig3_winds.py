@@ -16,7 +16,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.fig2_density import ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, NETCDF_ENGINE
+from shiftmass.analyses.common import ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, write_dataset
 from shiftmass.models.environment.activity import solar_activity
 from shiftmass.models.environment.hwm14 import hwm14
 from shiftmass.models.environment.orbit import sun_synchronous_orbit
@@ -123,7 +123,7 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     for name, data, plot in (("fig3a_winds", compute_wind_map(quick), _plot_map),
                              ("fig3b_sideslip", compute_sideslip(quick), _plot_sideslip)):
         netcdf, png = out_dir / f"{name}.nc", out_dir / f"{name}.png"
-        data.to_netcdf(netcdf, engine=NETCDF_ENGINE)
+        write_dataset(data, netcdf)
         plot(data, png)
         written += [png, netcdf]
     return written

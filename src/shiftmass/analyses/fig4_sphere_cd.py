@@ -18,7 +18,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from shiftmass import aero
-from shiftmass.analyses.fig2_density import EPOCH, LTAN_H, NETCDF_ENGINE
+from shiftmass.analyses.common import EPOCH, LTAN_H, write_dataset
 from shiftmass.models.environment.activity import ACTIVITY_PRESETS
 from shiftmass.models.environment.orbit import sun_synchronous_orbit
 from shiftmass.models.environment.track import evaluate_environment
@@ -108,6 +108,6 @@ def run(out_dir: Path, quick: bool = False) -> list[Path]:
     data = compute(quick)
     netcdf = out_dir / "fig4_sphere_cd.nc"
     png = out_dir / "fig4_sphere_cd.png"
-    data.to_netcdf(netcdf, engine=NETCDF_ENGINE)
+    write_dataset(data, netcdf)
     _plot(data, png)
     return [png, netcdf]

@@ -1,0 +1,27 @@
+"""Conditions shared by the paper's figure analyses, and how their data are written.
+
+The paper states a 10:30 LTAN circular sun-synchronous orbit in moderate solar activity but no epoch;
+we use the June solstice 2024 (also the season of its Fig. 3a).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+EPOCH = np.datetime64("2024-06-21T00:00:00", "ns")
+LTAN_H = 10.5
+ACTIVITY = "moderate"
+ALTITUDES_KM = (250.0, 300.0, 350.0, 400.0, 450.0)
+NETCDF_ENGINE = "h5netcdf"
+"""netCDF-4 (HDF5) through h5netcdf/h5py."""
+
+
+def write_dataset(data: xr.Dataset, path: Path) -> Path:
+    """Write ``data`` as netCDF-4 to ``path`` (parents created) and return the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    data.to_netcdf(path, engine=NETCDF_ENGINE)
+    return path
