@@ -1,0 +1,42 @@
+"""Mass driver: a discrete PID position servo per shifting mass with speed and acceleration limits and
+braking before the travel ends (paper, "Shifting mass driver": limits R/10 m/s² and R m/s for the sphere).
+
+Each update sets the acceleration held until the next one:
+``a = ω² (s_ref − s) + k_i ∫(s_ref − s) dt − 2 ζ ω ṡ``, clipped to ±a_max, reduced so that |ṡ| stays
+≤ v_max over the update interval, and replaced by full braking when the stopping distance ṡ²/(2 a_max)
+reaches the remaining travel. Parameters ``p = (omega, damping, integral_gain, a_max, v_max, s_min,
+s_max, first)`` with ``first`` the index of s_1 in the plant state (travels then rates follow);
+``state`` (N,) holds the error integrals. The other actuator commands are passed through.
+"""
+
+from __future__ import annotations
+
+from numba import njit
+
+
+@njit(cache=True, error_model="numpy")
+def step(h, y, command, p, state, u):
+    """Update the held input ``u = [s̈ (N), τ_act (3)]`` from the command ``[s_ref (N), τ_act (3)]``."""
+    omega, damping, integral_gain, a_max, v_max, s_min, s_max, first = p
+    n_masses = s_min.shape[0]
+    for n in range(n_masses):
+        s = y[first + n]
+        v = y[first + n_masses + n]
+        error = command[n] - s
+        state[n] += error * h
+        a = omega * omega * error + integral_gain * state[n] - 2.0 * damping * omega * v
+        a = min(max(a, -a_max), a_max)
+        v_next = v + a * h
+        if v_next > v_max:
+            a = (v_max - v) / h
+        elif v_next < -v_max:
+            a = (-v_max - v) / h
+        a = min(max(a, -a_max), a_max)
+        stopping = v * v / (2.0 * a_max)
+        if v > 0.0 and stopping >= s_max[n] - s:
+            a = -a_max
+        elif v < 0.0 and stopping >= s - s_min[n]:
+            a = a_max
+        u[n] = a
+    for c in range(3):
+        u[n_masses + c] = command[n_masses + c]

@@ -1,0 +1,95 @@
+"""Plant: rigid host carrying N masses sliding along fixed body axes, under the aerodynamic force of the
+truth environment (paper Eqs. 17, 29, 32) and an optional ideal torque actuator.
+
+State ``y = [q_IB (4), ω (3), s (N), ṡ (N)]`` (the slider state of ``kernels/multibody.py``); input
+``u = [s̈ (N), τ_act (3)]``. Truth channels ``env = [F_x, F_y, F_z]``: the aerodynamic force on the
+spacecraft in inertial axes (N), precomputed on the track grid from density, relative flow and the truth
+drag coefficient. The force acts through the centre of pressure; for a sphere any point of the flow axis
+through the sphere centre gives the same torque (Eq. 32), so the torque about the host CoM is
+``centre × F_B``. Navigation channels ``nav = [r (3), v (3)]`` (ECI, m and m/s).
+
+Parameters ``p = (I0, M0, m, axis, home, In, centre, s_min, s_max, omega_max, rva, spin, tau, force, r_ib,
+r_ob)`` — built by ``simulation/plants.py``; the last six are scratch arrays.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from shiftmass.kernels.multibody import normalize_quaternion, slider_derivative
+from shiftmass.kernels.rotations import euler321_from_dcm, quat_rotate_xyz, quat_to_dcm
+
+TRAVEL_TOLERANCE = 0.01
+"""Allowed overshoot of a travel limit, as a fraction of the travel range, before the sample is flagged."""
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _body_force(y, env):
+    """Truth aerodynamic force in body axes: R(q_IB)ᵀ F_I."""
+    return quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[0], env[1], env[2])
+
+
+@njit(cache=True, error_model="numpy")
+def derivative(t, y, u, env, p, dy):
+    """ẏ with the aerodynamic force and torque about the host CoM plus the ideal actuator torque."""
+    I0, M0, m, axis, home, In, centre = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    rva, spin, tau, force = p[10], p[11], p[12], p[13]
+    n_masses = m.shape[0]
+    fx, fy, fz = _body_force(y, env)
+    force[0], force[1], force[2] = fx, fy, fz
+    tau[0] = centre[1] * fz - centre[2] * fy + u[n_masses]  # Eq. (32) + actuator
+    tau[1] = centre[2] * fx - centre[0] * fz + u[n_masses + 1]
+    tau[2] = centre[0] * fy - centre[1] * fx + u[n_masses + 2]
+    slider_derivative(y, u, tau, force, I0, M0, m, axis, home, In, rva, spin, dy)
+
+
+@njit(cache=True, error_model="numpy")
+def post_step(y, p):
+    """Renormalise q; flag rates above ``omega_max`` or travel beyond the limits (by > 1 % of the range)."""
+    m, s_min, s_max, omega_max = p[2], p[7], p[8], p[9]
+    normalize_quaternion(y)
+    if y[4] * y[4] + y[5] * y[5] + y[6] * y[6] > omega_max * omega_max:
+        return 2
+    for n in range(m.shape[0]):
+        margin = TRAVEL_TOLERANCE * (s_max[n] - s_min[n])
+        if y[7 + n] < s_min[n] - margin or y[7 + n] > s_max[n] + margin:
+            return 2
+    return 0
+
+
+@njit(cache=True, error_model="numpy")
+def record(t, y, u, env, nav, p, row):
+    """Output row: Euler 3-2-1 of B0 relative to the orbit frame (3, rad), ω (3, rad/s), s (N, m), ṡ (N, m/s),
+    actuator torque (3, N·m), aerodynamic torque about the host CoM (3, N·m)."""
+    m, centre, r_ib, r_ob = p[2], p[6], p[14], p[15]
+    n_masses = m.shape[0]
+    # orbit frame from the navigation state: i = v/|v|, j = −h/|h|, k = i × j (docs/conventions.md)
+    vx, vy, vz = nav[3], nav[4], nav[5]
+    hx = nav[1] * vz - nav[2] * vy
+    hy = nav[2] * vx - nav[0] * vz
+    hz = nav[0] * vy - nav[1] * vx
+    vn = math.sqrt(vx * vx + vy * vy + vz * vz)
+    hn = math.sqrt(hx * hx + hy * hy + hz * hz)
+    ix, iy, iz = vx / vn, vy / vn, vz / vn
+    jx, jy, jz = -hx / hn, -hy / hn, -hz / hn
+    kx, ky, kz = iy * jz - iz * jy, iz * jx - ix * jz, ix * jy - iy * jx
+    quat_to_dcm(y, r_ib)
+    for c in range(3):  # R_OB = R_IOᵀ R_IB
+        r_ob[0, c] = ix * r_ib[0, c] + iy * r_ib[1, c] + iz * r_ib[2, c]
+        r_ob[1, c] = jx * r_ib[0, c] + jy * r_ib[1, c] + jz * r_ib[2, c]
+        r_ob[2, c] = kx * r_ib[0, c] + ky * r_ib[1, c] + kz * r_ib[2, c]
+    euler321_from_dcm(r_ob, row)  # row[0:3] = roll, pitch, yaw
+    for c in range(3):
+        row[3 + c] = y[4 + c]
+    for n in range(n_masses):
+        row[6 + n] = y[7 + n]
+        row[6 + n_masses + n] = y[7 + n_masses + n]
+    base = 6 + 2 * n_masses
+    for c in range(3):
+        row[base + c] = u[n_masses + c]
+    fx, fy, fz = _body_force(y, env)
+    row[base + 3] = centre[1] * fz - centre[2] * fy
+    row[base + 4] = centre[2] * fx - centre[0] * fz
+    row[base + 5] = centre[0] * fy - centre[1] * fx

@@ -1,0 +1,67 @@
+"""Quaternion feedback with partial feedback linearisation (paper Eqs. 43–46) for shifting masses plus an
+optional ideal roll actuator; kernel in ``kernels/plugins/quaternion_feedback.py``."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from shiftmass.kernels.plugins import quaternion_feedback as kernel
+from shiftmass.models import validation as check
+from shiftmass.models.mass import MassSystem
+
+
+def gains_from_bandwidth(closed_loop_frequency: float, damping: float) -> tuple[float, float]:
+    """Eq. (44): k_p = 2 ω_cl², k_d = 2 ξ ω_cl (ω_cl in rad/s)."""
+    return 2.0 * closed_loop_frequency**2, 2.0 * damping * closed_loop_frequency
+
+
+def aerodynamic_natural_frequency(drag: float, d_p: float, inertia: float) -> float:
+    """ω_n = √(|D d_p| / I) (rad/s): the aerodynamic stiffness D d_p of Eq. (41) (masses at home) over the
+    transverse inertia; |·| so that an unstable configuration (d_p < 0) gets the same time scale."""
+    return math.sqrt(abs(drag * d_p) / inertia)
+
+
+@dataclass(frozen=True)
+class QuaternionFeedback:
+    """Controller parameters (SI, body frame B0).
+
+    ``inertia``: the controller's system inertia (kg·m²); ``kp`` (1/s²), ``kd`` (1/s); ``centre``: sphere
+    centre (torque-wise CoP) in B0 (m); ``drag_scale`` = ½ ρ̂ Ĉ_D A_ref (kg/m); ``roll_limit``: ideal roll
+    actuator torque limit (N·m; 0 = no roll actuator).
+    """
+
+    system: MassSystem
+    kp: float
+    kd: float
+    centre: np.ndarray
+    drag_scale: float
+    roll_limit: float
+
+    def __post_init__(self):
+        check.positive("controller.kp", self.kp, "1/s²")
+        check.positive("controller.kd", self.kd, "1/s")
+        check.positive("controller.drag_scale", self.drag_scale, "kg/m")
+        if not self.roll_limit >= 0.0:
+            raise ValueError(f"controller.roll_limit = {self.roll_limit!r}: must be ≥ 0 N·m")
+        object.__setattr__(self, "centre", check.vector3("controller.centre", self.centre))
+
+    kernel = staticmethod(kernel.step)
+
+    def parameters(self) -> tuple:
+        masses = self.system.masses
+        home = np.zeros(len(masses))
+        inertia = self.system.inertia_about_com(home)
+        influence = np.array([mass.mass * mass.axis for mass in masses]).T.reshape(3, len(masses))
+        allocation = np.ascontiguousarray(np.linalg.pinv(influence))
+        home_moment = self.system.first_moment(home)
+        s_min = np.array([mass.s_min for mass in masses], dtype=float)
+        s_max = np.array([mass.s_max for mass in masses], dtype=float)
+        return (np.ascontiguousarray(inertia), float(self.kp), float(self.kd), self.centre.copy(),
+                float(self.drag_scale), float(self.system.total_mass), allocation, home_moment, s_min, s_max,
+                float(self.roll_limit), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4))
+
+    def state(self) -> np.ndarray:
+        return np.zeros(0)

@@ -1,0 +1,50 @@
+"""Spline tracks handed to the closed-loop kernel: the truth channels a plant needs and the navigation
+channels (on-board orbit knowledge), each sampled on the environment grid and splined once."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from shiftmass.kernels.interpolation import cubic_spline_coefficients
+from shiftmass.models.environment.track import EnvironmentSamples
+
+
+@dataclass(frozen=True)
+class SplineTrack:
+    """Cubic-spline coefficients of channels sampled every ``step`` s from ``t0`` (s after the epoch)."""
+
+    coefficients: np.ndarray
+    t0: float
+    step: float
+    exp_mask: np.ndarray
+
+    def as_kernel_tuple(self) -> tuple:
+        return (self.coefficients, float(self.t0), float(self.step), self.exp_mask)
+
+    @property
+    def end(self) -> float:
+        """Last time (s after the epoch) covered by the grid."""
+        return self.t0 + self.step * self.coefficients.shape[0]
+
+
+def spline_track(t_s: np.ndarray, values: np.ndarray) -> SplineTrack:
+    """Spline the columns of ``values`` (n, channels) sampled at the uniform times ``t_s`` (n,)."""
+    t_s = np.asarray(t_s, dtype=float)
+    step = float(t_s[1] - t_s[0])
+    if not np.allclose(np.diff(t_s), step, rtol=1e-9, atol=0.0):
+        raise ValueError("spline_track: the samples must be uniformly spaced in time")
+    values = np.ascontiguousarray(values, dtype=float).reshape(len(t_s), -1)
+    coefficients = cubic_spline_coefficients(values, step)
+    return SplineTrack(coefficients, float(t_s[0]), step, np.zeros(values.shape[1], dtype=np.bool_))
+
+
+def navigation_track(samples: EnvironmentSamples) -> SplineTrack:
+    """On-board orbit knowledge: ECI position (m) and velocity (m/s), channels [r (3), v (3)]."""
+    return spline_track(samples.t_s, np.hstack([samples.r_eci, samples.v_eci]))
+
+
+def relative_flow_eci(samples: EnvironmentSamples) -> np.ndarray:
+    """Spacecraft velocity relative to the local atmosphere (co-rotation and wind), ECI (m/s), (n, 3)."""
+    return samples.v_eci - samples.air_velocity_eci
