@@ -8,11 +8,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shiftmass.kernels.plugins import sphere_plant
+from shiftmass.kernels.plugins import sphere_plant, yaw_plant
 from shiftmass.models import validation as check
 from shiftmass.models.environment.track import EnvironmentSamples
 from shiftmass.models.mass import MassSystem
 from shiftmass.simulation.tracks import SplineTrack, relative_flow_eci, spline_track
+
+
+def aerodynamic_force_eci(samples: EnvironmentSamples, reference_area: float, drag_coefficient) -> np.ndarray:
+    """Truth aerodynamic force F_I = −½ ρ |v_rel| v_rel A_ref C_D (ECI, N), (n, 3) (Eqs. 21, 29);
+    ``drag_coefficient`` a scalar or one value per sample of the grid."""
+    v_rel = relative_flow_eci(samples)
+    speed = np.linalg.norm(v_rel, axis=1, keepdims=True)
+    cd = np.broadcast_to(np.asarray(drag_coefficient, dtype=float), samples.t_s.shape)[:, None]
+    return -0.5 * samples.density[:, None] * speed * v_rel * reference_area * cd
 
 
 @dataclass(frozen=True)
@@ -63,13 +72,8 @@ class SpherePlant:
         return self.n_masses + 3
 
     def truth_track(self, samples: EnvironmentSamples, drag_coefficient) -> SplineTrack:
-        """Truth aerodynamic force F_I = −½ ρ |v_rel| v_rel A_ref C_D (ECI, N) on the environment grid
-        (Eqs. 21, 29); ``drag_coefficient`` scalar or per sample of the grid."""
-        v_rel = relative_flow_eci(samples)
-        speed = np.linalg.norm(v_rel, axis=1, keepdims=True)
-        cd = np.broadcast_to(np.asarray(drag_coefficient, dtype=float), samples.t_s.shape)[:, None]
-        force = -0.5 * samples.density[:, None] * speed * v_rel * self.reference_area * cd
-        return spline_track(samples.t_s, force)
+        """Truth aerodynamic force in ECI (N) on the environment grid."""
+        return spline_track(samples.t_s, aerodynamic_force_eci(samples, self.reference_area, drag_coefficient))
 
     def output_variables(self) -> list[tuple[str, str, int, dict]]:
         """(name, second dimension, width, attrs) of the recorded columns, in row order."""
@@ -82,3 +86,54 @@ class SpherePlant:
             ("actuator_torque", "axis", 3, {"units": "N m", "long_name": "torque of the non-mass actuators, B0"}),
             ("aero_torque", "axis", 3, {"units": "N m", "long_name": "aerodynamic torque about the host CoM, B0"}),
         ]
+
+
+@dataclass(frozen=True)
+class YawPlant:
+    """The 1-DOF yaw plant (Eq. 35) of a spherical host with one mass sliding along j; same output layout as
+    :class:`SpherePlant`. ``rate_max`` (rad/s) bounds the valid envelope."""
+
+    system: MassSystem
+    radius: float
+    rate_max: float = 1.0
+
+    derivative = staticmethod(yaw_plant.derivative)
+    post_step = staticmethod(yaw_plant.post_step)
+    record = staticmethod(yaw_plant.record)
+    first_travel_index = 2
+    output_variables = SpherePlant.output_variables
+    reference_area = SpherePlant.reference_area
+    n_masses = SpherePlant.n_masses
+
+    def __post_init__(self):
+        check.positive("host.radius", self.radius, "m")
+        check.positive("rate_max", self.rate_max, "rad/s")
+        if len(self.system.masses) != 1 or not np.allclose(self.system.masses[0].axis, [0.0, 1.0, 0.0]):
+            raise ValueError("the 1-DOF yaw plant needs exactly one mass with axis [0, 1, 0] (pitch axis j)")
+
+    def parameters(self) -> tuple:
+        mass = self.system.masses[0]
+        return (float(self.system.host.inertia[2, 2]), float(self.system.host.mass), float(mass.mass),
+                float(mass.home[0]), float(mass.home[1]),
+                np.asarray(self.system.host.reference_point, dtype=float).copy(),
+                np.array([mass.s_min]), np.array([mass.s_max]), float(self.rate_max))
+
+    def initial_state(self, psi: float, psi_dot: float) -> np.ndarray:
+        """State with the mass at rest at home."""
+        return np.array([psi, psi_dot, 0.0, 0.0])
+
+    def input_size(self) -> int:
+        return 4
+
+    def truth_track(self, samples: EnvironmentSamples, drag_coefficient) -> SplineTrack:
+        """Truth aerodynamic force in the orbit frame (N) on the environment grid."""
+        force = aerodynamic_force_eci(samples, self.reference_area, drag_coefficient)
+        return spline_track(samples.t_s, np.einsum("nji,nj->ni", orbit_frames(samples), force))
+
+
+def orbit_frames(samples: EnvironmentSamples) -> np.ndarray:
+    """R_IO (n, 3, 3): columns i = v/|v|, j = −h/|h|, k = i × j of the orbit frame in ECI."""
+    i = samples.v_eci / np.linalg.norm(samples.v_eci, axis=1, keepdims=True)
+    h = np.cross(samples.r_eci, samples.v_eci)
+    j = -h / np.linalg.norm(h, axis=1, keepdims=True)
+    return np.stack([i, j, np.cross(i, j)], axis=-1)
