@@ -1,0 +1,177 @@
+"""Where campaign batches run: in this process, in local worker processes, or on a Dask cluster.
+
+Every executor maps a picklable module-level function over argument tuples and yields
+``(position, result)`` pairs in *completion* order; callers that need a deterministic order sort by
+position (the campaign writes each batch under its own number, so order never matters). At most
+``2 × workers`` tasks are in flight, so results waiting to be collected never pile up in memory.
+The function must be pure (its result depends on its arguments only): then a task recomputed after a
+worker dies, or computed by a different executor, gives the same bits.
+"""
+
+from __future__ import annotations
+
+import logging
+import multiprocessing
+import os
+import sys
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+EXECUTORS = ("serial", "processes", "dask")
+DASK_TASK_RETRIES = 2  # re-runs of a task that raised (worker deaths are re-scheduled by Dask itself)
+IN_FLIGHT_PER_WORKER = 2
+
+
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity where the OS reports it)."""
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+def _worker_count(workers: int | None) -> int:
+    if workers is None:
+        return available_cores()
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers = {workers!r}: expected an integer ≥ 1")
+    return workers
+
+
+class SerialExecutor:
+    """Runs every task in this process, in order."""
+
+    name = "serial"
+    workers = 1
+
+    def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
+        for position, args in enumerate(arguments):
+            yield position, function(*args)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+class ProcessExecutor(SerialExecutor):
+    """A pool of ``workers`` local processes (default: all cores) started by forkserver (spawn off Linux).
+
+    Neither start method copies this process's threads or state, so it is safe under a running progress
+    display; each worker imports the package once and keeps its per-scenario set-up between tasks.
+    """
+
+    name = "processes"
+
+    def __init__(self, workers: int | None = None) -> None:
+        self.workers = _worker_count(workers)
+        method = "forkserver" if sys.platform.startswith("linux") else "spawn"
+        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context(method))
+
+    def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
+        queued = enumerate(arguments)
+        pending = {}
+
+        def submit_next() -> None:
+            for position, args in queued:
+                pending[self._pool.submit(function, *args)] = position
+                return
+
+        for _ in range(IN_FLIGHT_PER_WORKER * self.workers):
+            submit_next()
+        try:
+            while pending:
+                done, _ = wait(pending, return_when=FIRST_COMPLETED)
+                for future in sorted(done, key=pending.__getitem__):
+                    position = pending.pop(future)
+                    submit_next()
+                    yield position, future.result()
+        finally:
+            for future in pending:
+                future.cancel()
+
+    def close(self) -> None:
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskExecutor(SerialExecutor):
+    """Tasks on a Dask distributed cluster: an existing one (``scheduler`` address) or a ``LocalCluster``
+    of ``workers`` single-threaded worker processes on the loopback interface, closed with the executor.
+
+    A worker that dies mid-task has its tasks re-scheduled on the others (the LocalCluster's nanny also
+    restarts it); a task that raises is retried :data:`DASK_TASK_RETRIES` times. Workers of an existing
+    cluster need the same shiftmass (and numpy/numba) as this process.
+    """
+
+    name = "dask"
+
+    def __init__(self, workers: int | None = None, scheduler: str | None = None, quiet: bool = False) -> None:
+        from distributed import Client, LocalCluster
+
+        level = logging.ERROR if quiet else logging.WARNING
+        logging.getLogger("distributed").setLevel(level)
+        self._cluster = None
+        if scheduler:
+            if workers is not None:
+                raise ValueError("--workers applies to a cluster started here, not to --scheduler ADDRESS")
+            self._client = Client(scheduler)
+        else:
+            self._cluster = LocalCluster(n_workers=_worker_count(workers), threads_per_worker=1, processes=True,
+                                         host="127.0.0.1", dashboard_address=None, silence_logs=level)
+            self._client = Client(self._cluster)
+        self.workers = max(1, sum(info["nthreads"] for info in self._client.scheduler_info()["workers"].values()))
+
+    @property
+    def client(self):
+        """The ``distributed.Client`` (for inspection and fault-injection tests)."""
+        return self._client
+
+    def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
+        from distributed import as_completed
+
+        queued = enumerate(arguments)
+        positions = {}
+        completed = as_completed()
+
+        def submit_next() -> None:
+            for position, args in queued:
+                future = self._client.submit(function, *args, pure=False, retries=DASK_TASK_RETRIES)
+                positions[future.key] = position
+                completed.add(future)
+                return
+
+        for _ in range(IN_FLIGHT_PER_WORKER * self.workers):
+            submit_next()
+        try:
+            for future in completed:
+                result = future.result()
+                position = positions.pop(future.key)
+                future.release()
+                submit_next()
+                yield position, result
+        finally:
+            completed.clear()
+
+    def close(self) -> None:
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def make_executor(kind: str = "processes", workers: int | None = None, scheduler: str | None = None,
+                  quiet: bool = False) -> SerialExecutor:
+    """The executor named ``kind`` (one of :data:`EXECUTORS`)."""
+    if kind not in EXECUTORS:
+        raise ValueError(f"executor = {kind!r}: expected one of {', '.join(EXECUTORS)}")
+    if scheduler and kind != "dask":
+        raise ValueError(f"--scheduler needs --executor dask (got {kind!r})")
+    if kind == "serial":
+        if workers not in (None, 1):
+            raise ValueError(f"workers = {workers!r}: the serial executor has exactly 1")
+        return SerialExecutor()
+    if kind == "processes":
+        return ProcessExecutor(workers)
+    return DaskExecutor(workers, scheduler, quiet)

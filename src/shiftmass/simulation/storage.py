@@ -1,0 +1,315 @@
+"""Campaign directories: the resolved scenario, a manifest, and results in completed batches.
+
+Layout of a campaign directory::
+
+    scenario.json          the resolved scenario (``Scenario.to_dict()``)
+    campaign.json          identity (format, scenario hash, seed, samples, batch size, metric settings),
+                           package versions, git revision of the code, start and completion times (UTC)
+    batches/batch-000012.nc  one netCDF-4 file per completed batch: samples × time (+ axis, mass) and
+                           the per-sample metrics; batch k holds samples [k·batch_size, (k+1)·batch_size)
+
+Every file is written atomically: to a temporary name in the same folder, flushed to disk (fsync), then
+renamed over the final name (``os.replace``), so a batch is either complete or absent. Temporary files
+left by an interrupted write end in ``.tmp`` and are removed when the campaign is opened again. A lock
+on ``.lock`` (POSIX ``flock``) keeps two runs from writing the same directory at once.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import tempfile
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from importlib import metadata
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+FORMAT_VERSION = 1
+SCENARIO_FILE = "scenario.json"
+MANIFEST_FILE = "campaign.json"
+BATCH_DIR = "batches"
+LOCK_FILE = ".lock"
+TEMP_SUFFIX = ".tmp"
+BATCH_PATTERN = re.compile(r"^batch-(\d{6,})\.nc$")
+VERSIONED_PACKAGES = ("numpy", "numba", "xarray", "pymsis", "shiftmass")
+OWN_NAMES = {SCENARIO_FILE, MANIFEST_FILE, BATCH_DIR, LOCK_FILE}
+
+
+class CampaignMismatchError(ValueError):
+    """The directory holds a campaign of a different scenario or different campaign settings."""
+
+
+class CampaignBusyError(ValueError):
+    """Another process is writing to the campaign directory."""
+
+
+@dataclass(frozen=True)
+class CampaignPlan:
+    """What defines a campaign's results: the scenario (by hash), the sample seed, the number of samples,
+    how they are split into batches, and the stabilisation threshold (rad) of the stored metrics."""
+
+    scenario_hash: str
+    seed: int
+    samples: int
+    batch_size: int
+    stabilisation_threshold: float
+
+    def identity(self) -> dict:
+        return {"format": FORMAT_VERSION, "scenario_hash": self.scenario_hash, "seed": int(self.seed),
+                "samples": int(self.samples), "batch_size": int(self.batch_size),
+                "stabilisation_threshold_rad": float(self.stabilisation_threshold)}
+
+    @property
+    def batch_count(self) -> int:
+        return -(-self.samples // self.batch_size)
+
+    def batch_range(self, number: int) -> tuple[int, int]:
+        """Sample indices [start, stop) of batch ``number``."""
+        start = number * self.batch_size
+        return start, min(start + self.batch_size, self.samples)
+
+
+class CampaignStore:
+    """Reads and writes the files of one campaign directory (see the module docstring)."""
+
+    def __init__(self, root: Path) -> None:
+        self.root = Path(root)
+        self.batch_dir = self.root / BATCH_DIR
+        self._lock = None
+
+    def lock(self) -> None:
+        """Take the exclusive writer lock (:class:`CampaignBusyError` if another process holds it)."""
+        import fcntl
+
+        handle = open(self.root / LOCK_FILE, "a")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            raise CampaignBusyError(f"another shiftmass process is writing to {self.root}") from None
+        self._lock = handle
+
+    def close(self) -> None:
+        """Release the writer lock, if held."""
+        if self._lock is not None:
+            self._lock.close()
+            self._lock = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def batch_path(self, number: int) -> Path:
+        return self.batch_dir / f"batch-{number:06d}.nc"
+
+    def completed_batches(self) -> list[int]:
+        """Numbers of the batches present, sorted."""
+        if not self.batch_dir.is_dir():
+            return []
+        found = (BATCH_PATTERN.match(path.name) for path in self.batch_dir.iterdir())
+        return sorted(int(match.group(1)) for match in found if match)
+
+    def remove_temporary_files(self) -> int:
+        """Delete leftovers of interrupted writes; returns how many were removed."""
+        leftovers = [p for folder in (self.root, self.batch_dir) if folder.is_dir()
+                     for p in folder.iterdir() if p.name.endswith(TEMP_SUFFIX)]
+        for path in leftovers:
+            path.unlink(missing_ok=True)
+        return len(leftovers)
+
+    def write_batch(self, number: int, batch: xr.Dataset) -> Path:
+        """Write one completed batch atomically."""
+        encoding = {name: {"_FillValue": None} for name in list(batch.variables)
+                    if batch[name].dtype.kind in "fiub"}
+        path = self.batch_path(number)
+        _atomic_write(path, lambda temporary: batch.to_netcdf(temporary, engine="h5netcdf", encoding=encoding))
+        return path
+
+    def read_batch(self, number: int, variables: list[str] | None = None) -> xr.Dataset:
+        """One batch loaded in memory (optionally only some variables)."""
+        with xr.open_dataset(self.batch_path(number), engine="h5netcdf") as dataset:
+            selected = dataset if variables is None else dataset[variables]
+            return selected.load()
+
+    def read_manifest(self) -> dict:
+        path = self.root / MANIFEST_FILE
+        if not path.is_file():
+            raise FileNotFoundError(f"{self.root} is not a campaign directory (no {MANIFEST_FILE})")
+        return json.loads(path.read_text())
+
+    def write_json(self, name: str, content: dict) -> None:
+        text = json.dumps(content, indent=2, sort_keys=True, allow_nan=True) + "\n"
+        _atomic_write(self.root / name, lambda temporary: Path(temporary).write_text(text))
+
+    def missing_batches(self, plan: CampaignPlan) -> list[int]:
+        done = set(self.completed_batches())
+        return [number for number in range(plan.batch_count) if number not in done]
+
+
+def open_store(root: Path, plan: CampaignPlan, scenario: dict, overwrite: bool = False) -> CampaignStore:
+    """Create the campaign directory for ``plan``, or reopen it to resume; the returned store holds the
+    writer lock until closed (use it as a context manager).
+
+    A directory holding a campaign with a different identity is refused (:class:`CampaignMismatchError`)
+    unless ``overwrite``, which deletes its campaign files (and nothing else). A non-empty directory
+    that is not a campaign is always refused. Nothing is written before these checks pass.
+    """
+    store = CampaignStore(root)
+    resumable = _check_directory(store, plan, overwrite)
+    store.root.mkdir(parents=True, exist_ok=True)
+    store.lock()
+    try:
+        store.remove_temporary_files()
+        if not resumable:
+            _remove_campaign_files(store)
+            store.batch_dir.mkdir(exist_ok=True)
+            store.write_json(SCENARIO_FILE, json_ready(scenario))
+            store.write_json(MANIFEST_FILE, {"identity": plan.identity(), "versions": package_versions(),
+                                             **git_state(), "started": _utc_now(), "completed": None})
+    except BaseException:
+        store.close()
+        raise
+    return store
+
+
+def _check_directory(store: CampaignStore, plan: CampaignPlan, overwrite: bool) -> bool:
+    """Whether ``store`` already holds this campaign (resume); raises if it may not be used."""
+    if not store.root.exists():
+        return False
+    if not store.root.is_dir():
+        raise ValueError(f"campaign directory {store.root} exists and is not a directory")
+    foreign = sorted(p.name for p in store.root.iterdir()
+                     if p.name not in OWN_NAMES and not p.name.endswith(TEMP_SUFFIX))
+    if foreign:
+        raise ValueError(f"{store.root} is not a campaign directory (it holds {', '.join(foreign[:3])}); "
+                         "choose an empty or new --out")
+    manifest_path = store.root / MANIFEST_FILE
+    if not manifest_path.is_file():
+        return False
+    stored = json.loads(manifest_path.read_text()).get("identity", {})
+    if stored == plan.identity():
+        return True
+    if not overwrite:
+        raise CampaignMismatchError(_mismatch_message(store.root, stored, plan.identity()))
+    return False
+
+
+def mark_completed(store: CampaignStore) -> None:
+    """Record the completion time in the manifest."""
+    manifest = store.read_manifest()
+    manifest["completed"] = _utc_now()
+    store.write_json(MANIFEST_FILE, manifest)
+
+
+def load_batches(root: Path, lazy: bool = True, allow_partial: bool = False) -> xr.Dataset:
+    """All completed batches concatenated along ``sample`` (sorted by sample index).
+
+    ``lazy`` opens them as dask arrays (one chunk per batch: nothing is read until used, needs dask);
+    otherwise they are read into memory. Missing batches raise unless ``allow_partial``.
+    """
+    store = CampaignStore(root)
+    manifest = store.read_manifest()
+    identity = manifest["identity"]
+    plan = CampaignPlan(identity["scenario_hash"], identity["seed"], identity["samples"], identity["batch_size"],
+                        identity["stabilisation_threshold_rad"])
+    missing = store.missing_batches(plan)
+    if missing and not allow_partial:
+        raise ValueError(f"campaign {store.root} is incomplete: {len(missing)} of {plan.batch_count} batches "
+                         "missing (run the same command again to resume)")
+    numbers = store.completed_batches()
+    if not numbers:
+        raise ValueError(f"campaign {store.root} holds no completed batch yet")
+    if lazy:
+        return xr.open_mfdataset([store.batch_path(n) for n in numbers], engine="h5netcdf", combine="nested",
+                                 concat_dim="sample", data_vars="minimal", coords="minimal", compat="override",
+                                 join="exact", combine_attrs="override")
+    return xr.concat([store.read_batch(n) for n in numbers], dim="sample", data_vars="minimal",
+                     coords="minimal", compat="override", join="exact", combine_attrs="override")
+
+
+def package_versions() -> dict:
+    """Installed versions of the packages that determine the results."""
+    versions = {}
+    for name in VERSIONED_PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = "not installed"
+    return versions
+
+
+def git_state() -> dict:
+    """``git_revision`` of the checkout holding this package ("unknown" outside one) and whether the
+    package sources have uncommitted changes (``git_modified``, None when unknown)."""
+    package = Path(__file__).resolve().parents[1]
+    try:
+        revision = subprocess.run(["git", "rev-parse", "HEAD"], cwd=package, capture_output=True, text=True,
+                                  timeout=10, check=True).stdout.strip()
+        changes = subprocess.run(["git", "status", "--porcelain", "--", "."], cwd=package, capture_output=True,
+                                 text=True, timeout=10, check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return {"git_revision": "unknown", "git_modified": None}
+    return {"git_revision": revision or "unknown", "git_modified": bool(changes)}
+
+
+def _mismatch_message(root: Path, stored: dict, wanted: dict) -> str:
+    differences = [f"{key}: stored {stored.get(key)!r}, requested {wanted[key]!r}"
+                   for key in wanted if stored.get(key) != wanted[key]]
+    return (f"{root} holds a different campaign ({'; '.join(differences)}); "
+            "use --overwrite to replace it, or choose another --out")
+
+
+def _remove_campaign_files(store: CampaignStore) -> None:
+    if store.batch_dir.is_dir():
+        for path in store.batch_dir.iterdir():
+            if BATCH_PATTERN.match(path.name) or path.name.endswith(TEMP_SUFFIX):
+                path.unlink()
+    for name in (MANIFEST_FILE, SCENARIO_FILE):
+        (store.root / name).unlink(missing_ok=True)
+    store.remove_temporary_files()
+
+
+def _atomic_write(path: Path, write) -> None:
+    """Call ``write(temporary_path)``, fsync the file, rename it to ``path`` and fsync the folder."""
+    handle, temporary = tempfile.mkstemp(prefix=path.name + ".", suffix=TEMP_SUFFIX, dir=path.parent)
+    os.close(handle)
+    try:
+        write(temporary)
+        descriptor = os.open(temporary, os.O_RDONLY)
+        try:
+            os.fsync(descriptor)
+        finally:
+            os.close(descriptor)
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    folder = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(folder)
+    finally:
+        os.close(folder)
+
+
+def _utc_now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def json_ready(value):
+    """``value`` with numpy scalars and arrays turned into JSON types (NaN → None)."""
+    if isinstance(value, dict):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, (np.integer, np.bool_)):
+        return value.item()
+    if isinstance(value, (float, np.floating)):
+        return None if not np.isfinite(value) else float(value)
+    return value
