@@ -91,7 +91,6 @@ def test_failed_sample_uses_finite_rows_and_is_flagged():
     np.testing.assert_allclose(metrics["actuator_effort"].sel(sample=1), 100.0)
     assert metrics["stabilisation_time"][0] == 0.0 and np.isnan(metrics["stabilisation_time"][1])
     assert metrics["failed"].values.tolist() == [False, True]
-    assert metrics["failure_reason"].values.tolist() == ["", "left the valid envelope"]
 
 
 def synthetic_metrics(values: np.ndarray, failed=None, reasons=None) -> xr.Dataset:
@@ -107,7 +106,7 @@ def synthetic_metrics(values: np.ndarray, failed=None, reasons=None) -> xr.Datas
             "actuator_effort": (("sample", "axis"), axis3),
             "max_abs_travel": (("sample", "mass"), mass2), "rms_travel": (("sample", "mass"), mass2),
             "stabilisation_time": ("sample", values),
-            "failed": ("sample", failed), "failure_reason": ("sample", reasons.astype(object)),
+            "failed": ("sample", failed), "reason": ("sample", reasons.astype(object)),
         },
         coords={"sample": np.arange(n), "axis": AXES, "mass": ["m1", "m2"]},
     )

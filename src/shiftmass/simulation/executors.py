@@ -115,8 +115,6 @@ class DaskExecutor(SerialExecutor):
         logging.getLogger("distributed").setLevel(level)
         self._cluster = None
         if scheduler:
-            if workers is not None:
-                raise ValueError("--workers applies to a cluster started here, not to --scheduler ADDRESS")
             self._client = Client(scheduler)
         else:
             self._cluster = LocalCluster(n_workers=_worker_count(workers), threads_per_worker=1, processes=True,
@@ -162,15 +160,21 @@ class DaskExecutor(SerialExecutor):
 
 
 def make_executor(kind: str = "processes", workers: int | None = None, scheduler: str | None = None,
-                  quiet: bool = False) -> SerialExecutor:
-    """The executor named ``kind`` (one of :data:`EXECUTORS`)."""
+                  quiet: bool = False, check_only: bool = False) -> SerialExecutor | None:
+    """The executor named ``kind`` (one of :data:`EXECUTORS`); ``check_only`` validates the settings
+    without starting anything (returns None)."""
     if kind not in EXECUTORS:
         raise ValueError(f"executor = {kind!r}: expected one of {', '.join(EXECUTORS)}")
     if scheduler and kind != "dask":
         raise ValueError(f"--scheduler needs --executor dask (got {kind!r})")
+    if scheduler and workers is not None:
+        raise ValueError("--workers applies to a cluster started here, not to --scheduler ADDRESS")
+    if kind == "serial" and workers not in (None, 1):
+        raise ValueError(f"workers = {workers!r}: the serial executor has exactly 1")
+    _worker_count(workers)
+    if check_only:
+        return None
     if kind == "serial":
-        if workers not in (None, 1):
-            raise ValueError(f"workers = {workers!r}: the serial executor has exactly 1")
         return SerialExecutor()
     if kind == "processes":
         return ProcessExecutor(workers)

@@ -42,11 +42,12 @@ def sample_metrics(trajectory: xr.Dataset,
     """Metrics of each trajectory in ``trajectory`` (reduced over ``time``).
 
     Needs the variables ``euler`` (…, time, axis) rad, ``travel`` (…, time, mass) m,
-    ``actuator_torque`` (…, time, axis) N·m, ``status`` (…) and ``reason`` (…); ``time`` in s.
+    ``actuator_torque`` (…, time, axis) N·m and ``status`` (…, 0 = ok); ``time`` in s.
 
     Returns ``max_abs_euler``, ``rms_euler`` (per axis, rad), ``max_abs_travel``, ``rms_travel`` (per
     mass, m), ``actuator_effort`` = ∫|actuator_torque| dt (per axis, N·m·s, trapezoid rule),
-    ``stabilisation_time`` (s, see :func:`stabilisation_time`), ``failed`` (bool) and ``failure_reason``.
+    ``stabilisation_time`` (s, see :func:`stabilisation_time`) and ``failed`` (bool; the reason is the
+    trajectory's own ``reason`` variable).
     RMS values are time-weighted: sqrt(∫x² dt / T) by the trapezoid rule over the finite rows.
     """
     if stabilisation_threshold <= 0.0 or not np.isfinite(stabilisation_threshold):
@@ -61,7 +62,6 @@ def sample_metrics(trajectory: xr.Dataset,
         "actuator_effort": _reduce_time(trajectory["actuator_torque"], time, _abs_integral),
         "stabilisation_time": stabilisation_time(euler, stabilisation_threshold),
         "failed": trajectory["status"] != 0,
-        "failure_reason": trajectory["reason"],
     }
     result = xr.Dataset(metrics)
     for name, unit in METRIC_UNITS.items():
@@ -132,7 +132,7 @@ def _rms(values: np.ndarray, time: np.ndarray) -> np.ndarray:
 
 def summarize_metrics(metrics: xr.Dataset, resamples: int = BOOTSTRAP_RESAMPLES,
                       seed: int = BOOTSTRAP_SEED) -> xr.Dataset:
-    """Campaign summary of per-sample ``metrics`` (dimension ``sample``).
+    """Campaign summary of per-sample ``metrics`` (dimension ``sample``; with ``failed`` and ``reason``).
 
     Each variable of :data:`METRIC_UNITS` becomes a variable with its component dimensions (axis, mass)
     plus ``statistic`` (see :data:`STATISTICS`; ``n`` is the number of samples used). ``failures``
@@ -153,7 +153,7 @@ def summarize_metrics(metrics: xr.Dataset, resamples: int = BOOTSTRAP_RESAMPLES,
         summary[name] = xr.DataArray(table[first:first + width].reshape(values.shape[1:] + (len(STATISTICS),)),
                                      dims=values.dims[1:] + ("statistic",), coords=coords, attrs={"units": unit})
         first += width
-    reasons, counts = np.unique(np.asarray(metrics["failure_reason"].values, dtype=str)[failed],
+    reasons, counts = np.unique(np.asarray(metrics["reason"].values, dtype=str)[failed],
                                 return_counts=True)
     summary["failures"] = xr.DataArray(counts.astype(np.int64), dims="reason", coords={"reason": reasons})
     notes = []

@@ -162,7 +162,7 @@ def open_store(root: Path, plan: CampaignPlan, scenario: dict, overwrite: bool =
     that is not a campaign is always refused. Nothing is written before these checks pass.
     """
     store = CampaignStore(root)
-    resumable = _check_directory(store, plan, overwrite)
+    resumable = check_directory(store.root, plan, overwrite)
     store.root.mkdir(parents=True, exist_ok=True)
     store.lock()
     try:
@@ -179,8 +179,10 @@ def open_store(root: Path, plan: CampaignPlan, scenario: dict, overwrite: bool =
     return store
 
 
-def _check_directory(store: CampaignStore, plan: CampaignPlan, overwrite: bool) -> bool:
-    """Whether ``store`` already holds this campaign (resume); raises if it may not be used."""
+def check_directory(root: Path, plan: CampaignPlan, overwrite: bool = False) -> bool:
+    """Whether ``root`` already holds the campaign of ``plan`` (resume); raises if it may not be used
+    for it (see :func:`open_store`). Reads only."""
+    store = CampaignStore(root)
     if not store.root.exists():
         return False
     if not store.root.is_dir():
