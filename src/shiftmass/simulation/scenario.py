@@ -1,0 +1,791 @@
+"""Scenario files (TOML): typed, validated scenario objects, overrides and sweeps, builders to the models.
+
+A scenario file is checked key by key against ``scenario_schema.SCHEMA`` (unknown keys, types, ranges,
+defaults), then across keys here (travel inside the body, the step dividing the task periods, ...). Every
+problem is reported as a ``ScenarioError`` naming the key path, the value and what is allowed; all
+problems of a file are collected and reported together. The file's units (km, deg, h, Hz, days) are
+converted once, here, into the SI fields of small frozen dataclasses under :class:`Scenario`.
+
+``Scenario.to_dict()`` is the fully resolved scenario (defaults filled, file units) and round-trips
+through :func:`parse_scenario`; ``scenario_hash`` identifies it. ``with_overrides`` applies key-path
+overrides to the keys *as written in the file*, so derived defaults (e.g. ``driver.max_speed_m_s = R``)
+follow an overridden radius; ``sweep_grid`` builds the Cartesian product of such overrides.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import math
+import re
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+from scipy.special import ndtr, ndtri
+
+from shiftmass.models.aero.gas import SurfaceInteraction
+from shiftmass.models.aero.panels import PanelBody, box
+from shiftmass.models.aero.sphere import SphereBody
+from shiftmass.models.environment.activity import SolarActivity, solar_activity
+from shiftmass.models.environment.orbit import (
+    CircularOrbit,
+    argument_of_latitude_rate,
+    sun_synchronous_inclination,
+    sun_synchronous_orbit,
+)
+from shiftmass.models.environment.constants import R_EARTH
+from shiftmass.models.environment.time import after
+from shiftmass.models.mass import MassSystem, RigidHost, ShiftingMass, SphereHost
+from shiftmass.simulation.scenario_schema import (
+    ACTIVITY_RANGES,
+    FRACTION,
+    POSITIVE,
+    SECTIONS,
+    Issue,
+    Number,
+    ScenarioError,
+    read_document,
+    show,
+)
+
+__all__ = [
+    "Scenario", "ScenarioError", "load_scenario", "parse_scenario", "scenario_hash", "with_overrides",
+    "sweep_grid", "parse_override_value", "parse_sweep_values", "build_mass_system", "build_orbit",
+    "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
+]
+
+PERIOD_TOLERANCE = 1e-9
+"""Relative tolerance of "dt divides the task period" and "the output interval is a multiple of dt"."""
+
+INSIDE_TOLERANCE = 1e-12
+"""Relative slack (of the body size) when checking that mass positions stay inside the body."""
+
+SECONDS_PER_DAY = 86_400.0
+
+_SMALLEST_PROBABILITY = 2.0**-53
+"""Inverse-CDF probabilities are kept in [2⁻⁵³, 1 − 2⁻⁵³] (a uniform variate of 0 would map to −∞)."""
+
+
+# ------------------------------------------------------------------------------------------ distributions
+@dataclass(frozen=True)
+class Fixed:
+    """A quantity that is not dispersed."""
+
+    value: float
+
+    def quantile(self, u: float) -> float:
+        return self.value
+
+    def scaled(self, factor: float) -> Fixed:
+        return Fixed(self.value * factor)
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """Uniform on [low, high]."""
+
+    low: float
+    high: float
+
+    def quantile(self, u: float) -> float:
+        return self.low + u * (self.high - self.low)
+
+    def scaled(self, factor: float) -> Uniform:
+        return Uniform(self.low * factor, self.high * factor)
+
+
+@dataclass(frozen=True)
+class Normal:
+    """Normal(mean, std) truncated to [low, high] (the physical range), sampled by inverse CDF: one uniform
+    variate per draw, no rejection loop and no probability piled up at the bounds."""
+
+    mean: float
+    std: float
+    low: float = -math.inf
+    high: float = math.inf
+
+    def quantile(self, u: float) -> float:
+        lower = ndtr((self.low - self.mean) / self.std)
+        upper = ndtr((self.high - self.mean) / self.std)
+        probability = min(max(lower + u * (upper - lower), _SMALLEST_PROBABILITY), 1.0 - _SMALLEST_PROBABILITY)
+        x = self.mean + self.std * float(ndtri(probability))
+        return min(max(x, self.low), self.high)
+
+    def scaled(self, factor: float) -> Normal:
+        return Normal(self.mean * factor, self.std * factor, self.low * factor, self.high * factor)
+
+
+Distribution = Fixed | Uniform | Normal
+
+
+def _distribution(value, support: Number, factor: float = 1.0) -> Distribution:
+    """Typed distribution from its resolved file form, converted to SI by ``factor``."""
+    if not isinstance(value, dict):
+        return Fixed(value * factor)
+    if value["distribution"] == "uniform":
+        return Uniform(value["low"] * factor, value["high"] * factor)
+    return Normal(value["mean"], value["std"], support.low, support.high).scaled(factor)
+
+
+# ------------------------------------------------------------------------------------------------ sections
+@dataclass(frozen=True)
+class SphereHostSpec:
+    """The paper's host: sphere of ``radius`` (m) and ``density`` (kg/m³) plus the point mass κ M_S at
+    signed offset ``d_mp`` (m) from the sphere centre along +i."""
+
+    radius: float
+    density: float
+    kappa: float
+    d_mp: float
+
+    def model(self) -> SphereHost:
+        return SphereHost(density=self.density, radius=self.radius, kappa=self.kappa, d_mp=self.d_mp)
+
+    @property
+    def mass(self) -> float:
+        """Host mass M_S (1 + κ) (kg)."""
+        return self.model().mass
+
+    @property
+    def d_p(self) -> float:
+        """Distance (m) by which the host CoM leads the sphere centre (the CoP): κ d_MP / (1 + κ)."""
+        return self.model().d_c
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Sphere centre in B0 (m)."""
+        return self.model().reference_point
+
+
+@dataclass(frozen=True)
+class BoxHostSpec:
+    """Rectangular box host: ``mass`` (kg), ``inertia`` about its CoM (kg·m², B0), edge lengths ``size``
+    (m, along i, j, k) and the CoM offset from the geometric centre ``com_offset`` (m)."""
+
+    mass: float
+    inertia: tuple[tuple[float, float, float], ...]
+    size: tuple[float, float, float]
+    com_offset: tuple[float, float, float]
+
+    def model(self) -> RigidHost:
+        return RigidHost(mass=self.mass, inertia=np.array(self.inertia), reference_point=self.centre)
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Geometric centre of the box in B0 (m): −com_offset."""
+        return -np.array(self.com_offset)
+
+
+HostSpec = SphereHostSpec | BoxHostSpec
+
+
+@dataclass(frozen=True)
+class MassSpec:
+    """A shifting mass: ``mass`` (kg), unit ``axis`` and ``home`` (m) in B0, travel [s_min, s_max] (m)."""
+
+    name: str
+    mass: float
+    axis: tuple[float, float, float]
+    home: tuple[float, float, float]
+    s_min: float
+    s_max: float
+
+    def model(self) -> ShiftingMass:
+        return ShiftingMass(mass=self.mass, axis=np.array(self.axis), home=np.array(self.home), s_min=self.s_min,
+                            s_max=self.s_max, name=self.name)
+
+
+@dataclass(frozen=True)
+class OrbitSpec:
+    """Circular SSO: ``altitude`` a − R_E (m), ``ltan_h`` (h, mean local time, as the orbit model takes
+    it), ``epoch`` (UTC), ``argument_of_latitude`` at the epoch (rad), nodal ``period`` and ``duration`` (s)."""
+
+    altitude: float
+    ltan_h: float
+    epoch: np.datetime64
+    argument_of_latitude: float
+    period: float
+    duration: float
+
+
+@dataclass(frozen=True)
+class EnvironmentSpec:
+    """Truth environment: atmosphere model name, nominal ``activity``, wind model, track step (s)."""
+
+    atmosphere: str
+    activity: SolarActivity
+    wind: str
+    track_step: float
+
+
+@dataclass(frozen=True)
+class AerodynamicsSpec:
+    """Truth aerodynamics: ``model`` "sentman" (with ``interaction``) or "fixed_cd" (with ``cd``)."""
+
+    model: str
+    cd: float | None
+    interaction: SurfaceInteraction | None
+
+
+@dataclass(frozen=True)
+class EstimateSpec:
+    """On-board estimate: nominal ``cd``, ``density`` (kg/m³; None = orbit mean, see ``estimated_density``)
+    and the assumed ``flow`` direction."""
+
+    cd: float
+    density: float | None
+    flow: str
+
+
+@dataclass(frozen=True)
+class QuaternionFeedbackSpec:
+    """Quaternion feedback (Eq. 43): ``rate`` (Hz), ω_cl = ``bandwidth_factor`` × ω_n, ``damping`` ξ, roll
+    actuator "ideal" (saturating at ``max_roll_torque`` N·m) or "none"."""
+
+    rate: float
+    bandwidth_factor: float
+    damping: float
+    roll_actuator: str
+    max_roll_torque: float | None
+    kind: str = field(default="quaternion_feedback", init=False)
+
+    @property
+    def period(self) -> float:
+        """Update period (s)."""
+        return 1.0 / self.rate
+
+
+@dataclass(frozen=True)
+class PidYawSpec:
+    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), bandwidth ``bandwidth_factor`` × ω_n,
+    ``phase_margin`` (rad)."""
+
+    rate: float
+    bandwidth_factor: float
+    phase_margin: float
+    kind: str = field(default="pid_yaw", init=False)
+
+    @property
+    def period(self) -> float:
+        """Update period (s)."""
+        return 1.0 / self.rate
+
+
+ControllerSpec = QuaternionFeedbackSpec | PidYawSpec
+
+
+@dataclass(frozen=True)
+class DriverSpec:
+    """Mass driver: ``rate`` (Hz), limits ``max_speed`` (m/s) and ``max_accel`` (m/s²), servo
+    ``natural_frequency`` (rad/s) and ``damping``."""
+
+    kind: str
+    rate: float
+    max_speed: float
+    max_accel: float
+    natural_frequency: float
+    damping: float
+
+    @property
+    def period(self) -> float:
+        """Update period (s)."""
+        return 1.0 / self.rate
+
+
+@dataclass(frozen=True)
+class IntegratorSpec:
+    """Fixed-step RK4 with step ``dt`` (s)."""
+
+    dt: float
+
+
+@dataclass(frozen=True)
+class OutputsSpec:
+    """Outputs every ``interval`` (s)."""
+
+    interval: float
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """Monte Carlo: ``samples``, root ``seed``, ``batch_size`` and storage ``format``."""
+
+    samples: int
+    seed: int
+    batch_size: int
+    format: str
+
+
+@dataclass(frozen=True)
+class DispersionsSpec:
+    """Per-sample distributions in SI (None = nominal value): truth ``cd`` or ``accommodation``,
+    ``epoch_offset`` (s), ``orbit_phase`` (rad), ``f107`` (sfu), ``ap``, ``initial_attitude`` ("aligned" |
+    "uniform_so3") and ``initial_rate`` (signed magnitude, rad/s)."""
+
+    cd: Distribution | None
+    accommodation: Distribution | None
+    epoch_offset: Distribution
+    orbit_phase: Distribution | None
+    f107: Distribution | None
+    ap: Distribution | None
+    initial_attitude: str
+    initial_rate: Distribution
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario; all fields SI. ``source`` names where it came from (file or "<string>")."""
+
+    name: str
+    description: str
+    host: HostSpec
+    masses: tuple[MassSpec, ...]
+    orbit: OrbitSpec
+    environment: EnvironmentSpec
+    aerodynamics: AerodynamicsSpec
+    estimate: EstimateSpec
+    controller: ControllerSpec
+    driver: DriverSpec
+    integrator: IntegratorSpec
+    outputs: OutputsSpec
+    campaign: CampaignSpec
+    dispersions: DispersionsSpec
+    source: str = field(default="<string>", compare=False)
+    resolved_json: str = field(default="{}", repr=False, compare=False)
+    given: Mapping = field(default_factory=dict, repr=False, compare=False)
+
+    def to_dict(self) -> dict:
+        """The resolved scenario: every applicable key with defaults filled, in the file's units."""
+        return json.loads(self.resolved_json)
+
+    def to_toml(self) -> str:
+        """``to_dict()`` as TOML text (reads back to the same scenario)."""
+        return _toml_document(self.to_dict())
+
+
+# ------------------------------------------------------------------------------------------------- parsing
+def load_scenario(path) -> Scenario:
+    """Read and validate a TOML scenario file (raises ScenarioError, or FileNotFoundError)."""
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    try:
+        mapping = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError([Issue("<file>", f"not valid TOML ({exc})", has_value=False)], str(path)) from None
+    return parse_scenario(mapping, source=str(path))
+
+
+def parse_scenario(mapping: Mapping, source: str = "<string>") -> Scenario:
+    """Validate a parsed TOML document (nested dicts/lists) and build the typed :class:`Scenario`."""
+    document, issues = read_document(mapping)
+    if issues:
+        raise ScenarioError(issues, source)
+    checks = _Checks()
+    scenario = checks.build(document, source, mapping)
+    if checks.issues:
+        raise ScenarioError(checks.issues, source)
+    return scenario
+
+
+def _compact_json(document, sort_keys: bool = False) -> str:
+    return json.dumps(document, sort_keys=sort_keys, separators=(",", ":"), ensure_ascii=False, allow_nan=False)
+
+
+def _plain(mapping):
+    """A deep copy of a TOML-like mapping with date-times as ISO strings (JSON-ready)."""
+    return json.loads(json.dumps(mapping, default=lambda value: value.isoformat()))
+
+
+def _divides(period: float, dt: float) -> bool:
+    ratio = period / dt
+    return ratio >= 1.0 - PERIOD_TOLERANCE and abs(ratio - round(ratio)) <= PERIOD_TOLERANCE * ratio
+
+
+class _Checks:
+    """Cross-key checks and conversion to the typed sections; collects issues."""
+
+    def __init__(self):
+        self.issues: list[Issue] = []
+
+    def add(self, path: str, reason: str, value) -> None:
+        self.issues.append(Issue(path, reason, value))
+
+    def build(self, doc: dict, source: str, given: Mapping) -> Scenario:
+        host = self.host(doc["host"])
+        masses = tuple(self.mass(i, table, host, doc["host"]) for i, table in enumerate(doc["masses"]))
+        names = [table["name"] for table in doc["masses"]]
+        for i, name in enumerate(names):
+            if name in names[:i]:
+                self.add(f"masses[{i}].name", f"duplicate name (also masses[{names.index(name)}].name); names must "
+                         "be unique", name)
+        controller = self.controller(doc["controller"])
+        driver = self.driver(doc["driver"], controller)
+        integrator = self.integrator(doc["integrator"], controller, driver)
+        outputs = OutputsSpec(doc["outputs"]["interval_s"])
+        if not _divides(outputs.interval, integrator.dt):
+            self.add("outputs.interval_s", f"must be a multiple of integrator.dt_s = {integrator.dt:g} s",
+                     outputs.interval)
+        environment = self.environment(doc["environment"])
+        orbit = self.orbit(doc["orbit"], outputs, environment)
+        return Scenario(
+            name=doc["scenario"]["name"], description=doc["scenario"]["description"], host=host, masses=masses,
+            orbit=orbit, environment=environment, aerodynamics=self.aerodynamics(doc["aerodynamics"]),
+            estimate=self.estimate(doc["estimate"]), controller=controller, driver=driver, integrator=integrator,
+            outputs=outputs, campaign=CampaignSpec(**doc["campaign"]),
+            dispersions=self.dispersions(doc["dispersions"]), source=source, resolved_json=_compact_json(doc),
+            given=_plain(given))
+
+    def host(self, table: dict) -> HostSpec:
+        if table["kind"] == "box":
+            size, offset = table["size_m"], table["com_offset_m"]
+            if any(abs(c) > s / 2.0 for c, s in zip(offset, size)):
+                self.add("host.com_offset_m", f"the CoM must lie inside the box: |offset| ≤ size_m/2 = "
+                         f"{show([s / 2.0 for s in size])} m per axis", offset)
+            return BoxHostSpec(table["mass_kg"], tuple(tuple(row) for row in table["inertia_kg_m2"]), tuple(size),
+                               tuple(offset))
+        radius, kappa = table["radius_m"], table["kappa"]
+        limit = kappa / (1.0 + kappa)
+        if "d_p_over_radius" in table:
+            d_mp = table["d_p_over_radius"] * radius / limit
+            if abs(d_mp) > radius:
+                self.add("host.d_p_over_radius", f"allowed [{-limit:.6g}, {limit:.6g}] for kappa = {kappa:g} (the "
+                         "point mass must stay inside the sphere, |d_MP| ≤ R)", table["d_p_over_radius"])
+        else:
+            d_mp = table["d_mp_m"]
+            if abs(d_mp) > radius:
+                self.add("host.d_mp_m", f"allowed [{-radius:g}, {radius:g}] m (inside the sphere, |d_MP| ≤ R)", d_mp)
+        return SphereHostSpec(radius, table["density_kg_m3"], kappa, max(-radius, min(radius, d_mp)))
+
+    def mass(self, index: int, table: dict, host: HostSpec, host_table: dict) -> MassSpec:
+        path = f"masses[{index}]"
+        axis = np.array(table["axis"]) / np.linalg.norm(table["axis"])
+        home = np.array(table["home_m"])
+        if "travel_m" in table:
+            travel_key, travel = "travel_m", table["travel_m"]
+            s_min, s_max = travel
+        else:
+            travel_key, travel = "travel_over_radius", table["travel_over_radius"]
+            s_min, s_max = (f * host_table["radius_m"] for f in travel)
+        reach = _allowed_travel(host, home, axis)
+        if reach is None:
+            self.add(f"{path}.home_m", f"outside the body ({_body_text(host)})", table["home_m"])
+        elif s_min < reach[0] or s_max > reach[1]:
+            scale = host_table.get("radius_m", 1.0) if travel_key == "travel_over_radius" else 1.0
+            unit = " R" if travel_key == "travel_over_radius" else " m"
+            self.add(f"{path}.{travel_key}", f"positions home + s·axis leave the body ({_body_text(host)}); allowed "
+                     f"travel along this axis from this home: [{reach[0] / scale:.6g}, {reach[1] / scale:.6g}]{unit}",
+                     travel)
+        mass = table["mass_kg"] if "mass_kg" in table else table["mass_fraction"] * host.mass
+        return MassSpec(table["name"], mass, tuple(float(c) for c in axis), tuple(float(c) for c in home),
+                        float(s_min), float(s_max))
+
+    def orbit(self, table: dict, outputs: OutputsSpec, environment: EnvironmentSpec) -> OrbitSpec:
+        altitude = table["altitude_km"] * 1e3
+        inclination = sun_synchronous_inclination(R_EARTH + altitude)
+        period = 2.0 * math.pi / argument_of_latitude_rate(R_EARTH + altitude, inclination)
+        key = "duration_s" if "duration_s" in table else "duration_orbits"
+        duration = table[key] if key == "duration_s" else table[key] * period
+        shortest = max(outputs.interval, 3.0 * environment.track_step)
+        if duration < shortest:
+            self.add(f"orbit.{key}", f"too short: the run must last at least {shortest:g} s (one output interval and "
+                     f"three environment track steps); this is {duration:g} s", table[key])
+        return OrbitSpec(altitude, table["ltan_h"], np.datetime64(table["epoch"], "ns"),
+                         math.radians(table["argument_of_latitude_deg"]), period, duration)
+
+    @staticmethod
+    def environment(table: dict) -> EnvironmentSpec:
+        return EnvironmentSpec(table["atmosphere"], solar_activity(table["activity"]), table["wind"],
+                               table["track_step_s"])
+
+    @staticmethod
+    def aerodynamics(table: dict) -> AerodynamicsSpec:
+        if table["model"] == "fixed_cd":
+            return AerodynamicsSpec("fixed_cd", table["cd"], None)
+        interaction = SurfaceInteraction(table["accommodation"], table["wall_temperature_k"], table["law"],
+                                         table["mixture"])
+        return AerodynamicsSpec("sentman", None, interaction)
+
+    @staticmethod
+    def estimate(table: dict) -> EstimateSpec:
+        density = None if table["density"] == "mean" else table["density"]
+        return EstimateSpec(table["cd"], density, table["flow"])
+
+    @staticmethod
+    def controller(table: dict) -> ControllerSpec:
+        if table["kind"] == "pid_yaw":
+            return PidYawSpec(table["rate_hz"], table["bandwidth_factor"], math.radians(table["phase_margin_deg"]))
+        return QuaternionFeedbackSpec(table["rate_hz"], table["bandwidth_factor"], table["damping"],
+                                      table["roll_actuator"], table.get("max_roll_torque_nm"))
+
+    def driver(self, table: dict, controller: ControllerSpec) -> DriverSpec:
+        if table["rate_hz"] < controller.rate:
+            self.add("driver.rate_hz", f"must be ≥ controller.rate_hz = {controller.rate:g} Hz", table["rate_hz"])
+        if table["natural_frequency_hz"] >= table["rate_hz"] / 2.0:
+            self.add("driver.natural_frequency_hz", f"must be < driver.rate_hz/2 = {table['rate_hz'] / 2.0:g} Hz "
+                     "(Nyquist)", table["natural_frequency_hz"])
+        return DriverSpec(table["kind"], table["rate_hz"], table["max_speed_m_s"], table["max_accel_m_s2"],
+                          2.0 * math.pi * table["natural_frequency_hz"], table["damping"])
+
+    def integrator(self, table: dict, controller: ControllerSpec, driver: DriverSpec) -> IntegratorSpec:
+        dt = table["dt_s"]
+        for task, spec in (("controller", controller), ("driver", driver)):
+            if not _divides(spec.period, dt):
+                self.add("integrator.dt_s", f"must divide the {task} period 1/{task}.rate_hz = {spec.period:g} s "
+                         f"(relative tolerance {PERIOD_TOLERANCE:g})", dt)
+        return IntegratorSpec(dt)
+
+    @staticmethod
+    def dispersions(table: dict) -> DispersionsSpec:
+        def optional(name: str, support: Number, factor: float = 1.0):
+            return _distribution(table[name], support, factor) if name in table else None
+
+        anywhere = Number()
+        return DispersionsSpec(
+            cd=optional("cd", POSITIVE), accommodation=optional("accommodation", FRACTION),
+            epoch_offset=_distribution(table["epoch_offset_days"], anywhere, SECONDS_PER_DAY),
+            orbit_phase=optional("orbit_phase_deg", anywhere, math.pi / 180.0),
+            f107=optional("f107", ACTIVITY_RANGES["f107"]), ap=optional("ap", ACTIVITY_RANGES["ap"]),
+            initial_attitude=table["initial_attitude"],
+            initial_rate=_distribution(table["initial_rate_deg_s"], anywhere, math.pi / 180.0))
+
+
+def _body_text(host: HostSpec) -> str:
+    if isinstance(host, SphereHostSpec):
+        return f"sphere of radius {host.radius:g} m centred at {show(host.centre.round(12).tolist())} m in B0"
+    return f"box {show(list(host.size))} m centred at {show(host.centre.tolist())} m in B0"
+
+
+def _allowed_travel(host: HostSpec, home: np.ndarray, axis: np.ndarray) -> tuple[float, float] | None:
+    """Interval of s keeping home + s·axis inside the body (m), or None when home itself is outside."""
+    if isinstance(host, SphereHostSpec):
+        slack = INSIDE_TOLERANCE * host.radius
+        offset = home - host.centre
+        b = float(axis @ offset)
+        c = float(offset @ offset) - (host.radius + slack) ** 2
+        if c > 0.0:
+            return None
+        root = math.sqrt(b * b - c)
+        return -b - root, -b + root
+    half = np.array(host.size) / 2.0 * (1.0 + INSIDE_TOLERANCE)
+    offset = home - host.centre
+    if np.any(np.abs(offset) > half):
+        return None
+    low, high = -math.inf, math.inf
+    for k in range(3):
+        if axis[k] != 0.0:
+            ends = sorted(((-half[k] - offset[k]) / axis[k], (half[k] - offset[k]) / axis[k]))
+            low, high = max(low, ends[0]), min(high, ends[1])
+    return low, high
+
+
+# ------------------------------------------------------------------------------------- identity and TOML
+def scenario_hash(scenario: Scenario) -> str:
+    """sha256 (hex) of the canonical JSON (sorted keys, compact) of the resolved scenario: the campaign identity."""
+    canonical = _compact_json(scenario.to_dict(), sort_keys=True)
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
+
+
+def _toml_document(document: dict) -> str:
+    lines = []
+    for name, content in document.items():
+        tables = content if isinstance(content, list) else [content]
+        for table in tables:
+            lines.append(f"[[{name}]]" if isinstance(content, list) else f"[{name}]")
+            lines.extend(f"{key} = {_toml_value(value)}" for key, value in table.items())
+            lines.append("")
+    return "\n".join(lines)
+
+
+# ------------------------------------------------------------------------------------- overrides, sweeps
+_SEGMENT = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
+
+
+def _set(document: dict, path: str, value) -> None:
+    segments = path.split(".")
+    matches = [_SEGMENT.match(segment) for segment in segments]
+    if len(segments) < 2 or not all(matches):
+        raise ScenarioError([Issue(path, "not a key path (e.g. host.radius_m, masses[0].mass_fraction)",
+                                   has_value=False)], "overrides")
+    node = document
+    for depth, match in enumerate(matches):
+        name, index = match.group(1), match.group(2)
+        last = depth == len(matches) - 1
+        here = ".".join(segments[: depth + 1])
+        if index is not None:
+            entries = node.get(name)
+            if not isinstance(entries, list) or int(index) >= len(entries):
+                count = len(entries) if isinstance(entries, list) else 0
+                raise ScenarioError([Issue(here, f"no such entry (the scenario has {count} [[{name}]] tables)",
+                                           has_value=False)], "overrides")
+            if last:
+                raise ScenarioError([Issue(path, "cannot replace a whole table; set one of its keys",
+                                           has_value=False)], "overrides")
+            node = entries[int(index)]
+            continue
+        if last:
+            section = SECTIONS.get(segments[0].split("[")[0]) if depth == 1 else None
+            group = section.group_of(name) if section else None
+            for other in group.keys if group else ():
+                node.pop(other, None)
+            node[name] = value
+            return
+        child = node.setdefault(name, {})
+        if not isinstance(child, dict):
+            raise ScenarioError([Issue(here, "is not a table; override the whole value instead", child)], "overrides")
+        node = child
+
+
+def with_overrides(scenario: Scenario, overrides: Mapping[str, object]) -> Scenario:
+    """The scenario with ``{"host.radius_m": 0.1, "masses[0].mass_fraction": 0.05, ...}`` applied to its keys
+    as written in the file, validated again. Setting one key of a one-of group (``mass_kg`` /
+    ``mass_fraction``, ``duration_orbits`` / ``duration_s``, ...) removes the other."""
+    given = copy.deepcopy(dict(scenario.given))
+    for path, value in overrides.items():
+        _set(given, path, value)
+    text = ", ".join(f"{path}={show(value)}" for path, value in overrides.items())
+    return parse_scenario(given, source=f"{scenario.source} [overrides: {text}]" if text else scenario.source)
+
+
+def sweep_grid(scenario: Scenario, grid: Mapping[str, Sequence]) -> list[tuple[dict, Scenario]]:
+    """Design points of the Cartesian product of ``{"key.path": [v1, v2, ...], ...}`` (last key fastest),
+    each as (overrides, Scenario). All points share the campaign seed: common random numbers."""
+    for path, values in grid.items():
+        if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or len(values) == 0:
+            raise ScenarioError([Issue(path, "expected a non-empty list of values to sweep", values)], "sweep")
+    keys = list(grid)
+    points = []
+    for combination in itertools.product(*(grid[key] for key in keys)):
+        overrides = dict(zip(keys, combination))
+        points.append((overrides, with_overrides(scenario, overrides)))
+    return points
+
+
+def parse_override_value(text: str):
+    """A CLI value in TOML syntax (``0.1``, ``4``, ``"hwm14"``, ``[0.1, 0.2]``, ``{distribution = "normal",
+    mean = 2.2, std = 0.22}``, ``true``); a bare word that is not TOML (``low``, ``hwm14``) is a string."""
+    try:
+        return tomllib.loads(f"value = {text}")["value"]
+    except tomllib.TOMLDecodeError:
+        if re.fullmatch(r"[A-Za-z_][A-Za-z0-9_.+-]*", text.strip()):
+            return text.strip()
+        raise ValueError(f"{text!r}: not a TOML value (numbers, \"strings\", [arrays], {{tables}}) "
+                         "nor a bare word") from None
+
+
+def parse_sweep_values(text: str) -> list:
+    """``"0.1,0.25"`` → ``[0.1, 0.25]``: comma-separated values (commas inside brackets, braces or quotes do
+    not split), each parsed by :func:`parse_override_value`."""
+    parts, depth, quote, start = [], 0, False, 0
+    for i, char in enumerate(text):
+        if char == '"':
+            quote = not quote
+        elif not quote and char in "[{":
+            depth += 1
+        elif not quote and char in "]}":
+            depth -= 1
+        elif not quote and depth == 0 and char == ",":
+            parts.append(text[start:i])
+            start = i + 1
+    parts.append(text[start:])
+    return [parse_override_value(part.strip()) for part in parts]
+
+
+# ---------------------------------------------------------------------------------------------- builders
+def build_mass_system(scenario: Scenario) -> MassSystem:
+    """Host model (SphereHost or RigidHost) with the ShiftingMass objects, SI, B0."""
+    return MassSystem(scenario.host.model(), tuple(mass.model() for mass in scenario.masses))
+
+
+def build_orbit(scenario: Scenario, epoch_offset_s: float = 0.0, argument_of_latitude: float | None = None
+                ) -> CircularOrbit:
+    """The SSO at epoch + ``epoch_offset_s`` (s; LTAN kept) with the spacecraft at ``argument_of_latitude``
+    (rad; default the scenario's) at that epoch."""
+    orbit = scenario.orbit
+    epoch = after(orbit.epoch, epoch_offset_s, "epoch_offset_s")[0]
+    u = orbit.argument_of_latitude if argument_of_latitude is None else argument_of_latitude
+    return sun_synchronous_orbit(orbit.altitude, orbit.ltan_h, epoch, u)
+
+
+def build_activity(scenario: Scenario, f107: float | None = None, f107a: float | None = None,
+                   ap: float | None = None) -> SolarActivity:
+    """The nominal activity with any of F10.7 (sfu), F10.7a (sfu), Ap replaced."""
+    nominal = scenario.environment.activity
+    return SolarActivity(nominal.f107 if f107 is None else f107, nominal.f107a if f107a is None else f107a,
+                         nominal.ap if ap is None else ap)
+
+
+def build_aero_body(scenario: Scenario) -> SphereBody | PanelBody:
+    """The host's aerodynamic body in B0: the sphere at its centre, or the box at its geometric centre."""
+    host = scenario.host
+    if isinstance(host, SphereHostSpec):
+        return SphereBody(host.radius, tuple(host.centre))
+    return box(host.size, host.centre)
+
+
+def build_surface_interaction(scenario: Scenario, accommodation: float | None = None) -> SurfaceInteraction:
+    """The truth Sentman interaction, with the (dispersed) ``accommodation`` if given."""
+    aero = scenario.aerodynamics
+    if aero.interaction is None:
+        raise ValueError(f"aerodynamics.model = {show(aero.model)}: no surface interaction (needs \"sentman\")")
+    if accommodation is None:
+        return aero.interaction
+    base = aero.interaction
+    return SurfaceInteraction(accommodation, base.wall_temperature, base.law, base.mixture)
+
+
+def estimated_density(scenario: Scenario) -> float:
+    """The controller's density ρ̂ (kg/m³): the fixed value, or the orbit-mean NRLMSISE-00 density of the
+    nominal orbit (altitude, LTAN, epoch, nominal activity)."""
+    if scenario.estimate.density is not None:
+        return scenario.estimate.density
+    from shiftmass.models.environment.track import mean_density
+
+    orbit = scenario.orbit
+    return mean_density(orbit.altitude, scenario.environment.activity, orbit.epoch, orbit.ltan_h, "nrlmsise00")
+
+
+def describe(scenario: Scenario) -> str:
+    """A short human-readable summary (the ``shiftmass check`` output)."""
+    host = scenario.host
+    if isinstance(host, SphereHostSpec):
+        host_text = (f"sphere R = {host.radius:g} m, ρ = {host.density:g} kg/m³, κ = {host.kappa:g}, "
+                     f"M = {host.mass:.4g} kg, d_p = {host.d_p * 1e3:.4g} mm (CoM leads the sphere centre)")
+    else:
+        host_text = f"box {' × '.join(f'{s:g}' for s in host.size)} m, M = {host.mass:g} kg"
+    orbit, d = scenario.orbit, scenario.dispersions
+    dispersed = [item.name for item in fields(d) if isinstance(getattr(d, item.name), (Normal, Uniform))]
+    if d.initial_attitude == "uniform_so3":
+        dispersed.append("initial_attitude")
+    lines = [
+        f"scenario   {scenario.name}  (hash {scenario_hash(scenario)[:12]})",
+        f"host       {host_text}",
+        *(f"mass       {m.name}: {m.mass:.4g} kg along {show(list(m.axis))}, travel [{m.s_min:.4g}, {m.s_max:.4g}] m"
+          for m in scenario.masses),
+        f"orbit      SSO {orbit.altitude / 1e3:g} km, LTAN {orbit.ltan_h:g} h, epoch {orbit.epoch}, "
+        f"{orbit.duration:.6g} s ({orbit.duration / orbit.period:.4g} orbits)",
+        f"truth      {scenario.environment.atmosphere}, wind {scenario.environment.wind}, "
+        f"aerodynamics {scenario.aerodynamics.model}",
+        f"control    {scenario.controller.kind} at {scenario.controller.rate:g} Hz, driver {scenario.driver.kind} "
+        f"at {scenario.driver.rate:g} Hz, dt = {scenario.integrator.dt:g} s, outputs every "
+        f"{scenario.outputs.interval:g} s",
+        f"campaign   {scenario.campaign.samples} samples, seed {scenario.campaign.seed}, "
+        f"dispersed: {', '.join(dispersed) or 'nothing'}",
+    ]
+    return "\n".join(lines)
