@@ -42,12 +42,14 @@ class Schedule:
 
 @dataclass(frozen=True)
 class RunResult:
-    """Decimated output rows (n_outputs, columns; NaN after a failure), status code and failure time (s)."""
+    """Decimated output rows (n_outputs, columns; NaN after a failure), status code, failure time (s) and
+    the plant state at the end of the run (or at the failure)."""
 
     times: np.ndarray
     rows: np.ndarray
     status: int
     failure_time: float
+    final_state: np.ndarray
 
     @property
     def reason(self) -> str:
@@ -77,7 +79,7 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
         controller.state(), driver.parameters(plant.first_travel_index), driver.state(), command, u, rows)
     times = schedule.dt * output_every * np.arange(schedule.n_outputs)
     failure_time = np.nan if status == 0 else step * schedule.dt
-    return RunResult(times, rows, int(status), failure_time)
+    return RunResult(times, rows, int(status), failure_time, y)
 
 
 def result_dataset(plant, result: RunResult) -> xr.Dataset:

@@ -3,8 +3,10 @@ braking before the travel ends (paper, "Shifting mass driver": limits R/10 m/s²
 
 Each update sets the acceleration held until the next one:
 ``a = ω² (s_ref − s) + k_i ∫(s_ref − s) dt − 2 ζ ω ṡ``, clipped to ±a_max, reduced so that |ṡ| stays
-≤ v_max over the update interval, and replaced by full braking when the stopping distance ṡ²/(2 a_max)
-reaches the remaining travel. Parameters ``p = (omega, damping, integral_gain, a_max, v_max, s_min,
+≤ v_max over the update interval, and replaced by full braking when, after holding it for the update
+interval h, the stopping distance ṡ²/(2 a_max) would exceed the remaining travel. The driver period must
+stay well below the travel time √(range / a_max), or the mass can still overrun its stops between updates
+(the plant then flags the sample). Parameters ``p = (omega, damping, integral_gain, a_max, v_max, s_min,
 s_max, first)`` with ``first`` the index of s_1 in the plant state (travels then rates follow);
 ``state`` (N,) holds the error integrals. The other actuator commands are passed through.
 """
@@ -32,10 +34,12 @@ def step(h, y, command, p, state, u):
         elif v_next < -v_max:
             a = (-v_max - v) / h
         a = min(max(a, -a_max), a_max)
-        stopping = v * v / (2.0 * a_max)
-        if v > 0.0 and stopping >= s_max[n] - s:
+        v_end = v + a * h
+        s_end = s + (v + 0.5 * a * h) * h
+        stopping = v_end * v_end / (2.0 * a_max)
+        if v_end > 0.0 and s_end + stopping >= s_max[n]:
             a = -a_max
-        elif v < 0.0 and stopping >= s - s_min[n]:
+        elif v_end < 0.0 and s_end - stopping <= s_min[n]:
             a = a_max
         u[n] = a
     for c in range(3):
