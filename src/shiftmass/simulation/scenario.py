@@ -22,34 +22,54 @@ import math
 import re
 import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field, fields
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
-from scipy.special import ndtr, ndtri
 
 from shiftmass.models.aero.gas import SurfaceInteraction
 from shiftmass.models.aero.panels import PanelBody, box
 from shiftmass.models.aero.sphere import SphereBody
 from shiftmass.models.environment.activity import SolarActivity, solar_activity
+from shiftmass.models.environment.constants import R_EARTH
 from shiftmass.models.environment.orbit import (
     CircularOrbit,
     argument_of_latitude_rate,
     sun_synchronous_inclination,
     sun_synchronous_orbit,
 )
-from shiftmass.models.environment.constants import R_EARTH
 from shiftmass.models.environment.time import after
-from shiftmass.models.mass import MassSystem, RigidHost, ShiftingMass, SphereHost
-from shiftmass.simulation.scenario_schema import (
+from shiftmass.models.mass import MassSystem
+from shiftmass.simulation.scenario_schema import SECTIONS, read_document
+from shiftmass.simulation.scenario_sections import (
+    AerodynamicsSpec,
+    BoxHostSpec,
+    CampaignSpec,
+    ControllerSpec,
+    DispersionsSpec,
+    DriverSpec,
+    EnvironmentSpec,
+    EstimateSpec,
+    HostSpec,
+    IntegratorSpec,
+    MassSpec,
+    Normal,
+    OrbitSpec,
+    OutputsSpec,
+    PidYawSpec,
+    QuaternionFeedbackSpec,
+    Scenario,
+    SphereHostSpec,
+    Uniform,
+    distribution_from_file,
+)
+from shiftmass.simulation.scenario_values import (
     ACTIVITY_RANGES,
     FRACTION,
     POSITIVE,
-    SECTIONS,
     Issue,
     Number,
     ScenarioError,
-    read_document,
     show,
 )
 
@@ -66,306 +86,6 @@ INSIDE_TOLERANCE = 1e-12
 """Relative slack (of the body size) when checking that mass positions stay inside the body."""
 
 SECONDS_PER_DAY = 86_400.0
-
-_SMALLEST_PROBABILITY = 2.0**-53
-"""Inverse-CDF probabilities are kept in [2⁻⁵³, 1 − 2⁻⁵³] (a uniform variate of 0 would map to −∞)."""
-
-
-# ------------------------------------------------------------------------------------------ distributions
-@dataclass(frozen=True)
-class Fixed:
-    """A quantity that is not dispersed."""
-
-    value: float
-
-    def quantile(self, u: float) -> float:
-        return self.value
-
-    def scaled(self, factor: float) -> Fixed:
-        return Fixed(self.value * factor)
-
-
-@dataclass(frozen=True)
-class Uniform:
-    """Uniform on [low, high]."""
-
-    low: float
-    high: float
-
-    def quantile(self, u: float) -> float:
-        return self.low + u * (self.high - self.low)
-
-    def scaled(self, factor: float) -> Uniform:
-        return Uniform(self.low * factor, self.high * factor)
-
-
-@dataclass(frozen=True)
-class Normal:
-    """Normal(mean, std) truncated to [low, high] (the physical range), sampled by inverse CDF: one uniform
-    variate per draw, no rejection loop and no probability piled up at the bounds."""
-
-    mean: float
-    std: float
-    low: float = -math.inf
-    high: float = math.inf
-
-    def quantile(self, u: float) -> float:
-        lower = ndtr((self.low - self.mean) / self.std)
-        upper = ndtr((self.high - self.mean) / self.std)
-        probability = min(max(lower + u * (upper - lower), _SMALLEST_PROBABILITY), 1.0 - _SMALLEST_PROBABILITY)
-        x = self.mean + self.std * float(ndtri(probability))
-        return min(max(x, self.low), self.high)
-
-    def scaled(self, factor: float) -> Normal:
-        return Normal(self.mean * factor, self.std * factor, self.low * factor, self.high * factor)
-
-
-Distribution = Fixed | Uniform | Normal
-
-
-def _distribution(value, support: Number, factor: float = 1.0) -> Distribution:
-    """Typed distribution from its resolved file form, converted to SI by ``factor``."""
-    if not isinstance(value, dict):
-        return Fixed(value * factor)
-    if value["distribution"] == "uniform":
-        return Uniform(value["low"] * factor, value["high"] * factor)
-    return Normal(value["mean"], value["std"], support.low, support.high).scaled(factor)
-
-
-# ------------------------------------------------------------------------------------------------ sections
-@dataclass(frozen=True)
-class SphereHostSpec:
-    """The paper's host: sphere of ``radius`` (m) and ``density`` (kg/m³) plus the point mass κ M_S at
-    signed offset ``d_mp`` (m) from the sphere centre along +i."""
-
-    radius: float
-    density: float
-    kappa: float
-    d_mp: float
-
-    def model(self) -> SphereHost:
-        return SphereHost(density=self.density, radius=self.radius, kappa=self.kappa, d_mp=self.d_mp)
-
-    @property
-    def mass(self) -> float:
-        """Host mass M_S (1 + κ) (kg)."""
-        return self.model().mass
-
-    @property
-    def d_p(self) -> float:
-        """Distance (m) by which the host CoM leads the sphere centre (the CoP): κ d_MP / (1 + κ)."""
-        return self.model().d_c
-
-    @property
-    def centre(self) -> np.ndarray:
-        """Sphere centre in B0 (m)."""
-        return self.model().reference_point
-
-
-@dataclass(frozen=True)
-class BoxHostSpec:
-    """Rectangular box host: ``mass`` (kg), ``inertia`` about its CoM (kg·m², B0), edge lengths ``size``
-    (m, along i, j, k) and the CoM offset from the geometric centre ``com_offset`` (m)."""
-
-    mass: float
-    inertia: tuple[tuple[float, float, float], ...]
-    size: tuple[float, float, float]
-    com_offset: tuple[float, float, float]
-
-    def model(self) -> RigidHost:
-        return RigidHost(mass=self.mass, inertia=np.array(self.inertia), reference_point=self.centre)
-
-    @property
-    def centre(self) -> np.ndarray:
-        """Geometric centre of the box in B0 (m): −com_offset."""
-        return -np.array(self.com_offset)
-
-
-HostSpec = SphereHostSpec | BoxHostSpec
-
-
-@dataclass(frozen=True)
-class MassSpec:
-    """A shifting mass: ``mass`` (kg), unit ``axis`` and ``home`` (m) in B0, travel [s_min, s_max] (m)."""
-
-    name: str
-    mass: float
-    axis: tuple[float, float, float]
-    home: tuple[float, float, float]
-    s_min: float
-    s_max: float
-
-    def model(self) -> ShiftingMass:
-        return ShiftingMass(mass=self.mass, axis=np.array(self.axis), home=np.array(self.home), s_min=self.s_min,
-                            s_max=self.s_max, name=self.name)
-
-
-@dataclass(frozen=True)
-class OrbitSpec:
-    """Circular SSO: ``altitude`` a − R_E (m), ``ltan_h`` (h, mean local time, as the orbit model takes
-    it), ``epoch`` (UTC), ``argument_of_latitude`` at the epoch (rad), nodal ``period`` and ``duration`` (s)."""
-
-    altitude: float
-    ltan_h: float
-    epoch: np.datetime64
-    argument_of_latitude: float
-    period: float
-    duration: float
-
-
-@dataclass(frozen=True)
-class EnvironmentSpec:
-    """Truth environment: atmosphere model name, nominal ``activity``, wind model, track step (s)."""
-
-    atmosphere: str
-    activity: SolarActivity
-    wind: str
-    track_step: float
-
-
-@dataclass(frozen=True)
-class AerodynamicsSpec:
-    """Truth aerodynamics: ``model`` "sentman" (with ``interaction``) or "fixed_cd" (with ``cd``)."""
-
-    model: str
-    cd: float | None
-    interaction: SurfaceInteraction | None
-
-
-@dataclass(frozen=True)
-class EstimateSpec:
-    """On-board estimate: nominal ``cd``, ``density`` (kg/m³; None = orbit mean, see ``estimated_density``)
-    and the assumed ``flow`` direction."""
-
-    cd: float
-    density: float | None
-    flow: str
-
-
-@dataclass(frozen=True)
-class QuaternionFeedbackSpec:
-    """Quaternion feedback (Eq. 43): ``rate`` (Hz), ω_cl = ``bandwidth_factor`` × ω_n, ``damping`` ξ, roll
-    actuator "ideal" (saturating at ``max_roll_torque`` N·m) or "none"."""
-
-    rate: float
-    bandwidth_factor: float
-    damping: float
-    roll_actuator: str
-    max_roll_torque: float | None
-    kind: str = field(default="quaternion_feedback", init=False)
-
-    @property
-    def period(self) -> float:
-        """Update period (s)."""
-        return 1.0 / self.rate
-
-
-@dataclass(frozen=True)
-class PidYawSpec:
-    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), bandwidth ``bandwidth_factor`` × ω_n,
-    ``phase_margin`` (rad)."""
-
-    rate: float
-    bandwidth_factor: float
-    phase_margin: float
-    kind: str = field(default="pid_yaw", init=False)
-
-    @property
-    def period(self) -> float:
-        """Update period (s)."""
-        return 1.0 / self.rate
-
-
-ControllerSpec = QuaternionFeedbackSpec | PidYawSpec
-
-
-@dataclass(frozen=True)
-class DriverSpec:
-    """Mass driver: ``rate`` (Hz), limits ``max_speed`` (m/s) and ``max_accel`` (m/s²), servo
-    ``natural_frequency`` (rad/s) and ``damping``."""
-
-    kind: str
-    rate: float
-    max_speed: float
-    max_accel: float
-    natural_frequency: float
-    damping: float
-
-    @property
-    def period(self) -> float:
-        """Update period (s)."""
-        return 1.0 / self.rate
-
-
-@dataclass(frozen=True)
-class IntegratorSpec:
-    """Fixed-step RK4 with step ``dt`` (s)."""
-
-    dt: float
-
-
-@dataclass(frozen=True)
-class OutputsSpec:
-    """Outputs every ``interval`` (s)."""
-
-    interval: float
-
-
-@dataclass(frozen=True)
-class CampaignSpec:
-    """Monte Carlo: ``samples``, root ``seed``, ``batch_size`` and storage ``format``."""
-
-    samples: int
-    seed: int
-    batch_size: int
-    format: str
-
-
-@dataclass(frozen=True)
-class DispersionsSpec:
-    """Per-sample distributions in SI (None = nominal value): truth ``cd`` or ``accommodation``,
-    ``epoch_offset`` (s), ``orbit_phase`` (rad), ``f107`` (sfu), ``ap``, ``initial_attitude`` ("aligned" |
-    "uniform_so3") and ``initial_rate`` (signed magnitude, rad/s)."""
-
-    cd: Distribution | None
-    accommodation: Distribution | None
-    epoch_offset: Distribution
-    orbit_phase: Distribution | None
-    f107: Distribution | None
-    ap: Distribution | None
-    initial_attitude: str
-    initial_rate: Distribution
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A validated scenario; all fields SI. ``source`` names where it came from (file or "<string>")."""
-
-    name: str
-    description: str
-    host: HostSpec
-    masses: tuple[MassSpec, ...]
-    orbit: OrbitSpec
-    environment: EnvironmentSpec
-    aerodynamics: AerodynamicsSpec
-    estimate: EstimateSpec
-    controller: ControllerSpec
-    driver: DriverSpec
-    integrator: IntegratorSpec
-    outputs: OutputsSpec
-    campaign: CampaignSpec
-    dispersions: DispersionsSpec
-    source: str = field(default="<string>", compare=False)
-    resolved_json: str = field(default="{}", repr=False, compare=False)
-    given: Mapping = field(default_factory=dict, repr=False, compare=False)
-
-    def to_dict(self) -> dict:
-        """The resolved scenario: every applicable key with defaults filled, in the file's units."""
-        return json.loads(self.resolved_json)
-
-    def to_toml(self) -> str:
-        """``to_dict()`` as TOML text (reads back to the same scenario)."""
-        return _toml_document(self.to_dict())
 
 
 # ------------------------------------------------------------------------------------------------- parsing
@@ -542,16 +262,16 @@ class _Checks:
     @staticmethod
     def dispersions(table: dict) -> DispersionsSpec:
         def optional(name: str, support: Number, factor: float = 1.0):
-            return _distribution(table[name], support, factor) if name in table else None
+            return distribution_from_file(table[name], support, factor) if name in table else None
 
         anywhere = Number()
         return DispersionsSpec(
             cd=optional("cd", POSITIVE), accommodation=optional("accommodation", FRACTION),
-            epoch_offset=_distribution(table["epoch_offset_days"], anywhere, SECONDS_PER_DAY),
+            epoch_offset=distribution_from_file(table["epoch_offset_days"], anywhere, SECONDS_PER_DAY),
             orbit_phase=optional("orbit_phase_deg", anywhere, math.pi / 180.0),
             f107=optional("f107", ACTIVITY_RANGES["f107"]), ap=optional("ap", ACTIVITY_RANGES["ap"]),
             initial_attitude=table["initial_attitude"],
-            initial_rate=_distribution(table["initial_rate_deg_s"], anywhere, math.pi / 180.0))
+            initial_rate=distribution_from_file(table["initial_rate_deg_s"], anywhere, math.pi / 180.0))
 
 
 def _body_text(host: HostSpec) -> str:
@@ -588,29 +308,6 @@ def scenario_hash(scenario: Scenario) -> str:
     """sha256 (hex) of the canonical JSON (sorted keys, compact) of the resolved scenario: the campaign identity."""
     canonical = _compact_json(scenario.to_dict(), sort_keys=True)
     return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
-
-
-def _toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
-
-
-def _toml_document(document: dict) -> str:
-    lines = []
-    for name, content in document.items():
-        tables = content if isinstance(content, list) else [content]
-        for table in tables:
-            lines.append(f"[[{name}]]" if isinstance(content, list) else f"[{name}]")
-            lines.extend(f"{key} = {_toml_value(value)}" for key, value in table.items())
-            lines.append("")
-    return "\n".join(lines)
 
 
 # ------------------------------------------------------------------------------------- overrides, sweeps

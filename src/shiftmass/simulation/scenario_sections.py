@@ -1,0 +1,345 @@
+"""Typed scenario objects: one small frozen dataclass per section under :class:`Scenario`, all SI.
+
+Built by ``scenario.parse_scenario`` from a validated file; the file's units (km, deg, h, Hz, days) are
+converted once on the way in. Vectors are tuples so that the objects compare and hash by value.
+Dispersed quantities are :class:`Fixed`, :class:`Uniform` or truncated :class:`Normal` distributions,
+each sampled through its inverse CDF from one uniform variate (``dispersions.py``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.special import ndtr, ndtri
+
+from shiftmass.models.aero.gas import SurfaceInteraction
+from shiftmass.models.environment.activity import SolarActivity
+from shiftmass.models.mass import RigidHost, ShiftingMass, SphereHost
+from shiftmass.simulation.scenario_values import Number
+
+_SMALLEST_PROBABILITY = 2.0**-53
+"""Inverse-CDF probabilities are kept in [2⁻⁵³, 1 − 2⁻⁵³] (a uniform variate of 0 would map to −∞)."""
+
+
+# ------------------------------------------------------------------------------------------ distributions
+@dataclass(frozen=True)
+class Fixed:
+    """A quantity that is not dispersed."""
+
+    value: float
+
+    def quantile(self, u: float) -> float:
+        return self.value
+
+    def scaled(self, factor: float) -> Fixed:
+        return Fixed(self.value * factor)
+
+
+@dataclass(frozen=True)
+class Uniform:
+    """Uniform on [low, high]."""
+
+    low: float
+    high: float
+
+    def quantile(self, u: float) -> float:
+        return self.low + u * (self.high - self.low)
+
+    def scaled(self, factor: float) -> Uniform:
+        return Uniform(self.low * factor, self.high * factor)
+
+
+@dataclass(frozen=True)
+class Normal:
+    """Normal(mean, std) truncated to [low, high] (the physical range), sampled by inverse CDF: one uniform
+    variate per draw, no rejection loop and no probability piled up at the bounds."""
+
+    mean: float
+    std: float
+    low: float = -math.inf
+    high: float = math.inf
+
+    def quantile(self, u: float) -> float:
+        lower = ndtr((self.low - self.mean) / self.std)
+        upper = ndtr((self.high - self.mean) / self.std)
+        probability = min(max(lower + u * (upper - lower), _SMALLEST_PROBABILITY), 1.0 - _SMALLEST_PROBABILITY)
+        x = self.mean + self.std * float(ndtri(probability))
+        return min(max(x, self.low), self.high)
+
+    def scaled(self, factor: float) -> Normal:
+        return Normal(self.mean * factor, self.std * factor, self.low * factor, self.high * factor)
+
+
+Distribution = Fixed | Uniform | Normal
+
+
+def distribution_from_file(value, support: Number, factor: float = 1.0) -> Distribution:
+    """Typed distribution from its resolved file form, converted to SI by ``factor``."""
+    if not isinstance(value, dict):
+        return Fixed(value * factor)
+    if value["distribution"] == "uniform":
+        return Uniform(value["low"] * factor, value["high"] * factor)
+    return Normal(value["mean"], value["std"], support.low, support.high).scaled(factor)
+
+
+# ------------------------------------------------------------------------------------------------ sections
+@dataclass(frozen=True)
+class SphereHostSpec:
+    """The paper's host: sphere of ``radius`` (m) and ``density`` (kg/m³) plus the point mass κ M_S at
+    signed offset ``d_mp`` (m) from the sphere centre along +i."""
+
+    radius: float
+    density: float
+    kappa: float
+    d_mp: float
+
+    def model(self) -> SphereHost:
+        return SphereHost(density=self.density, radius=self.radius, kappa=self.kappa, d_mp=self.d_mp)
+
+    @property
+    def mass(self) -> float:
+        """Host mass M_S (1 + κ) (kg)."""
+        return self.model().mass
+
+    @property
+    def d_p(self) -> float:
+        """Distance (m) by which the host CoM leads the sphere centre (the CoP): κ d_MP / (1 + κ)."""
+        return self.model().d_c
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Sphere centre in B0 (m)."""
+        return self.model().reference_point
+
+
+@dataclass(frozen=True)
+class BoxHostSpec:
+    """Rectangular box host: ``mass`` (kg), ``inertia`` about its CoM (kg·m², B0), edge lengths ``size``
+    (m, along i, j, k) and the CoM offset from the geometric centre ``com_offset`` (m)."""
+
+    mass: float
+    inertia: tuple[tuple[float, float, float], ...]
+    size: tuple[float, float, float]
+    com_offset: tuple[float, float, float]
+
+    def model(self) -> RigidHost:
+        return RigidHost(mass=self.mass, inertia=np.array(self.inertia), reference_point=self.centre)
+
+    @property
+    def centre(self) -> np.ndarray:
+        """Geometric centre of the box in B0 (m): −com_offset."""
+        return -np.array(self.com_offset)
+
+
+HostSpec = SphereHostSpec | BoxHostSpec
+
+
+@dataclass(frozen=True)
+class MassSpec:
+    """A shifting mass: ``mass`` (kg), unit ``axis`` and ``home`` (m) in B0, travel [s_min, s_max] (m)."""
+
+    name: str
+    mass: float
+    axis: tuple[float, float, float]
+    home: tuple[float, float, float]
+    s_min: float
+    s_max: float
+
+    def model(self) -> ShiftingMass:
+        return ShiftingMass(mass=self.mass, axis=np.array(self.axis), home=np.array(self.home), s_min=self.s_min,
+                            s_max=self.s_max, name=self.name)
+
+
+@dataclass(frozen=True)
+class OrbitSpec:
+    """Circular SSO: ``altitude`` a − R_E (m), ``ltan_h`` (h, mean local time, as the orbit model takes
+    it), ``epoch`` (UTC), ``argument_of_latitude`` at the epoch (rad), nodal ``period`` and ``duration`` (s)."""
+
+    altitude: float
+    ltan_h: float
+    epoch: np.datetime64
+    argument_of_latitude: float
+    period: float
+    duration: float
+
+
+@dataclass(frozen=True)
+class EnvironmentSpec:
+    """Truth environment: atmosphere model name, nominal ``activity``, wind model, track step (s)."""
+
+    atmosphere: str
+    activity: SolarActivity
+    wind: str
+    track_step: float
+
+
+@dataclass(frozen=True)
+class AerodynamicsSpec:
+    """Truth aerodynamics: ``model`` "sentman" (with ``interaction``) or "fixed_cd" (with ``cd``)."""
+
+    model: str
+    cd: float | None
+    interaction: SurfaceInteraction | None
+
+
+@dataclass(frozen=True)
+class EstimateSpec:
+    """On-board estimate: nominal ``cd``, ``density`` (kg/m³; None = orbit mean, see ``estimated_density``)
+    and the assumed ``flow`` direction."""
+
+    cd: float
+    density: float | None
+    flow: str
+
+
+@dataclass(frozen=True)
+class QuaternionFeedbackSpec:
+    """Quaternion feedback (Eq. 43): ``rate`` (Hz), ω_cl = ``bandwidth_factor`` × ω_n, ``damping`` ξ, roll
+    actuator "ideal" (saturating at ``max_roll_torque`` N·m) or "none"."""
+
+    rate: float
+    bandwidth_factor: float
+    damping: float
+    roll_actuator: str
+    max_roll_torque: float | None
+    kind: str = field(default="quaternion_feedback", init=False)
+
+    @property
+    def period(self) -> float:
+        """Update period (s)."""
+        return 1.0 / self.rate
+
+
+@dataclass(frozen=True)
+class PidYawSpec:
+    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), bandwidth ``bandwidth_factor`` × ω_n,
+    ``phase_margin`` (rad)."""
+
+    rate: float
+    bandwidth_factor: float
+    phase_margin: float
+    kind: str = field(default="pid_yaw", init=False)
+
+    @property
+    def period(self) -> float:
+        """Update period (s)."""
+        return 1.0 / self.rate
+
+
+ControllerSpec = QuaternionFeedbackSpec | PidYawSpec
+
+
+@dataclass(frozen=True)
+class DriverSpec:
+    """Mass driver: ``rate`` (Hz), limits ``max_speed`` (m/s) and ``max_accel`` (m/s²), servo
+    ``natural_frequency`` (rad/s) and ``damping``."""
+
+    kind: str
+    rate: float
+    max_speed: float
+    max_accel: float
+    natural_frequency: float
+    damping: float
+
+    @property
+    def period(self) -> float:
+        """Update period (s)."""
+        return 1.0 / self.rate
+
+
+@dataclass(frozen=True)
+class IntegratorSpec:
+    """Fixed-step RK4 with step ``dt`` (s)."""
+
+    dt: float
+
+
+@dataclass(frozen=True)
+class OutputsSpec:
+    """Outputs every ``interval`` (s)."""
+
+    interval: float
+
+
+@dataclass(frozen=True)
+class CampaignSpec:
+    """Monte Carlo: ``samples``, root ``seed``, ``batch_size`` and storage ``format``."""
+
+    samples: int
+    seed: int
+    batch_size: int
+    format: str
+
+
+@dataclass(frozen=True)
+class DispersionsSpec:
+    """Per-sample distributions in SI (None = nominal value): truth ``cd`` or ``accommodation``,
+    ``epoch_offset`` (s), ``orbit_phase`` (rad), ``f107`` (sfu), ``ap``, ``initial_attitude`` ("aligned" |
+    "uniform_so3") and ``initial_rate`` (signed magnitude, rad/s)."""
+
+    cd: Distribution | None
+    accommodation: Distribution | None
+    epoch_offset: Distribution
+    orbit_phase: Distribution | None
+    f107: Distribution | None
+    ap: Distribution | None
+    initial_attitude: str
+    initial_rate: Distribution
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario; all fields SI. ``source`` names where it came from (file or "<string>")."""
+
+    name: str
+    description: str
+    host: HostSpec
+    masses: tuple[MassSpec, ...]
+    orbit: OrbitSpec
+    environment: EnvironmentSpec
+    aerodynamics: AerodynamicsSpec
+    estimate: EstimateSpec
+    controller: ControllerSpec
+    driver: DriverSpec
+    integrator: IntegratorSpec
+    outputs: OutputsSpec
+    campaign: CampaignSpec
+    dispersions: DispersionsSpec
+    source: str = field(default="<string>", compare=False)
+    resolved_json: str = field(default="{}", repr=False, compare=False)
+    given: Mapping = field(default_factory=dict, repr=False, compare=False)
+
+    def to_dict(self) -> dict:
+        """The resolved scenario: every applicable key with defaults filled, in the file's units."""
+        return json.loads(self.resolved_json)
+
+    def to_toml(self) -> str:
+        """``to_dict()`` as TOML text (reads back to the same scenario)."""
+        return _toml_document(self.to_dict())
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)):
+        return repr(value)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
+
+
+def _toml_document(document: dict) -> str:
+    lines = []
+    for name, content in document.items():
+        tables = content if isinstance(content, list) else [content]
+        for table in tables:
+            lines.append(f"[[{name}]]" if isinstance(content, list) else f"[{name}]")
+            lines.extend(f"{key} = {_toml_value(value)}" for key, value in table.items())
+            lines.append("")
+    return "\n".join(lines)
