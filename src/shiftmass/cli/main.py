@@ -17,6 +17,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shiftmass.cli.tour",
     "shiftmass.cli.figure",
     "shiftmass.cli.data",
+    "shiftmass.cli.check",
 )
 
 EXIT_USAGE = 2
