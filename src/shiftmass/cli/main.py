@@ -18,6 +18,9 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shiftmass.cli.figure",
     "shiftmass.cli.data",
     "shiftmass.cli.check",
+    "shiftmass.cli.run",
+    "shiftmass.cli.sweep",
+    "shiftmass.cli.summary",
 )
 
 EXIT_USAGE = 2

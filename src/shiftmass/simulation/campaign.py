@@ -145,7 +145,7 @@ def run_campaign(scenario, out_dir: Path, executor="processes", samples: int | N
 
 def _run_plan(scenario, plan: CampaignPlan, out_dir: Path, executor: _ExecutorHandle, progress: bool,
               overwrite: bool) -> Path:
-    with open_store(out_dir, plan, scenario.to_dict(), overwrite) as store:
+    with open_store(out_dir, plan, scenario.to_toml(), overwrite) as store:
         missing = store.missing_batches(plan)
         if missing:
             tasks = [(scenario, *plan.batch_range(number), plan.stabilisation_threshold) for number in missing]
@@ -182,10 +182,9 @@ def summarize(out_dir: Path) -> xr.Dataset:
     metrics = xr.concat([store.read_batch(n, SUMMARY_VARIABLES) for n in numbers], dim="sample")
     summary = summarize_metrics(metrics)
     identity = manifest["identity"]
-    scenario = json.loads((store.root / "scenario.json").read_text())
     batches = -(-identity["samples"] // identity["batch_size"])
     summary.attrs.update({
-        "campaign": str(store.root), "scenario": scenario.get("scenario", {}).get("name", ""),
+        "campaign": str(store.root), "scenario": store.scenario_name(),
         "scenario_hash": identity["scenario_hash"], "seed": identity["seed"],
         "planned_samples": identity["samples"], "batches_done": len(numbers), "batches": batches,
         "stabilisation_threshold_rad": identity["stabilisation_threshold_rad"],

@@ -2,7 +2,7 @@
 
 Layout of a campaign directory::
 
-    scenario.json          the resolved scenario (``Scenario.to_dict()``)
+    scenario.toml          the resolved scenario (``Scenario.to_toml()``: every key, defaults filled)
     campaign.json          identity (format, scenario hash, seed, samples, batch size, metric settings),
                            package versions, git revision of the code, start and completion times (UTC)
     batches/batch-000012.nc  one netCDF-4 file per completed batch: samples × time (+ axis, mass) and
@@ -30,7 +30,7 @@ import numpy as np
 import xarray as xr
 
 FORMAT_VERSION = 1
-SCENARIO_FILE = "scenario.json"
+SCENARIO_FILE = "scenario.toml"
 MANIFEST_FILE = "campaign.json"
 BATCH_DIR = "batches"
 LOCK_FILE = ".lock"
@@ -145,15 +145,23 @@ class CampaignStore:
         return json.loads(path.read_text())
 
     def write_json(self, name: str, content: dict) -> None:
-        text = json.dumps(content, indent=2, sort_keys=True, allow_nan=True) + "\n"
-        _atomic_write(self.root / name, lambda temporary: Path(temporary).write_text(text))
+        self.write_text(name, json.dumps(content, indent=2, sort_keys=True, allow_nan=True) + "\n")
+
+    def write_text(self, name: str, text: str) -> None:
+        _atomic_write(self.root / name, lambda temporary: Path(temporary).write_text(text, encoding="utf-8"))
+
+    def scenario_name(self) -> str:
+        """``scenario.name`` of the stored scenario."""
+        import tomllib
+
+        return tomllib.loads((self.root / SCENARIO_FILE).read_text(encoding="utf-8"))["scenario"]["name"]
 
     def missing_batches(self, plan: CampaignPlan) -> list[int]:
         done = set(self.completed_batches())
         return [number for number in range(plan.batch_count) if number not in done]
 
 
-def open_store(root: Path, plan: CampaignPlan, scenario: dict, overwrite: bool = False) -> CampaignStore:
+def open_store(root: Path, plan: CampaignPlan, scenario_toml: str, overwrite: bool = False) -> CampaignStore:
     """Create the campaign directory for ``plan``, or reopen it to resume; the returned store holds the
     writer lock until closed (use it as a context manager).
 
@@ -170,7 +178,7 @@ def open_store(root: Path, plan: CampaignPlan, scenario: dict, overwrite: bool =
         if not resumable:
             _remove_campaign_files(store)
             store.batch_dir.mkdir(exist_ok=True)
-            store.write_json(SCENARIO_FILE, json_ready(scenario))
+            store.write_text(SCENARIO_FILE, scenario_toml)
             store.write_json(MANIFEST_FILE, {"identity": plan.identity(), "versions": package_versions(),
                                              **git_state(), "started": _utc_now(), "completed": None})
     except BaseException:

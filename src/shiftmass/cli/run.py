@@ -1,0 +1,81 @@
+"""``shiftmass run SCENARIO.toml``: run (or resume) a Monte Carlo campaign into a campaign directory.
+
+Re-running the same command after an interruption computes only the missing batches. The options
+shared with ``shiftmass sweep`` (executor, workers, output, ...) are defined here.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+DEFAULT_ROOT = Path("campaigns")
+DEFAULT_STABILISATION_DEG = 5.0
+
+
+def positive_int(text: str) -> int:
+    """argparse type: an integer ≥ 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must be ≥ 1")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """argparse type: a finite number > 0."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0.0 < value < float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+    return value
+
+
+def add_campaign_arguments(parser: argparse.ArgumentParser, default_out: str) -> None:
+    """Options common to ``run`` and ``sweep``."""
+    parser.add_argument("scenario", type=Path, help="scenario file (TOML)")
+    parser.add_argument("--samples", type=positive_int, help="number of samples (overrides campaign.samples)")
+    parser.add_argument("--out", type=Path, help=f"output directory (default: {default_out})")
+    parser.add_argument("--executor", choices=("serial", "processes", "dask"), default="processes",
+                        help="where batches run (default: processes)")
+    parser.add_argument("--workers", type=positive_int,
+                        help="worker processes (default: all cores; for dask, of the local cluster started here)")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="address of an existing Dask scheduler "
+                        "(with --executor dask), e.g. tcp://10.0.0.1:8786")
+    parser.add_argument("--stabilisation-deg", type=positive_float, default=DEFAULT_STABILISATION_DEG,
+                        help="threshold of the stabilisation-time metric on max |euler| "
+                             f"(deg, default {DEFAULT_STABILISATION_DEG:g})")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the results in --out if they belong to another scenario or settings")
+    parser.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+
+def campaign_options(args: argparse.Namespace) -> dict:
+    """Keyword arguments of run_campaign / run_sweep from the parsed options."""
+    import math
+
+    return {"executor": args.executor, "workers": args.workers, "scheduler": args.scheduler,
+            "samples": args.samples, "progress": not args.quiet, "overwrite": args.overwrite,
+            "stabilisation_threshold": math.radians(args.stabilisation_deg)}
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser("run", help="run or resume a Monte Carlo campaign of a scenario")
+    add_campaign_arguments(parser, f"{DEFAULT_ROOT}/<scenario name>")
+    parser.set_defaults(handler=_handle)
+
+
+def _handle(args: argparse.Namespace) -> int:
+    from shiftmass.simulation.campaign import run_campaign
+    from shiftmass.simulation.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario)
+    out = args.out if args.out is not None else DEFAULT_ROOT / scenario.name
+    path = run_campaign(scenario, out, **campaign_options(args))
+    if not args.quiet:
+        print(path)
+    return 0
