@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,7 +17,8 @@ FAILURE_REASONS = {0: "", 1: "non-finite state", 2: "left the valid envelope (ra
 @dataclass(frozen=True)
 class Schedule:
     """Integrator step ``dt`` (s), run ``duration`` (s) and the periods (s) of the controller, the mass driver
-    and the outputs; every period and the duration must be whole multiples of ``dt``."""
+    and the outputs; every period must be a whole multiple of ``dt``. The run covers ⌈duration / dt⌉ steps
+    (a duration given in orbits is rarely a multiple of dt)."""
 
     dt: float
     duration: float
@@ -33,7 +35,12 @@ class Schedule:
 
     @property
     def n_steps(self) -> int:
-        return self.steps("duration", self.duration)
+        ratio = self.duration / self.dt
+        nearest = round(ratio)
+        steps = nearest if abs(ratio - nearest) <= 1e-9 * max(1.0, ratio) else math.ceil(ratio)
+        if steps < 1:
+            raise ValueError(f"duration = {self.duration!r} s must be ≥ dt = {self.dt!r} s")
+        return int(steps)
 
     @property
     def n_outputs(self) -> int:
@@ -59,7 +66,7 @@ class RunResult:
 def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTrack, y0: np.ndarray,
              schedule: Schedule, t_start: float = 0.0) -> RunResult:
     """Integrate the closed loop from ``y0`` at ``t_start`` (s after the tracks' epoch) for the schedule."""
-    end = t_start + schedule.duration
+    end = t_start + schedule.n_steps * schedule.dt
     for name, track in (("truth", truth), ("navigation", navigation)):
         if track.t0 > t_start + 1e-9 or track.end < end - 1e-9:
             raise ValueError(f"{name} track covers [{track.t0}, {track.end}] s but the run needs [{t_start}, {end}] s")

@@ -1,0 +1,158 @@
+"""From a scenario to one simulated sample: build the plant, the on-board controller and the mass driver,
+evaluate the truth environment on a grid, apply the sample's dispersions, run the compiled closed loop.
+
+``simulate_sample(scenario, index)`` is a pure function of (scenario, index): the dispersions come from
+``SeedSequence(seed, spawn_key=(index,))`` (``dispersions.draw_sample``). ``prepare(scenario)`` builds what
+all samples share (the nominal environment track, the on-board density estimate); pass it as ``context``
+when running many samples of one scenario in a process.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from shiftmass import aero
+from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
+from shiftmass.models.control.mass_driver import MassDriver
+from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid
+from shiftmass.models.control.quaternion_feedback import (
+    QuaternionFeedback,
+    aerodynamic_natural_frequency,
+    gains_from_bandwidth,
+)
+from shiftmass.models.environment.track import EnvironmentTrack, environment_track
+from shiftmass.simulation.closed_loop import Schedule, result_dataset, simulate
+from shiftmass.simulation.dispersions import SampleDraw, draw_sample
+from shiftmass.simulation.plants import SpherePlant, YawPlant
+from shiftmass.simulation.scenario import (
+    PidYawSpec,
+    QuaternionFeedbackSpec,
+    Scenario,
+    SphereHostSpec,
+    build_activity,
+    build_mass_system,
+    build_orbit,
+    build_surface_interaction,
+    estimated_density,
+)
+from shiftmass.simulation.tracks import body_quaternion, navigation_track
+
+
+@dataclass(frozen=True)
+class EngineContext:
+    """What every sample of a scenario shares: the nominal environment track (used by the samples whose
+    orbit, epoch and activity are not dispersed) and the controller's density estimate ρ̂ (kg/m³)."""
+
+    scenario: Scenario
+    nominal_track: EnvironmentTrack
+    nominal_key: tuple
+    density_estimate: float
+
+
+def _environment_key(draw: SampleDraw) -> tuple:
+    return (draw.epoch_offset_s, draw.argument_of_latitude_rad, draw.f107, draw.f107a, draw.ap)
+
+
+def _track(scenario: Scenario, draw: SampleDraw) -> EnvironmentTrack:
+    """Truth environment of one sample on the scenario's grid, covering the run plus two grid steps."""
+    orbit = build_orbit(scenario, draw.epoch_offset_s, draw.argument_of_latitude_rad)
+    step = scenario.environment.track_step
+    return environment_track(orbit, scenario.orbit.duration + 2.0 * step, step, draw.activity,
+                             scenario.environment.wind, scenario.environment.atmosphere)
+
+
+def prepare(scenario: Scenario) -> EngineContext:
+    """Set-up shared by all samples of ``scenario`` (one environment evaluation, one density estimate)."""
+    _plant(scenario)  # fail early on an unsupported host/controller combination
+    nominal = draw_sample(scenario, 0)
+    return EngineContext(scenario, _track(scenario, nominal), _environment_key(nominal), estimated_density(scenario))
+
+
+def _plant(scenario: Scenario):
+    host = scenario.host
+    if not isinstance(host, SphereHostSpec):
+        raise ValueError("host.kind = \"box\": the engine has no box plant yet (panel aerodynamics in the loop "
+                         "arrives with the CubeSat study); use host.kind = \"sphere\"")
+    system = build_mass_system(scenario)
+    if isinstance(scenario.controller, PidYawSpec):
+        return YawPlant(system, host.radius)
+    return SpherePlant(system, host.radius)
+
+
+def _truth_drag_coefficient(scenario: Scenario, draw: SampleDraw, track: EnvironmentTrack):
+    """The truth C_D: the (dispersed) fixed value, or Sentman's sphere C_D along the track (Eqs. 23–28)."""
+    if scenario.aerodynamics.model == "fixed_cd":
+        return draw.cd
+    interaction = build_surface_interaction(scenario, draw.accommodation)
+    samples = track.samples
+    speed = np.linalg.norm(samples.v_eci - samples.air_velocity_eci, axis=1)
+    return aero.sphere_cd(speed, samples.temperature, samples.number_density, interaction.accommodation,
+                          interaction.wall_temperature, law=interaction.law.value, mixture=interaction.mixture.value)
+
+
+def _controller(scenario: Scenario, plant, density: float, speed: float):
+    """The on-board controller, designed from the estimate only (ρ̂, Ĉ_D, flow = inertial velocity)."""
+    spec = scenario.controller
+    host = plant.system.host
+    drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
+    drag = drag_scale * speed**2
+    if isinstance(spec, QuaternionFeedbackSpec):
+        inertia = plant.system.inertia_about_com(np.zeros(plant.n_masses))
+        omega_n = aerodynamic_natural_frequency(drag, host.d_c, max(inertia[1, 1], inertia[2, 2]))
+        kp, kd = gains_from_bandwidth(spec.bandwidth_factor * omega_n, spec.damping)  # Eq. (44)
+        if spec.roll_actuator == "none":
+            roll_limit = 0.0
+        else:
+            roll_limit = math.inf if spec.max_roll_torque is None else spec.max_roll_torque
+        return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit)
+    mass = plant.system.masses[0]
+    model = YawModel.from_paper(host.inertia[2, 2], host.mass, mass.mass, mass.home[0], mass.home[1], drag, host.d_c)
+    kp, ki, kd = design_pid(model, spec.bandwidth_factor * model.natural_frequency, spec.phase_margin)
+    return PidYaw(kp, ki, kd, spec.period, mass.s_min, mass.s_max)
+
+
+def _initial_state(plant, draw: SampleDraw, r0: np.ndarray, v0: np.ndarray) -> np.ndarray:
+    """Plant state from the drawn attitude and rate, both given relative to the orbit frame."""
+    if isinstance(plant, YawPlant):
+        r_ob = np.zeros((3, 3))
+        quat_to_dcm(np.asarray(draw.q_OB, dtype=float), r_ob)
+        angles = np.zeros(3)
+        euler321_from_dcm(r_ob, angles)
+        return plant.initial_state(angles[2], draw.initial_rate_rad_s[2])
+    q_ib = body_quaternion(draw.q_OB, r0, v0)
+    r_ib = np.zeros((3, 3))
+    quat_to_dcm(q_ib, r_ib)
+    orbit_rate = np.cross(r0, v0) / float(r0 @ r0)  # angular velocity of the orbit frame, ECI
+    return plant.initial_state(q_ib, np.asarray(draw.initial_rate_rad_s) + r_ib.T @ orbit_rate)
+
+
+def simulate_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> xr.Dataset:
+    """Simulate sample ``index`` of ``scenario``; dims time × (axis | mass), attrs status, reason,
+    failure_time, index and the draws (``draw_*``)."""
+    if context is None or context.scenario is not scenario:
+        context = prepare(scenario)
+    draw = draw_sample(scenario, index)
+    track = context.nominal_track if _environment_key(draw) == context.nominal_key else _track(scenario, draw)
+    plant = _plant(scenario)
+    samples = track.samples
+    truth = plant.truth_track(samples, _truth_drag_coefficient(scenario, draw, track))
+    navigation = navigation_track(samples)
+    r0, v0 = samples.r_eci[0], samples.v_eci[0]
+    controller = _controller(scenario, plant, context.density_estimate, float(np.linalg.norm(v0)))
+    spec = scenario.driver
+    driver = MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed)
+    schedule = Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
+                        scenario.outputs.interval)
+    result = simulate(plant, controller, driver, truth, navigation, _initial_state(plant, draw, r0, v0), schedule)
+    data = result_dataset(plant, result)
+    data.attrs["index"] = int(index)
+    for name in ("cd", "accommodation", "epoch_offset_s", "argument_of_latitude_rad", "f107", "f107a", "ap"):
+        value = getattr(draw, name)
+        data.attrs[f"draw_{name}"] = np.nan if value is None else float(value)
+    data.attrs["draw_q_OB"] = np.asarray(draw.q_OB, dtype=float)
+    data.attrs["draw_initial_rate_rad_s"] = np.asarray(draw.initial_rate_rad_s, dtype=float)
+    return data
