@@ -130,26 +130,54 @@ def _initial_state(plant, draw: SampleDraw, r0: np.ndarray, v0: np.ndarray) -> n
     return plant.initial_state(q_ib, np.asarray(draw.initial_rate_rad_s) + r_ib.T @ orbit_rate)
 
 
-def simulate_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> xr.Dataset:
-    """Simulate sample ``index`` of ``scenario``; dims time × (axis | mass), attrs status, reason,
-    failure_time, index and the draws (``draw_*``)."""
+@dataclass(frozen=True)
+class SampleRun:
+    """Everything one closed-loop run needs, ready for ``closed_loop.simulate``."""
+
+    plant: object
+    controller: object
+    driver: MassDriver
+    truth: object
+    navigation: object
+    initial_state: np.ndarray
+    schedule: Schedule
+    draw: SampleDraw
+
+    def simulate(self):
+        return simulate(self.plant, self.controller, self.driver, self.truth, self.navigation, self.initial_state,
+                        self.schedule)
+
+
+def build_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> SampleRun:
+    """Plant, on-board controller, driver, tracks and initial state of sample ``index``."""
     if context is None or context.scenario is not scenario:
         context = prepare(scenario)
     draw = draw_sample(scenario, index)
     track = context.nominal_track if _environment_key(draw) == context.nominal_key else _track(scenario, draw)
     plant = _plant(scenario)
     samples = track.samples
-    truth = plant.truth_track(samples, _truth_drag_coefficient(scenario, draw, track))
-    navigation = navigation_track(samples)
     r0, v0 = samples.r_eci[0], samples.v_eci[0]
-    controller = _controller(scenario, plant, context.density_estimate, float(np.linalg.norm(v0)))
     spec = scenario.driver
-    driver = MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed)
-    schedule = Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
-                        scenario.outputs.interval)
-    result = simulate(plant, controller, driver, truth, navigation, _initial_state(plant, draw, r0, v0), schedule)
-    data = result_dataset(plant, result)
+    return SampleRun(
+        plant=plant,
+        controller=_controller(scenario, plant, context.density_estimate, float(np.linalg.norm(v0))),
+        driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed),
+        truth=plant.truth_track(samples, _truth_drag_coefficient(scenario, draw, track)),
+        navigation=navigation_track(samples),
+        initial_state=_initial_state(plant, draw, r0, v0),
+        schedule=Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
+                          scenario.outputs.interval),
+        draw=draw,
+    )
+
+
+def simulate_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> xr.Dataset:
+    """Simulate sample ``index`` of ``scenario``; dims time × (axis | mass), attrs status, reason,
+    failure_time, index and the draws (``draw_*``)."""
+    run = build_sample(scenario, index, context)
+    data = result_dataset(run.plant, run.simulate())
     data.attrs["index"] = int(index)
+    draw = run.draw
     for name in ("cd", "accommodation", "epoch_offset_s", "argument_of_latitude_rad", "f107", "f107a", "ap"):
         value = getattr(draw, name)
         data.attrs[f"draw_{name}"] = np.nan if value is None else float(value)
