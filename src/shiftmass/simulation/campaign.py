@@ -40,7 +40,7 @@ DRAW_PREFIX = "draw_"
 SUMMARY_VARIABLES = [*METRIC_UNITS, "failed", "reason"]
 _UNSAFE_NAME_CHARACTERS = re.compile(r"[^A-Za-z0-9._=+-]+")
 
-_prepared: dict[str, object] = {}  # per-process engine context of the scenario being run, by scenario hash
+_prepared: dict[str, tuple] = {}  # per process: scenario hash → (scenario, engine context)
 
 
 def simulate_batch(scenario, start: int, stop: int,
@@ -48,7 +48,8 @@ def simulate_batch(scenario, start: int, stop: int,
     """Samples ``start … stop − 1`` of ``scenario`` as one batch dataset (trajectories and metrics).
 
     Pure: the result depends on the arguments only. The engine's per-scenario context is prepared once
-    per process and reused by the following batches of the same scenario.
+    per process and reused by the following batches of the same scenario (by hash: each task brings its
+    own unpickled copy of the scenario, so the first copy and its context are kept together).
     """
     from shiftmass.simulation.engine import prepare, simulate_sample
     from shiftmass.simulation.scenario import scenario_hash
@@ -56,16 +57,18 @@ def simulate_batch(scenario, start: int, stop: int,
     key = scenario_hash(scenario)
     if key not in _prepared:
         _prepared.clear()
-        _prepared[key] = prepare(scenario)
-    samples = [simulate_sample(scenario, index, context=_prepared[key]) for index in range(start, stop)]
+        _prepared[key] = (scenario, prepare(scenario))
+    prepared_scenario, context = _prepared[key]
+    samples = [simulate_sample(prepared_scenario, index, context=context) for index in range(start, stop)]
     return assemble_batch(samples, np.arange(start, stop), stabilisation_threshold)
 
 
 def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
                    stabilisation_threshold: float = DEFAULT_STABILISATION_THRESHOLD) -> xr.Dataset:
     """Stack sample datasets along a new ``sample`` dimension (coordinate ``indices``), turn their
-    per-sample attributes (status, reason, failure time, ``draw_*``) into variables over ``sample`` and
-    add the per-sample metrics of :func:`shiftmass.simulation.statistics.sample_metrics`."""
+    per-sample attributes into variables over ``sample`` (status, reason, failure time, and the ``draw_*``
+    dispersion draws: scalars, or vectors with a ``<name>_component`` dimension) and add the per-sample
+    metrics of :func:`shiftmass.simulation.statistics.sample_metrics`."""
     first = samples[0]
     for sample in samples[1:]:
         if not np.array_equal(sample["time"].values, first["time"].values):
@@ -75,7 +78,8 @@ def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
     for name, dtype in PER_SAMPLE_ATTRS.items():
         variables[name] = ("sample", np.array([s.attrs[name] for s in samples], dtype=dtype))
     for name in sorted(a for a in first.attrs if a.startswith(DRAW_PREFIX)):
-        variables[name] = ("sample", np.array([s.attrs[name] for s in samples], dtype=np.float64))
+        values = np.array([np.asarray(s.attrs[name], dtype=np.float64) for s in samples])
+        variables[name] = (("sample",) + tuple(f"{name}_component" for _ in values.shape[1:2]), values)
     coords = {"sample": np.asarray(indices, dtype=np.int64)}
     coords.update({name: first[name].values for name in first.coords})
     batch = xr.Dataset(variables, coords=coords)

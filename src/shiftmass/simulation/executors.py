@@ -14,12 +14,15 @@ import logging
 import multiprocessing
 import os
 import sys
+import threading
+import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 
 EXECUTORS = ("serial", "processes", "dask")
 DASK_TASK_RETRIES = 2  # re-runs of a task that raised (worker deaths are re-scheduled by Dask itself)
 IN_FLIGHT_PER_WORKER = 2
+ORPHAN_CHECK_PERIOD = 0.5  # s between checks by a local worker that the process that started it is alive
 
 
 def available_cores() -> int:
@@ -57,11 +60,29 @@ class SerialExecutor:
         self.close()
 
 
+def _exit_with(owner_pid: int) -> None:
+    """Worker initializer: end this worker when the process that started the pool is gone (killed with
+    SIGKILL, say), instead of waiting forever for tasks that will never come."""
+
+    def watch() -> None:
+        while True:
+            time.sleep(ORPHAN_CHECK_PERIOD)
+            try:
+                os.kill(owner_pid, 0)
+            except ProcessLookupError:
+                os._exit(1)
+            except PermissionError:  # the pid now belongs to another user's process: ours is gone
+                os._exit(1)
+
+    threading.Thread(target=watch, name="shiftmass-orphan-watch", daemon=True).start()
+
+
 class ProcessExecutor(SerialExecutor):
     """A pool of ``workers`` local processes (default: all cores) started by forkserver (spawn off Linux).
 
     Neither start method copies this process's threads or state, so it is safe under a running progress
     display; each worker imports the package once and keeps its per-scenario set-up between tasks.
+    Workers exit by themselves if this process dies.
     """
 
     name = "processes"
@@ -69,7 +90,8 @@ class ProcessExecutor(SerialExecutor):
     def __init__(self, workers: int | None = None) -> None:
         self.workers = _worker_count(workers)
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
-        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context(method))
+        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context(method),
+                                         initializer=_exit_with, initargs=(os.getpid(),))
 
     def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
         queued = enumerate(arguments)

@@ -20,7 +20,7 @@ import json
 import os
 import re
 import subprocess
-import tempfile
+import secrets
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from importlib import metadata
@@ -287,9 +287,10 @@ def _remove_campaign_files(store: CampaignStore) -> None:
 
 
 def _atomic_write(path: Path, write) -> None:
-    """Call ``write(temporary_path)``, fsync the file, rename it to ``path`` and fsync the folder."""
-    handle, temporary = tempfile.mkstemp(prefix=path.name + ".", suffix=TEMP_SUFFIX, dir=path.parent)
-    os.close(handle)
+    """Call ``write(temporary_path)`` (a new file beside ``path``), fsync it, rename it to ``path`` and fsync
+    the folder."""
+    temporary = path.parent / f"{path.name}.{secrets.token_hex(6)}{TEMP_SUFFIX}"
+    os.close(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # mode as umask allows
     try:
         write(temporary)
         descriptor = os.open(temporary, os.O_RDONLY)
