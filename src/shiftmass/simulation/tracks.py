@@ -42,8 +42,10 @@ def spline_track(t_s: np.ndarray, values: np.ndarray) -> SplineTrack:
 
 
 def navigation_track(samples: EnvironmentSamples) -> SplineTrack:
-    """On-board orbit knowledge: ECI position (m) and velocity (m/s), channels [r (3), v (3)]."""
-    return spline_track(samples.t_s, np.hstack([samples.r_eci, samples.v_eci]))
+    """What the flight software knows: ECI position (m) and velocity (m/s) from orbit determination and the
+    geomagnetic field (T, ECI; a magnetometer reading once rotated with the attitude), channels
+    [r (3), v (3), B (3)]. Nothing of the atmosphere: the controller's aerodynamic estimate is its own."""
+    return spline_track(samples.t_s, np.hstack([samples.r_eci, samples.v_eci, samples.b_eci]))
 
 
 def relative_flow_eci(samples: EnvironmentSamples) -> np.ndarray:
