@@ -87,6 +87,22 @@ INSIDE_TOLERANCE = 1e-12
 
 SECONDS_PER_DAY = 86_400.0
 
+CROSS_KEY_RULES: tuple[str, ...] = (
+    "`host.d_p_over_radius` within ±κ/(1+κ), `host.d_mp_m` within ±`radius_m`: the point mass stays inside "
+    "the sphere.",
+    "`host.com_offset_m` inside the box: |offset| ≤ `size_m`/2 per axis.",
+    "`masses[i].name` unique.",
+    "`masses[i].home_m` and every position home + s·axis, s in the travel range, inside the body: within "
+    "`radius_m` of the sphere centre (at −d_p **i** in B0), or within the half-sizes of the box around its "
+    "geometric centre (at −`com_offset_m`). The message gives the travel this home and axis allow.",
+    "`orbit.duration_*` ≥ max(`outputs.interval_s`, 3 × `environment.track_step_s`).",
+    "`driver.rate_hz` ≥ `controller.rate_hz`; `driver.natural_frequency_hz` < `driver.rate_hz`/2 (Nyquist).",
+    f"`integrator.dt_s` divides 1/`controller.rate_hz` and 1/`driver.rate_hz` (relative tolerance "
+    f"{PERIOD_TOLERANCE:g}).",
+    "`outputs.interval_s` is a multiple of `integrator.dt_s`.",
+)
+"""Checks across keys, done after the per-key checks of the schema (documented in docs/scenario.md)."""
+
 
 # ------------------------------------------------------------------------------------------------- parsing
 def load_scenario(path) -> Scenario:
@@ -137,7 +153,8 @@ class _Checks:
 
     def build(self, doc: dict, source: str, given: Mapping) -> Scenario:
         host = self.host(doc["host"])
-        masses = tuple(self.mass(i, table, host, doc["host"]) for i, table in enumerate(doc["masses"]))
+        body_known = not self.issues
+        masses = tuple(self.mass(i, table, host, doc["host"], body_known) for i, table in enumerate(doc["masses"]))
         names = [table["name"] for table in doc["masses"]]
         for i, name in enumerate(names):
             if name in names[:i]:
@@ -181,7 +198,8 @@ class _Checks:
                 self.add("host.d_mp_m", f"allowed [{-radius:g}, {radius:g}] m (inside the sphere, |d_MP| ≤ R)", d_mp)
         return SphereHostSpec(radius, table["density_kg_m3"], kappa, max(-radius, min(radius, d_mp)))
 
-    def mass(self, index: int, table: dict, host: HostSpec, host_table: dict) -> MassSpec:
+    def mass(self, index: int, table: dict, host: HostSpec, host_table: dict, body_known: bool) -> MassSpec:
+        """The typed mass; checks that it stays inside the body when the body itself is valid."""
         path = f"masses[{index}]"
         axis = np.array(table["axis"]) / np.linalg.norm(table["axis"])
         home = np.array(table["home_m"])
@@ -191,7 +209,7 @@ class _Checks:
         else:
             travel_key, travel = "travel_over_radius", table["travel_over_radius"]
             s_min, s_max = (f * host_table["radius_m"] for f in travel)
-        reach = _allowed_travel(host, home, axis)
+        reach = _allowed_travel(host, home, axis) if body_known else (-math.inf, math.inf)
         if reach is None:
             self.add(f"{path}.home_m", f"outside the body ({_body_text(host)})", table["home_m"])
         elif s_min < reach[0] or s_max > reach[1]:
@@ -277,7 +295,7 @@ class _Checks:
 def _body_text(host: HostSpec) -> str:
     if isinstance(host, SphereHostSpec):
         return f"sphere of radius {host.radius:g} m centred at {show(host.centre.round(12).tolist())} m in B0"
-    return f"box {show(list(host.size))} m centred at {show(host.centre.tolist())} m in B0"
+    return f"box {show(list(host.size))} m centred at {show((host.centre + 0.0).tolist())} m in B0"
 
 
 def _allowed_travel(host: HostSpec, home: np.ndarray, axis: np.ndarray) -> tuple[float, float] | None:
@@ -317,7 +335,7 @@ _SEGMENT = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
 def _set(document: dict, path: str, value) -> None:
     segments = path.split(".")
     matches = [_SEGMENT.match(segment) for segment in segments]
-    if len(segments) < 2 or not all(matches):
+    if len(segments) < 2 or not all(matches) or matches[-1].group(2) is not None:
         raise ScenarioError([Issue(path, "not a key path (e.g. host.radius_m, masses[0].mass_fraction)",
                                    has_value=False)], "overrides")
     node = document
@@ -330,9 +348,6 @@ def _set(document: dict, path: str, value) -> None:
             if not isinstance(entries, list) or int(index) >= len(entries):
                 count = len(entries) if isinstance(entries, list) else 0
                 raise ScenarioError([Issue(here, f"no such entry (the scenario has {count} [[{name}]] tables)",
-                                           has_value=False)], "overrides")
-            if last:
-                raise ScenarioError([Issue(path, "cannot replace a whole table; set one of its keys",
                                            has_value=False)], "overrides")
             node = entries[int(index)]
             continue
@@ -415,7 +430,7 @@ def build_orbit(scenario: Scenario, epoch_offset_s: float = 0.0, argument_of_lat
     """The SSO at epoch + ``epoch_offset_s`` (s; LTAN kept) with the spacecraft at ``argument_of_latitude``
     (rad; default the scenario's) at that epoch."""
     orbit = scenario.orbit
-    epoch = after(orbit.epoch, epoch_offset_s, "epoch_offset_s")[0]
+    epoch = np.atleast_1d(after(orbit.epoch, epoch_offset_s, "epoch_offset_s"))[0]
     u = orbit.argument_of_latitude if argument_of_latitude is None else argument_of_latitude
     return sun_synchronous_orbit(orbit.altitude, orbit.ltan_h, epoch, u)
 

@@ -29,10 +29,12 @@ from shiftmass.simulation.scenario_values import (
     Inertia,
     Integer,
     Interval,
+    Invalid,
     Issue,
     Number,
     Text,
     Vector,
+    show,
     suggestion,
 )
 
@@ -47,10 +49,12 @@ UNSET = "unset"
 @dataclass(frozen=True)
 class Derived:
     """A default computed from other keys: ``rule(document, table)`` returns the value, or None when the key
-    is then required; ``text`` documents it."""
+    is then required; ``text`` documents it. The rule is skipped when a key under one of the ``depends``
+    paths is itself invalid (that problem is already reported)."""
 
     text: str
     rule: Callable[[Mapping, Mapping], object]
+    depends: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -120,10 +124,10 @@ def _sphere_radius_share(divisor: float) -> Derived:
 
     share = "R" if divisor == 1.0 else f"R/{divisor:g}"
     return Derived(f"{share} (R = host.radius_m, the paper's driver limit) for a sphere host; required for a box",
-                   rule)
+                   rule, ("host",))
 
 
-def _controller_bandwidth(table, document=None):
+def _controller_bandwidth(table):
     return {"quaternion_feedback": 2.0, "pid_yaw": 4.0}.get(table.get("kind"))
 
 
@@ -165,7 +169,8 @@ SCHEMA: tuple[Section, ...] = (
     ), required=True, array=True, groups=(OneOf(("mass_kg", "mass_fraction")),
                                           OneOf(("travel_m", "travel_over_radius")))),
     Section("orbit", "Circular sun-synchronous orbit (J2 secular propagation).", (
-        Key("altitude_km", Number(150.0, 1000.0), "Altitude a − R_E (WGS-84 equatorial radius).", "km"),
+        Key("altitude_km", Number(150.0, 1000.0), "Altitude a − R_E (WGS-84 equatorial radius). The range is that of the atmosphere "
+            "models (to 1000 km) and of the aerodynamic regime of interest; every altitude in it has an SSO.", "km"),
         Key("ltan_h", Number(0.0, 24.0, high_open=True), "Mean local time of the ascending node.", "h", 10.5),
         Key("epoch", Epoch(), "UTC instant at which the spacecraft is at argument_of_latitude_deg "
             "(default: June solstice 2024, as the paper's figures).", "", "2024-06-21T00:00:00"),
@@ -212,7 +217,8 @@ SCHEMA: tuple[Section, ...] = (
         Key("rate_hz", POSITIVE, "Update rate.", "Hz", 1.0),
         Key("bandwidth_factor", POSITIVE, "Closed-loop bandwidth ω_cl as a multiple of the natural frequency "
             "of the aerodynamic spring (paper: 2 for quaternion feedback, 4 for the PID).", "",
-            Derived("2 (quaternion_feedback), 4 (pid_yaw)", lambda document, table: _controller_bandwidth(table))),
+            Derived("2 (quaternion_feedback), 4 (pid_yaw)", lambda document, table: _controller_bandwidth(table),
+                    ("controller.kind",))),
         Key("damping", POSITIVE, "Closed-loop damping ratio ξ (Eq. 44).", "", 0.7,
             when(kind="quaternion_feedback")),
         Key("roll_actuator", Choice(("ideal", "none")), "Ideal torquer about roll (the shifting masses cannot "
@@ -238,7 +244,7 @@ SCHEMA: tuple[Section, ...] = (
         Key("dt_s", POSITIVE, "Step; must divide the controller and driver periods (relative tolerance "
             "1e-9).", "s", Derived("the driver period 1/driver.rate_hz (0.1 s with the default 10 Hz driver)",
                                    lambda document, table: 1.0 / document["driver"]["rate_hz"]
-                                   if "rate_hz" in document.get("driver", {}) else None)),
+                                   if "rate_hz" in document.get("driver", {}) else None, ("driver.rate_hz",))),
     )),
     Section("outputs", "Recorded time series.", (
         Key("interval_s", POSITIVE, "Output interval; a multiple of integrator.dt_s.", "s", 60.0),
@@ -320,8 +326,8 @@ class _Reader:
                 continue
             given = [name for name in group.keys if name in raw]
             if len(given) > 1:
-                self.add(f"{path}.{given[1]}", f"conflicts with {path}.{given[0]}: give only one of "
-                         f"{list(group.keys)} (one quantity, different units)", raw[given[1]])
+                self.add(f"{path}.{given[1]}", f"conflicts with {path}.{given[0]} = {show(raw[given[0]])}: give "
+                         f"only one of {list(group.keys)} (one quantity, different units)", raw[given[1]])
             elif not given and group.required:
                 self.add(path, f"give exactly one of {list(group.keys)}", has_value=False)
         return resolved
@@ -348,6 +354,9 @@ class _Reader:
             return
         default = key.default
         if isinstance(default, Derived):
+            if any(path == prefix or path.startswith(prefix + ".") for path in self.failed
+                   for prefix in default.depends):
+                return
             value = default.rule(self.document, resolved)
             if value is None:
                 self.add(full, f"missing; no default here (default: {default.text})", has_value=False)

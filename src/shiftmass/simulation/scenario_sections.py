@@ -322,7 +322,7 @@ class Scenario:
         return _toml_document(self.to_dict())
 
 
-def _toml_value(value) -> str:
+def toml_value(value) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, float)):
@@ -330,8 +330,8 @@ def _toml_value(value) -> str:
     if isinstance(value, str):
         return json.dumps(value, ensure_ascii=False)
     if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    return "{ " + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value.items()) + " }"
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    return "{ " + ", ".join(f"{k} = {toml_value(v)}" for k, v in value.items()) + " }"
 
 
 def _toml_document(document: dict) -> str:
@@ -340,6 +340,6 @@ def _toml_document(document: dict) -> str:
         tables = content if isinstance(content, list) else [content]
         for table in tables:
             lines.append(f"[[{name}]]" if isinstance(content, list) else f"[{name}]")
-            lines.extend(f"{key} = {_toml_value(value)}" for key, value in table.items())
+            lines.extend(f"{key} = {toml_value(value)}" for key, value in table.items())
             lines.append("")
     return "\n".join(lines)

@@ -182,7 +182,7 @@ class Choice:
         return "string"
 
     def allowed(self) -> str:
-        return " \\| ".join(f'"{option}"' for option in self.options)
+        return " | ".join(f'"{option}"' for option in self.options)
 
     def check(self, value) -> str:
         if not isinstance(value, str) or value not in self.options:
@@ -321,7 +321,7 @@ class Activity:
         return "string or table"
 
     def allowed(self) -> str:
-        presets = " \\| ".join(f'"{name}"' for name in ACTIVITY_PRESETS)
+        presets = " | ".join(f'"{name}"' for name in ACTIVITY_PRESETS)
         ranges = ", ".join(f"{name} in {kind.allowed()}" for name, kind in ACTIVITY_RANGES.items())
         return f"{presets} or {{f107, f107a, ap}} with {ranges}"
 
@@ -349,6 +349,8 @@ class Distribution:
         return "number or table"
 
     def allowed(self) -> str:
+        if self.support == Number():
+            return "any finite values"
         return f"values in {self.support.allowed()}"
 
     def check(self, value):
