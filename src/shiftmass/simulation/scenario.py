@@ -189,7 +189,7 @@ class _Checks:
         limit = kappa / (1.0 + kappa)
         if "d_p_over_radius" in table:
             d_mp = table["d_p_over_radius"] * radius / limit
-            if abs(d_mp) > radius:
+            if abs(d_mp) > radius * (1.0 + INSIDE_TOLERANCE):
                 self.add("host.d_p_over_radius", f"allowed [{-limit:.6g}, {limit:.6g}] for kappa = {kappa:g} (the "
                          "point mass must stay inside the sphere, |d_MP| ≤ R)", table["d_p_over_radius"])
         else:

@@ -110,9 +110,6 @@ class Section:
     array: bool = False
     groups: tuple[OneOf, ...] = ()
 
-    def key(self, name: str) -> Key:
-        return next(key for key in self.keys if key.name == name)
-
     def group_of(self, name: str) -> OneOf | None:
         return next((group for group in self.groups if name in group.keys), None)
 
@@ -303,7 +300,7 @@ class _Reader:
                 full, table = target, self.document.get(section)
             else:
                 full, table, name = f"{path}.{target}", resolved, target
-            if full in self.failed or section_failed(self.failed, full):
+            if full in self.failed or _section_failed(self.failed, full):
                 return None
             if not isinstance(table, Mapping) or table.get(name) not in values:
                 return False
@@ -354,8 +351,7 @@ class _Reader:
             return
         default = key.default
         if isinstance(default, Derived):
-            if any(path == prefix or path.startswith(prefix + ".") for path in self.failed
-                   for prefix in default.depends):
+            if any(bad == prefix or bad.startswith(prefix + ".") for bad in self.failed for prefix in default.depends):
                 return
             value = default.rule(self.document, resolved)
             if value is None:
@@ -396,7 +392,7 @@ class _Reader:
         return self.document
 
 
-def section_failed(failed: set[str], path: str) -> bool:
+def _section_failed(failed: set[str], path: str) -> bool:
     """True when the section holding ``path`` could not be read at all."""
     return path.split(".", 1)[0] in failed
 

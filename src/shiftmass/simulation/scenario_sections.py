@@ -33,10 +33,8 @@ class Fixed:
     value: float
 
     def quantile(self, u: float) -> float:
+        """The value, whatever the uniform variate ``u``."""
         return self.value
-
-    def scaled(self, factor: float) -> Fixed:
-        return Fixed(self.value * factor)
 
 
 @dataclass(frozen=True)
@@ -47,10 +45,8 @@ class Uniform:
     high: float
 
     def quantile(self, u: float) -> float:
+        """Inverse CDF at ``u`` in [0, 1)."""
         return self.low + u * (self.high - self.low)
-
-    def scaled(self, factor: float) -> Uniform:
-        return Uniform(self.low * factor, self.high * factor)
 
 
 @dataclass(frozen=True)
@@ -64,14 +60,12 @@ class Normal:
     high: float = math.inf
 
     def quantile(self, u: float) -> float:
+        """Inverse CDF of the truncated normal at ``u`` in [0, 1)."""
         lower = ndtr((self.low - self.mean) / self.std)
         upper = ndtr((self.high - self.mean) / self.std)
         probability = min(max(lower + u * (upper - lower), _SMALLEST_PROBABILITY), 1.0 - _SMALLEST_PROBABILITY)
         x = self.mean + self.std * float(ndtri(probability))
         return min(max(x, self.low), self.high)
-
-    def scaled(self, factor: float) -> Normal:
-        return Normal(self.mean * factor, self.std * factor, self.low * factor, self.high * factor)
 
 
 Distribution = Fixed | Uniform | Normal
@@ -83,7 +77,7 @@ def distribution_from_file(value, support: Number, factor: float = 1.0) -> Distr
         return Fixed(value * factor)
     if value["distribution"] == "uniform":
         return Uniform(value["low"] * factor, value["high"] * factor)
-    return Normal(value["mean"], value["std"], support.low, support.high).scaled(factor)
+    return Normal(value["mean"] * factor, value["std"] * factor, support.low * factor, support.high * factor)
 
 
 # ------------------------------------------------------------------------------------------------ sections
@@ -98,6 +92,7 @@ class SphereHostSpec:
     d_mp: float
 
     def model(self) -> SphereHost:
+        """The mass-model object of this host."""
         return SphereHost(density=self.density, radius=self.radius, kappa=self.kappa, d_mp=self.d_mp)
 
     @property
@@ -127,6 +122,7 @@ class BoxHostSpec:
     com_offset: tuple[float, float, float]
 
     def model(self) -> RigidHost:
+        """The mass-model object, with the geometric centre as its reference point."""
         return RigidHost(mass=self.mass, inertia=np.array(self.inertia), reference_point=self.centre)
 
     @property
@@ -150,6 +146,7 @@ class MassSpec:
     s_max: float
 
     def model(self) -> ShiftingMass:
+        """The mass-model object (a point mass)."""
         return ShiftingMass(mass=self.mass, axis=np.array(self.axis), home=np.array(self.home), s_min=self.s_min,
                             s_max=self.s_max, name=self.name)
 
@@ -293,7 +290,9 @@ class DispersionsSpec:
 
 @dataclass(frozen=True)
 class Scenario:
-    """A validated scenario; all fields SI. ``source`` names where it came from (file or "<string>")."""
+    """A validated scenario; all fields SI. ``source`` names where it came from (file or "<string>"),
+    ``resolved_json`` holds the resolved document (see ``to_dict``) and ``given`` the keys as written, to
+    which ``scenario.with_overrides`` applies its changes."""
 
     name: str
     description: str
@@ -323,6 +322,7 @@ class Scenario:
 
 
 def toml_value(value) -> str:
+    """A plain value (bool, number, string, list, table) in TOML syntax."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, (int, float)):

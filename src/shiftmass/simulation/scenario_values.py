@@ -26,10 +26,7 @@ def show(value) -> str:
     """A value as it would be written in a scenario file (JSON/TOML-like), for messages."""
     if isinstance(value, float) and not math.isfinite(value):
         return repr(value)
-    try:
-        return json.dumps(value, ensure_ascii=False, default=str)
-    except ValueError:
-        return repr(value)
+    return json.dumps(value, ensure_ascii=False, default=str)
 
 
 def suggestion(word: str, options) -> str:
@@ -330,7 +327,7 @@ class Activity:
             return Choice(tuple(ACTIVITY_PRESETS)).check(value)
         if not isinstance(value, dict):
             raise Invalid(f"expected a preset {list(ACTIVITY_PRESETS)} or a table {{f107, f107a, ap}}")
-        return check_table(value, ACTIVITY_RANGES, required=tuple(ACTIVITY_RANGES))
+        return check_table(value, ACTIVITY_RANGES, tuple(ACTIVITY_RANGES))
 
 
 DISTRIBUTION_PARAMETERS = {"normal": ("mean", "std"), "uniform": ("low", "high")}
@@ -368,8 +365,7 @@ class Distribution:
         parameters = {name: Number() for name in names}
         if kind == "uniform":
             parameters = {name: self.support for name in names}
-        resolved = check_table({k: v for k, v in value.items() if k != "distribution"}, parameters,
-                               required=names, extra=("distribution",))
+        resolved = check_table({k: v for k, v in value.items() if k != "distribution"}, parameters, names)
         if kind == "normal":
             if resolved["std"] <= 0.0:
                 raise Invalid("must be > 0 (use a plain number for a fixed value)", ".std", value["std"], True)
@@ -399,10 +395,10 @@ class DensityEstimate:
         return POSITIVE.check(value)
 
 
-def check_table(table: dict, kinds: Mapping[str, Number], required=(), extra=()) -> dict:
+def check_table(table: dict, kinds: Mapping[str, Number], required=()) -> dict:
     """Check a small inline table of numbers: unknown keys, missing keys, each value (raises Invalid)."""
     for name in table:
-        if name not in kinds and name not in extra:
+        if name not in kinds:
             raise Invalid(f"unknown key{suggestion(name, list(kinds))}; allowed {list(kinds)}", f".{name}",
                           table[name], True)
     for name in required:
