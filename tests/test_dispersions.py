@@ -90,6 +90,17 @@ def test_draws_depend_only_on_seed_and_index():
     assert draw_sample(other_seed, 1).cd != draw_sample(scenario, 1).cd
 
 
+@settings(max_examples=50, deadline=None)
+@given(st.integers(0, 2**63 - 1), st.integers(0, 10**9), st.integers(1, 10**6))
+def test_draws_are_deterministic_per_seed_and_index(seed, index, samples):
+    scenario = with_overrides(scenario_with(ALL_DISPERSED), {"campaign.seed": seed, "campaign.samples": samples})
+    draw = draw_sample(scenario, index)
+    assert draw == draw_sample(scenario, index)
+    assert draw == draw_sample(with_overrides(scenario, {"campaign.samples": samples + 17}), index)
+    u = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(index,))).random(DRAW_SLOTS)
+    assert draw.ap == pytest.approx(50.0 * u[4])
+
+
 def test_the_generator_of_sample_i_is_the_documented_one():
     scenario = scenario_with(ALL_DISPERSED)
     u = np.random.default_rng(np.random.SeedSequence(BASE["campaign"]["seed"]).spawn(10)[4]).random(DRAW_SLOTS)

@@ -50,6 +50,7 @@ from shiftmass.simulation.scenario_sections import (
     DriverSpec,
     EnvironmentSpec,
     EstimateSpec,
+    Fixed,
     HostSpec,
     IntegratorSpec,
     MassSpec,
@@ -77,6 +78,9 @@ __all__ = [
     "Scenario", "ScenarioError", "load_scenario", "parse_scenario", "scenario_hash", "with_overrides",
     "sweep_grid", "parse_override_value", "parse_sweep_values", "build_mass_system", "build_orbit",
     "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
+    "SphereHostSpec", "BoxHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
+    "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
+    "CampaignSpec", "DispersionsSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
 ]
 
 PERIOD_TOLERANCE = 1e-9
