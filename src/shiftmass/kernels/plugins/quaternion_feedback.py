@@ -18,7 +18,8 @@ import math
 
 from numba import njit
 
-from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz, quat_to_dcm
+from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
+from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 
 
 @njit(cache=True, error_model="numpy")
@@ -30,25 +31,15 @@ def step(t, y, nav, p, state, command):
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     w0, w1, w2 = y[4], y[5], y[6]
-    rx, ry, rz, vx, vy, vz = nav[0], nav[1], nav[2], nav[3], nav[4], nav[5]
-    # target attitude: the orbit frame (i = v/|v|, j = −h/|h|, k = i × j)
-    hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
-    vn = math.sqrt(vx * vx + vy * vy + vz * vz)
-    hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-    ix, iy, iz = vx / vn, vy / vn, vz / vn
-    jx, jy, jz = -hx / hn, -hy / hn, -hz / hn
-    kx, ky, kz = iy * jz - iz * jy, iz * jx - ix * jz, ix * jy - iy * jx
-    quat_to_dcm(y, r_ib)
-    for c in range(3):
-        r_ob[0, c] = ix * r_ib[0, c] + iy * r_ib[1, c] + iz * r_ib[2, c]
-        r_ob[1, c] = jx * r_ib[0, c] + jy * r_ib[1, c] + jz * r_ib[2, c]
-        r_ob[2, c] = kx * r_ib[0, c] + ky * r_ib[1, c] + kz * r_ib[2, c]
-    dcm_to_quat(r_ob, q_err)  # q_OB, scalar part ≥ 0: the shortest rotation to the target
-    # rate error: ω − ω_target, ω_target = orbit-frame rate h/|r|² (the pitch rate of the orbit)
-    r2 = rx * rx + ry * ry + rz * rz
-    ox, oy, oz = quat_rotate_xyz(conj, hx / r2, hy / r2, hz / r2)
+    # target attitude: the orbit frame; q_OB with scalar part ≥ 0 is the shortest rotation to it
+    hx, hy, hz = attitude_in_orbit_frame(y, nav, r_ib, r_ob)  # orbit-frame rate h/|r|², ECI
+    dcm_to_quat(r_ob, q_err)
+    # rate error: ω − ω_target (the orbit-frame rate, in body axes)
+    ox, oy, oz = quat_rotate_xyz(conj, hx, hy, hz)
     ex, ey, ez = w0 - ox, w1 - oy, w2 - oz
     # estimated aerodynamic force (body) and the host's own aerodynamic torque about its CoM
+    vx, vy, vz = nav[3], nav[4], nav[5]
+    vn = math.sqrt(vx * vx + vy * vy + vz * vz)
     fx, fy, fz = quat_rotate_xyz(conj, -drag_scale * vn * vx, -drag_scale * vn * vy, -drag_scale * vn * vz)
     ax = centre[1] * fz - centre[2] * fy
     ay = centre[2] * fx - centre[0] * fz

@@ -14,12 +14,11 @@ r_ob)`` — built by ``simulation/plants.py``; the last six are scratch arrays.
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
 from shiftmass.kernels.multibody import normalize_quaternion, slider_derivative
-from shiftmass.kernels.rotations import euler321_from_dcm, quat_rotate_xyz, quat_to_dcm
+from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
+from shiftmass.kernels.rotations import euler321_from_dcm, quat_rotate_xyz
 
 TRAVEL_TOLERANCE = 0.01
 """Allowed overshoot of a travel limit, as a fraction of the travel range, before the sample is flagged."""
@@ -65,21 +64,7 @@ def record(t, y, u, env, nav, p, row):
     actuator torque (3, N·m), aerodynamic torque about the host CoM (3, N·m)."""
     m, centre, r_ib, r_ob = p[2], p[6], p[14], p[15]
     n_masses = m.shape[0]
-    # orbit frame from the navigation state: i = v/|v|, j = −h/|h|, k = i × j (docs/conventions.md)
-    vx, vy, vz = nav[3], nav[4], nav[5]
-    hx = nav[1] * vz - nav[2] * vy
-    hy = nav[2] * vx - nav[0] * vz
-    hz = nav[0] * vy - nav[1] * vx
-    vn = math.sqrt(vx * vx + vy * vy + vz * vz)
-    hn = math.sqrt(hx * hx + hy * hy + hz * hz)
-    ix, iy, iz = vx / vn, vy / vn, vz / vn
-    jx, jy, jz = -hx / hn, -hy / hn, -hz / hn
-    kx, ky, kz = iy * jz - iz * jy, iz * jx - ix * jz, ix * jy - iy * jx
-    quat_to_dcm(y, r_ib)
-    for c in range(3):  # R_OB = R_IOᵀ R_IB
-        r_ob[0, c] = ix * r_ib[0, c] + iy * r_ib[1, c] + iz * r_ib[2, c]
-        r_ob[1, c] = jx * r_ib[0, c] + jy * r_ib[1, c] + jz * r_ib[2, c]
-        r_ob[2, c] = kx * r_ib[0, c] + ky * r_ib[1, c] + kz * r_ib[2, c]
+    attitude_in_orbit_frame(y, nav, r_ib, r_ob)
     euler321_from_dcm(r_ob, row)  # row[0:3] = roll, pitch, yaw
     for c in range(3):
         row[3 + c] = y[4 + c]
