@@ -6,6 +6,7 @@ we use the June solstice 2024 (also the season of its Fig. 3a).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -17,6 +18,24 @@ ACTIVITY = "moderate"
 ALTITUDES_KM = (250.0, 300.0, 350.0, 400.0, 450.0)
 NETCDF_ENGINE = "h5netcdf"
 """netCDF-4 (HDF5) through h5netcdf/h5py."""
+
+
+def orbit_track_coordinates(phase: np.ndarray) -> dict:
+    """Coordinates of the along-orbit figures: the circular-orbit altitudes (km) × orbit phase (orbits)."""
+    return {
+        "altitude": ("altitude", np.array(ALTITUDES_KM), {"units": "km", "long_name": "circular-orbit altitude a - R_E"}),
+        "orbit_phase": ("orbit_phase", phase, {"units": "orbits",
+                                               "long_name": "time since the ascending node / nodal period"}),
+    }
+
+
+def write_figure(out_dir: Path, name: str, data: xr.Dataset, plot: Callable[[xr.Dataset, Path], None]) -> list[Path]:
+    """Write ``name.nc`` (the data) and ``name.png`` (``plot(data, path)``) into ``out_dir``; return both."""
+    out_dir = Path(out_dir)
+    netcdf, png = out_dir / f"{name}.nc", out_dir / f"{name}.png"
+    write_dataset(data, netcdf)
+    plot(data, png)
+    return [png, netcdf]
 
 
 def write_dataset(data: xr.Dataset, path: Path) -> Path:

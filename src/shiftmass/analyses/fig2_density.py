@@ -16,7 +16,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, write_dataset
+from shiftmass.analyses.common import ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, orbit_track_coordinates, write_figure
 from shiftmass.models.environment.activity import solar_activity
 from shiftmass.models.environment.orbit import sun_synchronous_orbit
 from shiftmass.models.environment.track import evaluate_environment
@@ -53,12 +53,7 @@ def compute(quick: bool = False) -> xr.Dataset:
             "geodetic_latitude": (dims, np.array(latitude), {"units": "degrees_north",
                                                              "long_name": "WGS-84 geodetic latitude"}),
         },
-        coords={
-            "altitude": ("altitude", np.array(ALTITUDES_KM), {"units": "km",
-                                                               "long_name": "circular-orbit altitude a - R_E"}),
-            "orbit_phase": ("orbit_phase", phase, {"units": "orbits",
-                                                   "long_name": "time since the ascending node / nodal period"}),
-        },
+        coords=orbit_track_coordinates(phase),
         attrs={"title": "Fig. 2: density variation along a 10:30 LTAN sun-synchronous orbit",
                "epoch": str(EPOCH), "ltan_h": LTAN_H, "ltan_reference": "mean Sun", "activity": ACTIVITY,
                "f107": activity.f107, "f107a": activity.f107a, "ap": activity.ap,
@@ -81,11 +76,4 @@ def _plot(data: xr.Dataset, path: Path) -> None:
 
 def run(out_dir: Path, quick: bool = False) -> list[Path]:
     """Write ``fig2_density.png`` and the plotted data ``fig2_density.nc`` into ``out_dir``."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    data = compute(quick)
-    netcdf = out_dir / "fig2_density.nc"
-    png = out_dir / "fig2_density.png"
-    write_dataset(data, netcdf)
-    _plot(data, png)
-    return [png, netcdf]
+    return write_figure(out_dir, "fig2_density", compute(quick), _plot)

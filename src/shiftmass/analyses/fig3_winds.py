@@ -16,7 +16,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, write_dataset
+from shiftmass.analyses.common import ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, orbit_track_coordinates, write_figure
 from shiftmass.models.environment.activity import solar_activity
 from shiftmass.models.environment.hwm14 import hwm14
 from shiftmass.models.environment.orbit import sun_synchronous_orbit
@@ -73,12 +73,7 @@ def compute_sideslip(quick: bool = False) -> xr.Dataset:
             "geodetic_latitude": (dims, np.array(latitude), {"units": "degrees_north",
                                                              "long_name": "WGS-84 geodetic latitude"}),
         },
-        coords={
-            "altitude": ("altitude", np.array(ALTITUDES_KM), {"units": "km",
-                                                               "long_name": "circular-orbit altitude a - R_E"}),
-            "orbit_phase": ("orbit_phase", phase, {"units": "orbits",
-                                                   "long_name": "time since the ascending node / nodal period"}),
-        },
+        coords=orbit_track_coordinates(phase),
         attrs={"title": "Fig. 3b: sideslip angle along a 10:30 LTAN sun-synchronous orbit",
                "epoch": str(EPOCH), "ltan_h": LTAN_H, "activity": ACTIVITY, "ap3h": activity.ap,
                "attitude": "pointed along the inertial velocity (orbit frame)"},
@@ -117,13 +112,5 @@ def _plot_sideslip(data: xr.Dataset, path: Path) -> None:
 
 def run(out_dir: Path, quick: bool = False) -> list[Path]:
     """Write ``fig3a_winds.png/.nc`` and ``fig3b_sideslip.png/.nc`` into ``out_dir``."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, data, plot in (("fig3a_winds", compute_wind_map(quick), _plot_map),
-                             ("fig3b_sideslip", compute_sideslip(quick), _plot_sideslip)):
-        netcdf, png = out_dir / f"{name}.nc", out_dir / f"{name}.png"
-        write_dataset(data, netcdf)
-        plot(data, png)
-        written += [png, netcdf]
-    return written
+    return (write_figure(out_dir, "fig3a_winds", compute_wind_map(quick), _plot_map)
+            + write_figure(out_dir, "fig3b_sideslip", compute_sideslip(quick), _plot_sideslip))

@@ -18,7 +18,7 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from shiftmass import aero
-from shiftmass.analyses.common import EPOCH, LTAN_H, write_dataset
+from shiftmass.analyses.common import EPOCH, LTAN_H, write_figure
 from shiftmass.models.environment.activity import ACTIVITY_PRESETS
 from shiftmass.models.environment.orbit import sun_synchronous_orbit
 from shiftmass.models.environment.track import evaluate_environment
@@ -103,11 +103,4 @@ def _plot(data: xr.Dataset, path: Path) -> None:
 
 def run(out_dir: Path, quick: bool = False) -> list[Path]:
     """Write ``fig4_sphere_cd.png`` and the plotted data ``fig4_sphere_cd.nc`` into ``out_dir``."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    data = compute(quick)
-    netcdf = out_dir / "fig4_sphere_cd.nc"
-    png = out_dir / "fig4_sphere_cd.png"
-    write_dataset(data, netcdf)
-    _plot(data, png)
-    return [png, netcdf]
+    return write_figure(out_dir, "fig4_sphere_cd", compute(quick), _plot)
