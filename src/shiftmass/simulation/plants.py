@@ -12,7 +12,8 @@ from shiftmass.kernels.plugins import sphere_plant, yaw_plant
 from shiftmass.models import validation as check
 from shiftmass.models.environment.track import EnvironmentSamples
 from shiftmass.models.mass import MassSystem
-from shiftmass.simulation.tracks import SplineTrack, orbit_frames, relative_flow_eci, spline_track
+from shiftmass.models.environment.frames import orbit_frame
+from shiftmass.simulation.tracks import SplineTrack, relative_flow_eci, spline_track
 
 
 def aerodynamic_force_eci(samples: EnvironmentSamples, reference_area: float, drag_coefficient) -> np.ndarray:
@@ -128,4 +129,4 @@ class YawPlant:
     def truth_track(self, samples: EnvironmentSamples, drag_coefficient) -> SplineTrack:
         """Truth aerodynamic force in the orbit frame (N) on the environment grid."""
         force = aerodynamic_force_eci(samples, self.reference_area, drag_coefficient)
-        return spline_track(samples.t_s, np.einsum("nji,nj->ni", orbit_frames(samples.r_eci, samples.v_eci), force))
+        return spline_track(samples.t_s, np.einsum("nji,nj->ni", orbit_frame(samples.r_eci, samples.v_eci), force))

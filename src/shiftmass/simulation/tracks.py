@@ -9,6 +9,7 @@ import numpy as np
 
 from shiftmass.kernels.interpolation import cubic_spline_coefficients
 from shiftmass.kernels.rotations import dcm_to_quat, quat_multiply
+from shiftmass.models.environment.frames import orbit_frame
 from shiftmass.models.environment.track import EnvironmentSamples
 
 
@@ -53,18 +54,10 @@ def relative_flow_eci(samples: EnvironmentSamples) -> np.ndarray:
     return samples.v_eci - samples.air_velocity_eci
 
 
-def orbit_frames(r_eci: np.ndarray, v_eci: np.ndarray) -> np.ndarray:
-    """R_IO (n, 3, 3): columns i = v/|v|, j = −h/|h|, k = i × j of the orbit frame in ECI (conventions.md)."""
-    i = v_eci / np.linalg.norm(v_eci, axis=-1, keepdims=True)
-    h = np.cross(r_eci, v_eci)
-    j = -h / np.linalg.norm(h, axis=-1, keepdims=True)
-    return np.stack([i, j, np.cross(i, j)], axis=-1)
-
-
 def body_quaternion(q_ob: np.ndarray, r_eci: np.ndarray, v_eci: np.ndarray) -> np.ndarray:
     """q_IB = q_IO ⊗ q_OB for an attitude ``q_ob`` given relative to the orbit frame at (r, v)."""
     q_io = np.zeros(4)
-    dcm_to_quat(np.ascontiguousarray(orbit_frames(np.asarray(r_eci, float), np.asarray(v_eci, float))), q_io)
+    dcm_to_quat(np.ascontiguousarray(orbit_frame(np.asarray(r_eci, float), np.asarray(v_eci, float))), q_io)
     q_ib = np.zeros(4)
     quat_multiply(q_io, np.asarray(q_ob, dtype=float), q_ib)
     return q_ib
