@@ -1,0 +1,134 @@
+"""Campaign directories: manifest, atomic batches, resume, identity checks, lock."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+
+import numpy as np
+import pytest
+
+from campaign_support import assert_bit_identical, quick_scenario
+from shiftmass.simulation.campaign import assemble_batch, campaign_plan, load_campaign, run_campaign
+from shiftmass.simulation.engine import simulate_sample
+from shiftmass.simulation.storage import (CampaignBusyError, CampaignMismatchError, CampaignStore, check_directory,
+                                          open_store)
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return quick_scenario(samples=5, batch_size=2)
+
+
+@pytest.fixture(scope="module")
+def campaign(scenario, tmp_path_factory):
+    """A complete campaign directory (3 batches) and its results."""
+    out = run_campaign(scenario, tmp_path_factory.mktemp("storage") / "campaign", "serial", progress=False)
+    return out, load_campaign(out, lazy=False)
+
+
+def test_campaign_directory_layout_and_manifest(campaign, scenario):
+    out, results = campaign
+    assert sorted(p.name for p in (out / "batches").iterdir()) == [f"batch-00000{k}.nc" for k in range(3)]
+    manifest = json.loads((out / "campaign.json").read_text())
+    identity = manifest["identity"]
+    assert identity["scenario_hash"] == campaign_plan(scenario).scenario_hash
+    assert (identity["seed"], identity["samples"], identity["batch_size"]) == (0, 5, 2)
+    assert set(manifest["versions"]) == {"numpy", "numba", "xarray", "pymsis", "shiftmass"}
+    assert re.fullmatch(r"[0-9a-f]{40}", manifest["git_revision"])  # the tests run in the git checkout
+    assert manifest["started"] and manifest["completed"]
+    assert (out / "scenario.toml").read_text() == scenario.to_toml()
+    assert results["sample"].values.tolist() == [0, 1, 2, 3, 4]
+    assert results.sizes["time"] > 2 and set(results["mass"].values) == {"pitch", "yaw"}
+
+
+def test_batch_round_trip_is_bit_exact(scenario, tmp_path):
+    samples = [simulate_sample(scenario, index) for index in (3, 4)]
+    batch = assemble_batch(samples, np.array([3, 4]))
+    batch["euler"][1, -3:] = np.nan  # as after a failure
+    batch["reason"][1] = "non-finite state"
+    store = CampaignStore(tmp_path)
+    store.batch_dir.mkdir()
+    store.write_batch(7, batch)
+    assert store.completed_batches() == [7]
+    assert_bit_identical(batch, store.read_batch(7))
+
+
+def test_leftover_temporary_file_is_ignored_and_removed_on_resume(campaign, scenario, tmp_path):
+    out, expected = campaign
+    copy = tmp_path / "campaign"
+    copy.mkdir()
+    for name in ("scenario.toml", "campaign.json"):
+        (copy / name).write_bytes((out / name).read_bytes())
+    (copy / "batches").mkdir()
+    (copy / "batches" / "batch-000000.nc").write_bytes((out / "batches" / "batch-000000.nc").read_bytes())
+    # an interrupted atomic write of batch 1: a truncated file under its temporary name
+    leftover = copy / "batches" / "batch-000001.nc.3f2a9c1b.tmp"
+    leftover.write_bytes((out / "batches" / "batch-000001.nc").read_bytes()[:1000])
+    assert CampaignStore(copy).completed_batches() == [0]
+    with pytest.raises(ValueError, match="incomplete: 2 of 3 batches missing"):
+        load_campaign(copy)
+    run_campaign(scenario, copy, "serial", progress=False)
+    assert not leftover.exists()
+    assert CampaignStore(copy).completed_batches() == [0, 1, 2]
+    assert_bit_identical(expected, load_campaign(copy))
+
+
+def test_resume_computes_only_missing_batches(campaign, scenario, tmp_path):
+    out, expected = campaign
+    copy = tmp_path / "campaign"
+    copy.mkdir()
+    for name in ("scenario.toml", "campaign.json"):
+        (copy / name).write_bytes((out / name).read_bytes())
+    (copy / "batches").mkdir()
+    for k in (0, 2):
+        (copy / "batches" / f"batch-00000{k}.nc").write_bytes((out / "batches" / f"batch-00000{k}.nc").read_bytes())
+    before = {k: os.stat(copy / "batches" / f"batch-00000{k}.nc").st_mtime_ns for k in (0, 2)}
+    run_campaign(scenario, copy, "serial", progress=False)
+    after = {k: os.stat(copy / "batches" / f"batch-00000{k}.nc").st_mtime_ns for k in (0, 2)}
+    assert before == after  # present batches untouched
+    assert_bit_identical(expected, load_campaign(copy, lazy=False))
+
+
+def test_campaign_of_another_scenario_is_refused_unless_overwrite(campaign, tmp_path):
+    out, _ = campaign
+    target = tmp_path / "campaign"
+    target.mkdir()
+    (target / "batches").mkdir()
+    for path in [out / "scenario.toml", out / "campaign.json", *sorted((out / "batches").iterdir())]:
+        (target / path.relative_to(out)).write_bytes(path.read_bytes())
+    other = quick_scenario(samples=5, batch_size=2, **{"controller.damping": 0.9})
+    listing = sorted(str(p) for p in target.rglob("*"))
+    with pytest.raises(CampaignMismatchError, match="scenario_hash: stored .* requested .*--overwrite"):
+        run_campaign(other, target, "serial", progress=False)
+    assert sorted(str(p) for p in target.rglob("*")) == listing  # nothing written
+    more = quick_scenario(samples=6, batch_size=2)
+    with pytest.raises(CampaignMismatchError, match="samples: stored 5, requested 6"):
+        check_directory(target, campaign_plan(more))
+    run_campaign(other, target, "serial", progress=False, overwrite=True)
+    assert "damping = 0.9" in (target / "scenario.toml").read_text()
+    assert load_campaign(target)["sample"].values.tolist() == [0, 1, 2, 3, 4]
+
+
+def test_non_campaign_directory_is_refused_and_left_alone(scenario, tmp_path):
+    (tmp_path / "notes.txt").write_text("mine")
+    for overwrite in (False, True):
+        with pytest.raises(ValueError, match="is not a campaign directory"):
+            run_campaign(scenario, tmp_path, "serial", progress=False, overwrite=overwrite)
+    assert [p.name for p in tmp_path.iterdir()] == ["notes.txt"]
+
+
+def test_second_writer_is_locked_out(scenario, tmp_path):
+    plan = campaign_plan(scenario)
+    with open_store(tmp_path / "campaign", plan, scenario.to_toml()):
+        with pytest.raises(CampaignBusyError, match="another shiftmass process"):
+            open_store(tmp_path / "campaign", plan, scenario.to_toml())
+    open_store(tmp_path / "campaign", plan, scenario.to_toml()).close()  # released
+
+
+def test_zarr_format_is_refused_with_a_clear_message(tmp_path):
+    scenario = quick_scenario(samples=2, batch_size=1, **{"campaign.format": "zarr"})
+    with pytest.raises(ValueError, match="campaign.format = 'zarr'.*zarr package"):
+        run_campaign(scenario, tmp_path / "campaign", "serial", progress=False)
+    assert not (tmp_path / "campaign").exists()
