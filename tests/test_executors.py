@@ -50,6 +50,14 @@ def test_dask_local_cluster_matches_serial(scenario, serial_result, dask_executo
     assert_bit_identical(serial_result, load_campaign(out))
 
 
+def test_existing_dask_cluster_by_address_matches_serial(scenario, serial_result, dask_executor, tmp_path):
+    address = dask_executor.client.scheduler.address
+    with DaskExecutor(scheduler=address) as remote:
+        assert not remote.local_files  # results come back to this process, which writes them
+        out = run_campaign(scenario, tmp_path / "remote", remote, progress=False)
+    assert_bit_identical(serial_result, load_campaign(out))
+
+
 def test_dask_worker_killed_mid_campaign_gives_identical_results(serial_result, dask_executor, tmp_path):
     scenario = quick_scenario(samples=10, batch_size=1)  # samples do not depend on the batch size
     client = dask_executor.client

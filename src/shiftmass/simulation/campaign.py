@@ -63,6 +63,16 @@ def simulate_batch(scenario, start: int, stop: int,
     return assemble_batch(samples, np.arange(start, stop), stabilisation_threshold)
 
 
+def simulate_batch_to_file(scenario, start: int, stop: int, stabilisation_threshold: float, root: str,
+                           number: int) -> int:
+    """:func:`simulate_batch`, written by the worker itself as batch ``number`` of the campaign directory
+    ``root`` (atomically, so a retried task just replaces the file by the same bytes); returns the number
+    of samples. Used when the workers see the campaign directory: results then never travel back."""
+    batch = simulate_batch(scenario, start, stop, stabilisation_threshold)
+    CampaignStore(Path(root)).write_batch(number, batch)
+    return batch.sizes["sample"]
+
+
 def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
                    stabilisation_threshold: float = DEFAULT_STABILISATION_THRESHOLD) -> xr.Dataset:
     """Stack sample datasets along a new ``sample`` dimension (coordinate ``indices``), turn their
@@ -152,12 +162,21 @@ def _run_plan(scenario, plan: CampaignPlan, out_dir: Path, executor: _ExecutorHa
     with open_store(out_dir, plan, scenario.to_toml(), overwrite) as store:
         missing = store.missing_batches(plan)
         if missing:
-            tasks = [(scenario, *plan.batch_range(number), plan.stabilisation_threshold) for number in missing]
-            done = plan.samples - sum(stop - start for _, start, stop, _ in tasks)
+            ranges = [plan.batch_range(number) for number in missing]
+            done = plan.samples - sum(stop - start for start, stop in ranges)
             with _progress_bar(progress, plan.samples, done, store.root.name) as advance:
-                for position, batch in executor.get().imap_unordered(simulate_batch, tasks):
-                    store.write_batch(missing[position], batch)
-                    advance(batch.sizes["sample"])
+                runner = executor.get()
+                if runner.local_files:  # workers write their batches: nothing heavy passes through here
+                    root = str(store.root.resolve())
+                    tasks = [(scenario, start, stop, plan.stabilisation_threshold, root, number)
+                             for (start, stop), number in zip(ranges, missing)]
+                    for _, count in runner.imap_unordered(simulate_batch_to_file, tasks):
+                        advance(count)
+                else:
+                    tasks = [(scenario, start, stop, plan.stabilisation_threshold) for start, stop in ranges]
+                    for position, batch in runner.imap_unordered(simulate_batch, tasks):
+                        store.write_batch(missing[position], batch)
+                        advance(batch.sizes["sample"])
         if store.read_manifest().get("completed") is None:
             mark_completed(store)
         return store.root

@@ -41,10 +41,16 @@ def _worker_count(workers: int | None) -> int:
 
 
 class SerialExecutor:
-    """Runs every task in this process, in order."""
+    """Runs every task in this process, in order.
+
+    ``local_files`` tells callers whether the tasks see this process's file system (true for every
+    executor here except a Dask cluster given by address), so tasks may write their results to disk
+    themselves instead of sending them back.
+    """
 
     name = "serial"
     workers = 1
+    local_files = True
 
     def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
         for position, args in enumerate(arguments):
@@ -138,6 +144,7 @@ class DaskExecutor(SerialExecutor):
         self._cluster = None
         if scheduler:
             self._client = Client(scheduler)
+            self.local_files = False  # the workers may run on other machines
         else:
             self._cluster = LocalCluster(n_workers=_worker_count(workers), threads_per_worker=1, processes=True,
                                          host="127.0.0.1", dashboard_address=None, silence_logs=level)
