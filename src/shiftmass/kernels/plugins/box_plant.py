@@ -1,0 +1,175 @@
+"""Plant: rigid flat-faced (box) host carrying N masses sliding along fixed body axes, with in-loop Sentman
+panel aerodynamics (Eqs. 21–27 per face), gravity-gradient torque and magnetorquers.
+
+State ``y = [q_IB (4), ω (3), s (N), ṡ (N)]`` (the slider state of ``kernels/multibody.py``, Eq. 17);
+input ``u = [s̈ (N), m (3)]`` with m the magnetorquer dipole (A·m², B0).
+
+Truth channels ``env`` (built by ``simulation/cubesat.py``; everything attitude-independent is precomputed
+on the environment grid):
+
+=========  =====================  ====================================================================
+index      channel                meaning
+=========  =====================  ====================================================================
+0:3        v_rel                  spacecraft velocity relative to the air, ECI (m/s)
+3          q                      dynamic pressure ½ ρ |v_rel|² (Pa)
+4:6        r                      geocentric position, ECI (m)
+7:10       B                      geomagnetic field, ECI (T)
+10 + k     s_k                    Sentman speed ratio of mixture term k (K terms)
+10 + K + k (v_r/v_∞)_k            re-emission speed ratio of term k (Eq. 28)
+10 + 2K +k w_k                    mass fraction of term k (Σ w_k = 1)
+=========  =====================  ====================================================================
+
+K = (len(env) − 10)/3: the species present in the atmosphere (mass-weighted mixture) or one term (mean
+molar mass). Per derivative the flow direction i_F = R_BI v_rel/|v_rel| is formed in body axes and every
+face gets the Sentman load of its incidence γ = i_F·n at its centroid (the load of
+``kernels.sentman.panel_force_torque``, with the face coefficients from ``drag_and_lift_per_sine``),
+so force and torque about the host CoM follow the attitude. Gravity gradient: 3μ/|r|⁵ r_B × (I_c r_B) with
+I_c the inertia of the whole system about the system CoM at the current travels; to first order in
+size/|r| the net tidal force vanishes, so this torque holds about the host CoM too and no force is added.
+Magnetorquers: τ = m × B_B (a couple).
+
+Parameters ``p = (I0, M0, m, axis, home, In, mu, s_min, s_max, omega_max, rva, spin, tau, force, r_ib,
+r_ob, normals, areas, centroids)``: entries 0–5 and 7–15 have the layout of ``sphere_plant`` (so its
+``post_step`` is reused); ``mu`` the gravitational parameter (m³/s², 0 disables the gravity gradient);
+``normals`` (F, 3), ``areas`` (F,), ``centroids`` (F, 3, m from the host CoM) the faces in B0; rva … r_ob
+are scratch.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from shiftmass.kernels.multibody import slider_derivative
+from shiftmass.kernels.plugins import sphere_plant
+from shiftmass.kernels.plugins.orbit_frame import body_to_orbit
+from shiftmass.kernels.rotations import euler321_from_dcm, quat_rotate_xyz
+from shiftmass.kernels.sentman import drag_and_lift_per_sine
+
+V_REL, DYNAMIC_PRESSURE, POSITION, FIELD, TERMS = 0, 3, 4, 7, 10
+"""First index of each truth channel (see the table above)."""
+
+post_step = sphere_plant.post_step
+"""Renormalise q; status 2 for |ω| > omega_max or travel beyond the limits (shared parameter layout)."""
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def aero_load(y, env, p):
+    """Sentman panel force (N, into ``p[13]``) and torque about the host CoM (N·m, into ``p[12]``), B0."""
+    tau, force, normals, areas, centroids = p[12], p[13], p[16], p[17], p[18]
+    n_terms = (env.shape[0] - TERMS) // 3
+    vx, vy, vz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[V_REL], env[V_REL + 1], env[V_REL + 2])
+    speed = math.sqrt(vx * vx + vy * vy + vz * vz)
+    ix, iy, iz = vx / speed, vy / speed, vz / speed  # i_F in B0
+    q = env[DYNAMIC_PRESSURE]
+    fx = fy = fz = tx = ty = tz = 0.0
+    for face in range(areas.shape[0]):
+        nx, ny, nz = normals[face, 0], normals[face, 1], normals[face, 2]
+        gamma = ix * nx + iy * ny + iz * nz  # Eq. (25): γ = cos φ
+        c_d = c_l = 0.0
+        for k in range(n_terms):
+            d, l = drag_and_lift_per_sine(gamma, env[TERMS + k], env[TERMS + n_terms + k])  # Eqs. (23)-(27)
+            w = env[TERMS + 2 * n_terms + k]
+            c_d += w * d
+            c_l += w * l
+        qa = q * areas[face]
+        along_flow = qa * (c_l * gamma - c_d)  # drag along −i_F (Eq. 21), lift along −(n − γ i_F) (Eq. 22)
+        along_normal = -qa * c_l
+        dfx = along_flow * ix + along_normal * nx
+        dfy = along_flow * iy + along_normal * ny
+        dfz = along_flow * iz + along_normal * nz
+        cx, cy, cz = centroids[face, 0], centroids[face, 1], centroids[face, 2]
+        fx += dfx
+        fy += dfy
+        fz += dfz
+        tx += cy * dfz - cz * dfy
+        ty += cz * dfx - cx * dfz
+        tz += cx * dfy - cy * dfx
+    force[0], force[1], force[2] = fx, fy, fz
+    tau[0], tau[1], tau[2] = tx, ty, tz
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def gravity_gradient(y, env, p):
+    """Gravity-gradient torque 3μ/|r|⁵ r_B × (I_c r_B) (N·m, B0) with I_c about the system CoM; 3-tuple."""
+    I0, M0, m, axis, home, In, mu = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    n_masses = m.shape[0]
+    rx, ry, rz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[POSITION], env[POSITION + 1], env[POSITION + 2])
+    a00, a01, a02 = I0[0, 0], I0[0, 1], I0[0, 2]
+    a11, a12, a22 = I0[1, 1], I0[1, 2], I0[2, 2]
+    total = M0
+    s0 = s1 = s2 = 0.0
+    for n in range(n_masses):
+        mn = m[n]
+        s = y[7 + n]
+        x = home[n, 0] + s * axis[n, 0]
+        yy = home[n, 1] + s * axis[n, 1]
+        z = home[n, 2] + s * axis[n, 2]
+        a00 += mn * (yy * yy + z * z) + In[n, 0, 0]
+        a11 += mn * (x * x + z * z) + In[n, 1, 1]
+        a22 += mn * (x * x + yy * yy) + In[n, 2, 2]
+        a01 += In[n, 0, 1] - mn * x * yy
+        a02 += In[n, 0, 2] - mn * x * z
+        a12 += In[n, 1, 2] - mn * yy * z
+        total += mn
+        s0 += mn * x
+        s1 += mn * yy
+        s2 += mn * z
+    # parallel-axis transfer to the system CoM c = S / M_tot: − M_tot [c×]ᵀ[c×] = −[S×]ᵀ[S×] / M_tot
+    inv = 1.0 / total
+    a00 -= inv * (s1 * s1 + s2 * s2)
+    a11 -= inv * (s0 * s0 + s2 * s2)
+    a22 -= inv * (s0 * s0 + s1 * s1)
+    a01 += inv * s0 * s1
+    a02 += inv * s0 * s2
+    a12 += inv * s1 * s2
+    jx = a00 * rx + a01 * ry + a02 * rz
+    jy = a01 * rx + a11 * ry + a12 * rz
+    jz = a02 * rx + a12 * ry + a22 * rz
+    r2 = rx * rx + ry * ry + rz * rz
+    scale = 3.0 * mu / (r2 * r2 * math.sqrt(r2))
+    return scale * (ry * jz - rz * jy), scale * (rz * jx - rx * jz), scale * (rx * jy - ry * jx)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def magnetic_torque(y, u, env, p):
+    """Magnetorquer torque m × B_B (N·m, B0) of the held dipole m = u[N:N+3] (A·m²); 3-tuple."""
+    n_masses = p[2].shape[0]
+    bx, by, bz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[FIELD], env[FIELD + 1], env[FIELD + 2])
+    mx, my, mz = u[n_masses], u[n_masses + 1], u[n_masses + 2]
+    return my * bz - mz * by, mz * bx - mx * bz, mx * by - my * bx
+
+
+@njit(cache=True, error_model="numpy")
+def derivative(t, y, u, env, p, dy):
+    """ẏ (Eq. 17) under the panel aerodynamic force and torque, gravity gradient and magnetorquers."""
+    I0, M0, m, axis, home, In = p[0], p[1], p[2], p[3], p[4], p[5]
+    rva, spin, tau, force = p[10], p[11], p[12], p[13]
+    aero_load(y, env, p)
+    gx, gy, gz = gravity_gradient(y, env, p)
+    mx, my, mz = magnetic_torque(y, u, env, p)
+    tau[0] += gx + mx
+    tau[1] += gy + my
+    tau[2] += gz + mz
+    slider_derivative(y, u, tau, force, I0, M0, m, axis, home, In, rva, spin, dy)
+
+
+@njit(cache=True, error_model="numpy")
+def record(t, y, u, env, nav, p, row):
+    """Output row: Euler 3-2-1 of B0 relative to the orbit frame (3, rad), ω (3, rad/s), s (N, m), ṡ (N, m/s),
+    magnetorquer torque (3, N·m), aerodynamic torque about the host CoM (3, N·m)."""
+    n_masses = p[2].shape[0]
+    tau, r_ib, r_ob = p[12], p[14], p[15]
+    body_to_orbit(y, nav, r_ib, r_ob)
+    euler321_from_dcm(r_ob, row)  # row[0:3] = roll, pitch, yaw
+    for c in range(3):
+        row[3 + c] = y[4 + c]
+    for n in range(n_masses):
+        row[6 + n] = y[7 + n]
+        row[6 + n_masses + n] = y[7 + n_masses + n]
+    base = 6 + 2 * n_masses
+    row[base], row[base + 1], row[base + 2] = magnetic_torque(y, u, env, p)
+    aero_load(y, env, p)
+    for c in range(3):
+        row[base + 3 + c] = tau[c]

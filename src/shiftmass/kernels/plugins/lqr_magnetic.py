@@ -1,0 +1,124 @@
+"""Controller: gain-scheduled LQR on the attitude and rate errors relative to the orbit frame, allocated to
+shifting masses (the torque perpendicular to the estimated aerodynamic force, Eqs. 45–46) and magnetorquers
+(the rest, through the analogous law m = B × τ / |B|²) — the paper's 3U CubeSat ("Practical implementation").
+
+State feedback ``τ = −K x`` with ``x = [2 q_v, ω_e]``: q_v the vector part of q_OB (scalar part ≥ 0, the
+shortest rotation; 2 q_v → the small rotation angles in rad) and the rate error ``ω_e = ω̄ − R_BI ω_O``
+(rad/s, B0), ω_O = h/|r|² the orbit-frame rate.
+
+ω̄ = ω + I_c⁻¹ h_rel is the rate of the system as a rigid body, with h_rel = Σ m_n r_n × ṙ'_n
+− S × Σ m_n ṙ'_n / M_tot the masses' momentum relative to B0 about the system CoM (travels and rates are
+measured): the momentum a moving mass exchanges with the host does not feed back. On a CubeSat it would
+otherwise dominate: a 150 g mass 20 mm (b) off the CoM crossing its travel gives the host the angular
+momentum its aerodynamic torque takes b M_tot/D ≈ 2500 s to give at 300 km, and feeding back the host rate
+through the masses ends in a limit cycle.
+
+Gain schedule with hysteresis: ``state[0]`` is 0 while detumbling (gains ``k_detumble``) and 1 on station
+(``k_nominal``); it switches to 1 once |ω_e| < ``rate_on`` and the attitude error is below ``angle_on``
+(|q_v| < sin(angle_on/2)), and back to 0 when |ω_e| > ``rate_off`` (> rate_on). Requiring a small attitude
+error keeps the on-station gains from starting a fast slew, whose rate would throw the schedule back.
+
+Aerodynamic estimate (the paper's): flow along the inertial velocity, mean density, nominal C_D and the
+projected area of the box for that flow, ``F̂ = −½ ρ̂ Ĉ_D A_p(f) |v|² f`` with f = R_BI v/|v| and
+``A_p = Σ_a A_a |f_a|`` (A_a: area of the faces normal to body axis a). Magnetometer: B_B = R_BI B (nav).
+
+Parameters ``p = (k_detumble (3, 6), k_nominal (3, 6), rate_on, rate_off, sin_half_angle_on, drag_scale,
+face_areas (3,), total_mass, allocation (N, 3), influence (3, N), s_min, s_max, max_dipole, inertia_inv
+(3, 3), masses (N,), home (N, 3), axis (N, 3), r_ib, r_ob, q_ob)``: rates in rad/s; sin_half_angle_on =
+sin(angle_on/2); drag_scale = ½ ρ̂ Ĉ_D (kg/m³); allocation the pseudo-inverse of influence = [m_n u_n]
+(kg); max_dipole the per-rod limit (A·m²); inertia_inv = I_c⁻¹ with the masses at home; the masses (kg),
+homes (m) and unit axes in B0; the last three are scratch. Command ``[s_ref (N, m), m (3, A·m²)]``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from shiftmass.kernels.plugins.orbit_frame import body_to_orbit, orbit_rate_eci
+from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
+
+DETUMBLING, ON_STATION = 0.0, 1.0
+"""Values of the schedule state ``state[0]``."""
+
+
+@njit(cache=True, error_model="numpy")
+def step(t, y, nav, p, state, command):
+    """One update: errors, schedule, τ = −K x, mass travels (Eq. 46), magnetorquer dipole."""
+    k_detumble, k_nominal, rate_on, rate_off, sin_half_angle_on, drag_scale, face_areas, total_mass = (
+        p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
+    allocation, influence, s_min, s_max, max_dipole, inertia_inv, masses, home, axis = (
+        p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
+    r_ib, r_ob, q_ob = p[17], p[18], p[19]
+    n_masses = s_min.shape[0]
+    conj = (y[0], -y[1], -y[2], -y[3])
+    body_to_orbit(y, nav, r_ib, r_ob)
+    dcm_to_quat(r_ob, q_ob)  # q_OB, scalar part ≥ 0
+    ox, oy, oz = orbit_rate_eci(nav)
+    ox, oy, oz = quat_rotate_xyz(conj, ox, oy, oz)
+    # ω̄ = ω + I_c⁻¹ h_rel: h_rel = Σ m_n r_n × ṙ'_n − S × L / M_tot, S = Σ m_n r_n, L = Σ m_n ṙ'_n
+    hx = hy = hz = sx = sy = sz = lx = ly = lz = 0.0
+    for n in range(n_masses):
+        travel, speed = y[7 + n], y[7 + n_masses + n]
+        px = masses[n] * (home[n, 0] + travel * axis[n, 0])
+        py = masses[n] * (home[n, 1] + travel * axis[n, 1])
+        pz = masses[n] * (home[n, 2] + travel * axis[n, 2])
+        vx, vy, vz = speed * axis[n, 0], speed * axis[n, 1], speed * axis[n, 2]
+        hx += py * vz - pz * vy
+        hy += pz * vx - px * vz
+        hz += px * vy - py * vx
+        sx += px
+        sy += py
+        sz += pz
+        lx += masses[n] * vx
+        ly += masses[n] * vy
+        lz += masses[n] * vz
+    inv_mass = 1.0 / total_mass
+    hx -= inv_mass * (sy * lz - sz * ly)
+    hy -= inv_mass * (sz * lx - sx * lz)
+    hz -= inv_mass * (sx * ly - sy * lx)
+    e0 = y[4] + inertia_inv[0, 0] * hx + inertia_inv[0, 1] * hy + inertia_inv[0, 2] * hz - ox
+    e1 = y[5] + inertia_inv[1, 0] * hx + inertia_inv[1, 1] * hy + inertia_inv[1, 2] * hz - oy
+    e2 = y[6] + inertia_inv[2, 0] * hx + inertia_inv[2, 1] * hy + inertia_inv[2, 2] * hz - oz
+    rate = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
+    sin_half_angle = math.sqrt(q_ob[1] * q_ob[1] + q_ob[2] * q_ob[2] + q_ob[3] * q_ob[3])
+    if state[0] == DETUMBLING and rate < rate_on and sin_half_angle < sin_half_angle_on:
+        state[0] = ON_STATION
+    elif state[0] == ON_STATION and rate > rate_off:
+        state[0] = DETUMBLING
+    gain = k_nominal if state[0] == ON_STATION else k_detumble
+    a0, a1, a2 = 2.0 * q_ob[1], 2.0 * q_ob[2], 2.0 * q_ob[3]
+    tx = -(gain[0, 0] * a0 + gain[0, 1] * a1 + gain[0, 2] * a2 + gain[0, 3] * e0 + gain[0, 4] * e1 + gain[0, 5] * e2)
+    ty = -(gain[1, 0] * a0 + gain[1, 1] * a1 + gain[1, 2] * a2 + gain[1, 3] * e0 + gain[1, 4] * e1 + gain[1, 5] * e2)
+    tz = -(gain[2, 0] * a0 + gain[2, 1] * a1 + gain[2, 2] * a2 + gain[2, 3] * e0 + gain[2, 4] * e1 + gain[2, 5] * e2)
+    # estimated aerodynamic force in B0: flow along the inertial velocity, projected area of the box
+    vx, vy, vz = nav[3], nav[4], nav[5]
+    v2 = vx * vx + vy * vy + vz * vz
+    vn = math.sqrt(v2)
+    fx, fy, fz = quat_rotate_xyz(conj, vx / vn, vy / vn, vz / vn)
+    drag = drag_scale * v2 * (face_areas[0] * abs(fx) + face_areas[1] * abs(fy) + face_areas[2] * abs(fz))
+    fx, fy, fz = -drag * fx, -drag * fy, -drag * fz
+    # Eq. (46): first-moment change ΔS whose torque F̂ × ΔS / M_tot (Eq. 45) is the part of τ ⟂ F̂
+    scale = total_mass / (fx * fx + fy * fy + fz * fz)
+    sx, sy, sz = scale * (ty * fz - tz * fy), scale * (tz * fx - tx * fz), scale * (tx * fy - ty * fx)
+    dx = dy = dz = 0.0  # ΔS of the clipped travels
+    for n in range(n_masses):
+        travel = allocation[n, 0] * sx + allocation[n, 1] * sy + allocation[n, 2] * sz
+        travel = min(max(travel, s_min[n]), s_max[n])
+        command[n] = travel
+        dx += influence[0, n] * travel
+        dy += influence[1, n] * travel
+        dz += influence[2, n] * travel
+    # the magnetorquers take the rest: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit
+    rx = tx - inv_mass * (fy * dz - fz * dy)
+    ry = ty - inv_mass * (fz * dx - fx * dz)
+    rz = tz - inv_mass * (fx * dy - fy * dx)
+    bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])
+    b2 = bx * bx + by * by + bz * bz
+    mx, my, mz = (by * rz - bz * ry) / b2, (bz * rx - bx * rz) / b2, (bx * ry - by * rx) / b2
+    largest = max(abs(mx), abs(my), abs(mz))
+    shrink = max_dipole / largest if largest > max_dipole else 1.0
+    command[n_masses] = shrink * mx
+    command[n_masses + 1] = shrink * my
+    command[n_masses + 2] = shrink * mz

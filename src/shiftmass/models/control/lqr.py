@@ -1,0 +1,199 @@
+"""Gain-scheduled LQR for shifting masses plus magnetorquers (paper, "Practical implementation on a 3U
+CubeSat"): the linear model about the orbit frame, the two designs with python-control, and the typed
+controller object for the kernel ``kernels/plugins/lqr_magnetic.py``.
+
+Linear model (state ``x = [α, ω_e]``, α the small rotation of B0 relative to O (rad, = 2 q_v of q_OB), ω_e
+the rate relative to O (rad/s, B0); input the control torque τ (N·m) about the CoM). With ω_O = [0, −n, 0]
+the orbit-frame rate in O (j = −h/|h|), W = [ω_O×], the body rate ω = R_BO ω_O + ω_e, and Euler's
+equation I ω̇ + ω × I ω = τ + τ_gg + τ_aero linearised about x = 0:
+
+    α̇   = ω_e
+    I ω̇_e = (K_gg + K_aero − G W) α − (G + I W) ω_e + τ,       G = W I − [(I ω_O)×]
+
+* gravity gradient 3n² ô × (I ô), ô = R_BO k ≈ k + k × α:  K_gg = 3n² ([k×] I − [(I k)×]) [k×];
+* aerodynamics of the estimate, F̂ = −D̂ f with f = R_BO i ≈ i + i × α acting through the box centre
+  (for a box the Sentman torque about its centre vanishes, so the centre is the torque-wise centre of
+  pressure; see docs/engine.md): τ = d × F̂, d = box centre − system CoM, K_aero = −D̂ [d×][i×], with
+  D̂ = ½ ρ̂ Ĉ_D A_i v² (v = √(μ/r), A_i the flow-facing face).
+
+The constant part (the bias torque of a CoM off the roll axis, ω_O × I ω_O for products of inertia) is a
+disturbance the feedback rejects; the masses then settle at a bias (paper, Fig. 9).
+
+Weights (Bryson's rule): Q = diag(1/α_max², 1/ω_max²), R = 1/τ_max² per axis, giving roughly
+K_α ≈ τ_max/α_max and K_ω ≈ √(2 K_α I + (τ_max/ω_max)²). On station α_max = 1°, ω_max = 0.05°/s and
+τ_max = 2e-8 N·m, the masses' authority at 300 km (D̂ × 1.82 mm ≈ 1.1e-5 N × 1.82 mm): attitude errors
+of a fraction of a degree ask for torques the masses can deliver, the loop closes at ≈ 6 n (n the orbital
+rate) with ≈ 0.7 damping, and the magnetorquers only add the roll share and what the masses cannot reach.
+Detumbling α_max = 180° (the attitude is meaningless while tumbling), ω_max = 1°/s, τ_max = 1e-6 N·m: a
+rate damper whose attitude gain is about a quarter of the on-station one and whose closed-loop poles, sorted
+by magnitude, are each slower than the on-station ones (at 300 km: |λ| ≤ 0.011 rad/s against ≤ 0.016) —
+the paper's "less aggressive gains". The detumbling time is set by the magnetorquers' geometry (no torque
+along B) more than by these gains.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from shiftmass.kernels.plugins import lqr_magnetic as kernel
+from shiftmass.models import validation as check
+from shiftmass.models.environment.constants import MU_EARTH
+from shiftmass.models.mass import MassSystem
+
+
+def _skew(v) -> np.ndarray:
+    x, y, z = np.asarray(v, dtype=float)
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+@dataclass(frozen=True)
+class LqrWeights:
+    """Bryson maxima: attitude error ``attitude`` (rad), rate error ``rate`` (rad/s), torque ``torque`` (N·m)."""
+
+    attitude: float
+    rate: float
+    torque: float
+
+    def __post_init__(self):
+        check.positive("lqr.attitude", self.attitude, "rad")
+        check.positive("lqr.rate", self.rate, "rad/s")
+        check.positive("lqr.torque", self.torque, "N·m")
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Q, R) = (diag(1/α²·3, 1/ω²·3), 1/τ² · 1₃)."""
+        q = np.diag([self.attitude**-2] * 3 + [self.rate**-2] * 3)
+        return q, np.eye(3) * self.torque**-2
+
+
+NOMINAL_WEIGHTS = LqrWeights(attitude=math.radians(1.0), rate=math.radians(0.05), torque=2e-8)
+"""On-station design (see the module docstring)."""
+DETUMBLE_WEIGHTS = LqrWeights(attitude=math.pi, rate=math.radians(1.0), torque=1e-6)
+"""Less aggressive detumbling design (paper: "less aggressive gains are employed during the detumbling phase")."""
+RATE_ON = 1e-3
+"""Rate error (rad/s) below which the on-station gains take over (≈ the orbital rate)."""
+RATE_OFF = 5e-3
+"""Rate error (rad/s) above which the schedule returns to detumbling."""
+ANGLE_ON = math.radians(10.0)
+"""Attitude error (rad) below which the on-station gains may take over."""
+
+
+@dataclass(frozen=True)
+class LinearAttitudeModel:
+    """ẋ = A x + B τ about the orbit frame (see the module docstring); A (6, 6), B (6, 3)."""
+
+    a: np.ndarray
+    b: np.ndarray
+
+    @classmethod
+    def about_orbit_frame(cls, inertia, orbit_rate: float, drag: float, lever) -> LinearAttitudeModel:
+        """``inertia`` of the system about its CoM (kg·m², B0), ``orbit_rate`` n (rad/s), estimated ``drag``
+        D̂ (N) and ``lever`` d = centre of pressure − system CoM (m, B0)."""
+        inertia = check.inertia_tensor("inertia", inertia)
+        n = check.positive("orbit_rate", orbit_rate, "rad/s")
+        lever = check.vector3("lever", lever)
+        w = np.array([0.0, -n, 0.0])
+        big_w = _skew(w)
+        i_axis, k_axis = np.eye(3)[0], np.eye(3)[2]
+        k_gg = 3.0 * n**2 * (_skew(k_axis) @ inertia - _skew(inertia @ k_axis)) @ _skew(k_axis)
+        k_aero = -float(drag) * _skew(lever) @ _skew(i_axis)
+        g = big_w @ inertia - _skew(inertia @ w)
+        inv = np.linalg.inv(inertia)
+        a = np.block([[np.zeros((3, 3)), np.eye(3)],
+                      [inv @ (k_gg + k_aero - g @ big_w), -inv @ (g + inertia @ big_w)]])
+        return cls(a, np.vstack([np.zeros((3, 3)), inv]))
+
+    def lqr(self, weights: LqrWeights) -> tuple[np.ndarray, np.ndarray]:
+        """``control.lqr``: gain K (3, 6) of τ = −K x and the closed-loop poles (rad/s)."""
+        q, r = weights.matrices()
+        gain, _, poles = control.lqr(self.a, self.b, q, r)
+        return np.asarray(gain), np.asarray(poles)
+
+    def closed_loop_poles(self, gain) -> np.ndarray:
+        """Eigenvalues of A − B K."""
+        return np.linalg.eigvals(self.a - self.b @ np.asarray(gain))
+
+
+@dataclass(frozen=True)
+class MagneticLqr:
+    """Controller parameters (SI, B0): gains ``k_detumble``/``k_nominal`` (3, 6) of τ = −K [α, ω_e],
+    schedule thresholds ``rate_on`` < ``rate_off`` (rad/s) and ``angle_on`` (rad), the estimate
+    ``drag_scale`` = ½ ρ̂ Ĉ_D (kg/m³) with the box ``face_areas`` (m², faces normal to i, j, k) and the
+    per-rod ``max_dipole`` (A·m²)."""
+
+    system: MassSystem
+    k_detumble: np.ndarray
+    k_nominal: np.ndarray
+    rate_on: float
+    rate_off: float
+    angle_on: float
+    drag_scale: float
+    face_areas: np.ndarray
+    max_dipole: float
+
+    def __post_init__(self):
+        for name in ("k_detumble", "k_nominal"):
+            gain = np.asarray(getattr(self, name), dtype=float)
+            if gain.shape != (3, 6) or not np.all(np.isfinite(gain)):
+                raise ValueError(f"controller.{name}: expected a finite 3×6 gain matrix, got shape {gain.shape}")
+            object.__setattr__(self, name, gain)
+        check.positive("controller.rate_on", self.rate_on, "rad/s")
+        if not self.rate_off > self.rate_on:
+            raise ValueError(f"controller.rate_off = {self.rate_off!r} rad/s must exceed rate_on = {self.rate_on!r} "
+                             "rad/s (hysteresis)")
+        check.in_range("controller.angle_on", self.angle_on, 1e-6, math.pi, "rad")
+        check.positive("controller.drag_scale", self.drag_scale, "kg/m³")
+        check.positive("controller.max_dipole", self.max_dipole, "A·m²")
+        areas = check.vector3("controller.face_areas", self.face_areas)
+        if not np.all(areas > 0.0):
+            raise ValueError(f"controller.face_areas = {areas.tolist()}: must all be > 0 m²")
+        object.__setattr__(self, "face_areas", areas)
+
+    kernel = staticmethod(kernel.step)
+
+    def parameters(self) -> tuple:
+        masses = self.system.masses
+        _, _, m, axis, home, _ = self.system.kernel_arrays()
+        influence = np.ascontiguousarray((m[:, None] * axis).T)
+        inertia_inv = np.linalg.inv(self.system.inertia_about_com(np.zeros(len(masses))))
+        return (np.ascontiguousarray(self.k_detumble), np.ascontiguousarray(self.k_nominal), float(self.rate_on),
+                float(self.rate_off), math.sin(0.5 * self.angle_on), float(self.drag_scale), self.face_areas.copy(),
+                float(self.system.total_mass), np.ascontiguousarray(np.linalg.pinv(influence)), influence,
+                np.array([mass.s_min for mass in masses], dtype=float),
+                np.array([mass.s_max for mass in masses], dtype=float), float(self.max_dipole),
+                np.ascontiguousarray(inertia_inv), m, home, axis, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4))
+
+    def state(self) -> np.ndarray:
+        """The schedule state: starts detumbling."""
+        return np.array([kernel.DETUMBLING])
+
+
+def design_magnetic_lqr(system: MassSystem, centre, face_areas, density: float, drag_coefficient: float,
+                        orbit_radius: float, max_dipole: float, rate_on: float = RATE_ON, rate_off: float = RATE_OFF,
+                        angle_on: float = ANGLE_ON, nominal: LqrWeights = NOMINAL_WEIGHTS,
+                        detumble: LqrWeights = DETUMBLE_WEIGHTS,
+                        mu: float = MU_EARTH) -> tuple[MagneticLqr, LinearAttitudeModel]:
+    """Design both schedules for a box host from the on-board estimate only.
+
+    ``centre``: box centre in B0 (m); ``face_areas`` (m², faces normal to i, j, k); ``density`` ρ̂ (kg/m³)
+    and ``drag_coefficient`` Ĉ_D of the estimate; ``orbit_radius`` |r| (m) of the circular orbit;
+    ``max_dipole`` per rod (A·m²); ``rate_on``/``rate_off`` (rad/s) and ``angle_on`` (rad) the schedule
+    thresholds; ``nominal``/``detumble`` the Bryson weights; ``mu`` (m³/s²). Returns the controller and the
+    linear model it was designed on.
+    """
+    radius = check.positive("orbit_radius", orbit_radius, "m")
+    areas = check.vector3("face_areas", face_areas)
+    drag_scale = 0.5 * check.positive("density", density, "kg/m³") * check.positive("drag_coefficient",
+                                                                                   drag_coefficient)
+    home = np.zeros(len(system.masses))
+    drag = drag_scale * areas[0] * mu / radius  # D̂ = ½ ρ̂ Ĉ_D A_i v², v² = μ/r
+    model = LinearAttitudeModel.about_orbit_frame(system.inertia_about_com(home), math.sqrt(mu / radius**3), drag,
+                                                  check.vector3("centre", centre) - system.center_of_mass(home))
+    k_nominal, _ = model.lqr(nominal)
+    k_detumble, _ = model.lqr(detumble)
+    controller = MagneticLqr(system, k_detumble, k_nominal, rate_on, rate_off, angle_on, drag_scale, areas,
+                             max_dipole)
+    return controller, model
