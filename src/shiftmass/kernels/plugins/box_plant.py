@@ -42,8 +42,8 @@ import math
 from numba import njit
 
 from shiftmass.kernels.multibody import slider_derivative
+from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.plugins import sphere_plant
-from shiftmass.kernels.plugins.orbit_frame import body_to_orbit
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_rotate_xyz
 from shiftmass.kernels.sentman import drag_and_lift_per_sine
 
@@ -161,7 +161,7 @@ def record(t, y, u, env, nav, p, row):
     magnetorquer torque (3, N·m), aerodynamic torque about the host CoM (3, N·m)."""
     n_masses = p[2].shape[0]
     tau, r_ib, r_ob = p[12], p[14], p[15]
-    body_to_orbit(y, nav, r_ib, r_ob)
+    attitude_in_orbit_frame(y, nav, r_ib, r_ob)
     euler321_from_dcm(r_ob, row)  # row[0:3] = roll, pitch, yaw
     for c in range(3):
         row[3 + c] = y[4 + c]

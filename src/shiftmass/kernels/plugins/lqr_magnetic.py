@@ -36,7 +36,7 @@ import math
 
 from numba import njit
 
-from shiftmass.kernels.plugins.orbit_frame import body_to_orbit, orbit_rate_eci
+from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 
 DETUMBLING, ON_STATION = 0.0, 1.0
@@ -53,9 +53,8 @@ def step(t, y, nav, p, state, command):
     r_ib, r_ob, q_ob = p[17], p[18], p[19]
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
-    body_to_orbit(y, nav, r_ib, r_ob)
+    ox, oy, oz = attitude_in_orbit_frame(y, nav, r_ib, r_ob)  # orbit-frame rate h/|r|², ECI
     dcm_to_quat(r_ob, q_ob)  # q_OB, scalar part ≥ 0
-    ox, oy, oz = orbit_rate_eci(nav)
     ox, oy, oz = quat_rotate_xyz(conj, ox, oy, oz)
     # ω̄ = ω + I_c⁻¹ h_rel: h_rel = Σ m_n r_n × ṙ'_n − S × L / M_tot, S = Σ m_n r_n, L = Σ m_n ṙ'_n
     hx = hy = hz = sx = sy = sz = lx = ly = lz = 0.0
