@@ -351,3 +351,33 @@ def test_closed_loop_detumbles_holds_the_orbit_frame_with_a_mass_bias(orbit, tra
     np.testing.assert_array_equal(np.sign(bias[1:]), np.sign(predicted))
     np.testing.assert_allclose(bias[1:], predicted, rtol=0.15)
     assert abs(bias[0]) < 1e-3  # the roll mass (along the flow) stays near home
+
+
+def test_rate_error_uses_the_system_momentum_not_the_host_rate(track, lqr, plant):
+    """Two states with the same total angular momentum — masses at rest, or masses moving with the host
+    counter-rotating — give the same command: momentum exchanged inside does not feed back."""
+    controller = lqr[0]
+    p = controller.parameters()
+    y_rest, nav = _controller_inputs(track, [1.0, 0.0, 0.0, 0.0], np.array([2e-5, -1e-5, 3e-5]))
+    arrays = plant.system.kernel_arrays()
+    rva = np.zeros((3, 3, 3))
+    momentum = np.zeros(3)
+    slider_angular_momentum(y_rest, *arrays, rva, momentum)
+    y_moving = y_rest.copy()
+    y_moving[10:13] = [1.5e-3, -2e-3, 1e-3]  # m/s
+    relative = np.zeros(3)
+    y_still = y_moving.copy()
+    y_still[4:7] = 0.0
+    slider_angular_momentum(y_still, *arrays, rva, relative)  # the masses' own share, ω = 0
+    inertia = plant.system.inertia_about_com(np.zeros(3))
+    y_moving[4:7] = np.linalg.solve(inertia, _body(y_rest[:4], momentum - relative))
+    moved = np.zeros(3)
+    slider_angular_momentum(y_moving, *arrays, rva, moved)
+    np.testing.assert_allclose(moved, momentum, rtol=1e-12)
+    assert np.linalg.norm(y_moving[4:7] - y_rest[4:7]) > 1e-4  # the host rates differ by far more than ω_e
+    commands = []
+    for y in (y_rest, y_moving):
+        command = np.zeros(6)
+        controller.kernel(0.0, y, nav, p, np.array([ON_STATION]), command)
+        commands.append(command)
+    np.testing.assert_allclose(commands[1], commands[0], rtol=1e-9, atol=1e-15)

@@ -12,7 +12,7 @@ index      channel                meaning
 =========  =====================  ====================================================================
 0:3        v_rel                  spacecraft velocity relative to the air, ECI (m/s)
 3          q                      dynamic pressure ½ ρ |v_rel|² (Pa)
-4:6        r                      geocentric position, ECI (m)
+4:7        r                      geocentric position, ECI (m)
 7:10       B                      geomagnetic field, ECI (T)
 10 + k     s_k                    Sentman speed ratio of mixture term k (K terms)
 10 + K + k (v_r/v_∞)_k            re-emission speed ratio of term k (Eq. 28)

@@ -43,43 +43,50 @@ DETUMBLING, ON_STATION = 0.0, 1.0
 """Values of the schedule state ``state[0]``."""
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _internal_rate(y, p):
+    """I_c⁻¹ h_rel (rad/s, B0): h_rel = Σ m_n r_n × ṙ'_n − S × L / M_tot with S = Σ m_n r_n, L = Σ m_n ṙ'_n."""
+    total_mass, inertia_inv, masses, home, axis = p[7], p[13], p[14], p[15], p[16]
+    n_masses = masses.shape[0]
+    hx = hy = hz = sx = sy = sz = lx = ly = lz = 0.0
+    for n in range(n_masses):
+        travel, speed = y[7 + n], y[7 + n_masses + n]
+        px = masses[n] * (home[n, 0] + travel * axis[n, 0])  # m_n r_n
+        py = masses[n] * (home[n, 1] + travel * axis[n, 1])
+        pz = masses[n] * (home[n, 2] + travel * axis[n, 2])
+        ux, uy, uz = speed * axis[n, 0], speed * axis[n, 1], speed * axis[n, 2]  # ṙ'_n
+        hx += py * uz - pz * uy
+        hy += pz * ux - px * uz
+        hz += px * uy - py * ux
+        sx += px
+        sy += py
+        sz += pz
+        lx += masses[n] * ux
+        ly += masses[n] * uy
+        lz += masses[n] * uz
+    inv_mass = 1.0 / total_mass
+    hx -= inv_mass * (sy * lz - sz * ly)
+    hy -= inv_mass * (sz * lx - sx * lz)
+    hz -= inv_mass * (sx * ly - sy * lx)
+    return (inertia_inv[0, 0] * hx + inertia_inv[0, 1] * hy + inertia_inv[0, 2] * hz,
+            inertia_inv[1, 0] * hx + inertia_inv[1, 1] * hy + inertia_inv[1, 2] * hz,
+            inertia_inv[2, 0] * hx + inertia_inv[2, 1] * hy + inertia_inv[2, 2] * hz)
+
+
 @njit(cache=True, error_model="numpy")
 def step(t, y, nav, p, state, command):
     """One update: errors, schedule, τ = −K x, mass travels (Eq. 46), magnetorquer dipole."""
     k_detumble, k_nominal, rate_on, rate_off, sin_half_angle_on, drag_scale, face_areas, total_mass = (
         p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
-    allocation, influence, s_min, s_max, max_dipole, inertia_inv, masses, home, axis = (
-        p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
-    r_ib, r_ob, q_ob = p[17], p[18], p[19]
+    allocation, influence, s_min, s_max, max_dipole, r_ib, r_ob, q_ob = (
+        p[8], p[9], p[10], p[11], p[12], p[17], p[18], p[19])
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     ox, oy, oz = attitude_in_orbit_frame(y, nav, r_ib, r_ob)  # orbit-frame rate h/|r|², ECI
     dcm_to_quat(r_ob, q_ob)  # q_OB, scalar part ≥ 0
     ox, oy, oz = quat_rotate_xyz(conj, ox, oy, oz)
-    # ω̄ = ω + I_c⁻¹ h_rel: h_rel = Σ m_n r_n × ṙ'_n − S × L / M_tot, S = Σ m_n r_n, L = Σ m_n ṙ'_n
-    hx = hy = hz = sx = sy = sz = lx = ly = lz = 0.0
-    for n in range(n_masses):
-        travel, speed = y[7 + n], y[7 + n_masses + n]
-        px = masses[n] * (home[n, 0] + travel * axis[n, 0])
-        py = masses[n] * (home[n, 1] + travel * axis[n, 1])
-        pz = masses[n] * (home[n, 2] + travel * axis[n, 2])
-        vx, vy, vz = speed * axis[n, 0], speed * axis[n, 1], speed * axis[n, 2]
-        hx += py * vz - pz * vy
-        hy += pz * vx - px * vz
-        hz += px * vy - py * vx
-        sx += px
-        sy += py
-        sz += pz
-        lx += masses[n] * vx
-        ly += masses[n] * vy
-        lz += masses[n] * vz
-    inv_mass = 1.0 / total_mass
-    hx -= inv_mass * (sy * lz - sz * ly)
-    hy -= inv_mass * (sz * lx - sx * lz)
-    hz -= inv_mass * (sx * ly - sy * lx)
-    e0 = y[4] + inertia_inv[0, 0] * hx + inertia_inv[0, 1] * hy + inertia_inv[0, 2] * hz - ox
-    e1 = y[5] + inertia_inv[1, 0] * hx + inertia_inv[1, 1] * hy + inertia_inv[1, 2] * hz - oy
-    e2 = y[6] + inertia_inv[2, 0] * hx + inertia_inv[2, 1] * hy + inertia_inv[2, 2] * hz - oz
+    cx, cy, cz = _internal_rate(y, p)
+    e0, e1, e2 = y[4] + cx - ox, y[5] + cy - oy, y[6] + cz - oz  # ω̄ − R_BI ω_O
     rate = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
     sin_half_angle = math.sqrt(q_ob[1] * q_ob[1] + q_ob[2] * q_ob[2] + q_ob[3] * q_ob[3])
     if state[0] == DETUMBLING and rate < rate_on and sin_half_angle < sin_half_angle_on:
@@ -110,6 +117,7 @@ def step(t, y, nav, p, state, command):
         dy += influence[1, n] * travel
         dz += influence[2, n] * travel
     # the magnetorquers take the rest: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit
+    inv_mass = 1.0 / total_mass
     rx = tx - inv_mass * (fy * dz - fz * dy)
     ry = ty - inv_mass * (fz * dx - fx * dz)
     rz = tz - inv_mass * (fx * dy - fy * dx)

@@ -64,7 +64,7 @@ class LqrWeights:
         check.positive("lqr.torque", self.torque, "N·m")
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray]:
-        """(Q, R) = (diag(1/α²·3, 1/ω²·3), 1/τ² · 1₃)."""
+        """(Q, R): Q = diag(1/α², 1/α², 1/α², 1/ω², 1/ω², 1/ω²), R = 1₃/τ²."""
         q = np.diag([self.attitude**-2] * 3 + [self.rate**-2] * 3)
         return q, np.eye(3) * self.torque**-2
 
