@@ -55,6 +55,15 @@ def test_batch_round_trip_is_bit_exact(scenario, tmp_path):
     assert_bit_identical(batch, store.read_batch(7))
 
 
+def test_worker_write_is_refused_once_the_directory_holds_another_campaign(campaign):
+    out, _ = campaign
+    store = CampaignStore(out)
+    batch = store.read_batch(0)
+    with pytest.raises(CampaignMismatchError, match="now holds another campaign; batch 9 not written"):
+        store.write_batch(9, batch, scenario_hash="0" * 64)
+    assert store.completed_batches() == [0, 1, 2] and not list(store.batch_dir.glob("*.tmp"))
+
+
 def test_leftover_temporary_file_is_ignored_and_removed_on_resume(campaign, scenario, tmp_path):
     out, expected = campaign
     copy = tmp_path / "campaign"

@@ -7,10 +7,12 @@ shared with ``shiftmass sweep`` (executor, workers, output, ...) are defined her
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 DEFAULT_ROOT = Path("campaigns")
 DEFAULT_STABILISATION_DEG = 5.0
+EXIT_INTERRUPTED = 130  # as a shell reports SIGINT
 
 
 def positive_int(text: str) -> int:
@@ -75,7 +77,12 @@ def _handle(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     out = args.out if args.out is not None else DEFAULT_ROOT / scenario.name
-    path = run_campaign(scenario, out, **campaign_options(args))
+    try:
+        path = run_campaign(scenario, out, **campaign_options(args))
+    except KeyboardInterrupt:
+        print(f"shiftmass run: interrupted; the completed batches are kept in {out}; run the same command "
+              "again to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
     if not args.quiet:
         print(path)
     return 0

@@ -66,10 +66,12 @@ def simulate_batch(scenario, start: int, stop: int,
 def simulate_batch_to_file(scenario, start: int, stop: int, stabilisation_threshold: float, root: str,
                            number: int) -> int:
     """:func:`simulate_batch`, written by the worker itself as batch ``number`` of the campaign directory
-    ``root`` (atomically, so a retried task just replaces the file by the same bytes); returns the number
-    of samples. Used when the workers see the campaign directory: results then never travel back."""
+    ``root`` (atomically, so a retried task just replaces the file by the same bytes, and only while the
+    directory holds this scenario's campaign); returns the number of samples. Used when the workers see the campaign directory: results then never travel back."""
+    from shiftmass.simulation.scenario import scenario_hash
+
     batch = simulate_batch(scenario, start, stop, stabilisation_threshold)
-    CampaignStore(Path(root)).write_batch(number, batch)
+    CampaignStore(Path(root)).write_batch(number, batch, scenario_hash(scenario))
     return batch.sizes["sample"]
 
 

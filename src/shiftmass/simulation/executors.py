@@ -10,9 +10,11 @@ worker dies, or computed by a different executor, gives the same bits.
 
 from __future__ import annotations
 
+import importlib.util
 import logging
 import multiprocessing
 import os
+import signal
 import sys
 import threading
 import time
@@ -66,9 +68,11 @@ class SerialExecutor:
         self.close()
 
 
-def _exit_with(owner_pid: int) -> None:
-    """Worker initializer: end this worker when the process that started the pool is gone (killed with
-    SIGKILL, say), instead of waiting forever for tasks that will never come."""
+def _worker_setup(owner_pid: int) -> None:
+    """Worker initializer: leave Ctrl-C to the process that started the pool (it stops the campaign and
+    shuts the pool down), and end this worker when that process is gone (killed with SIGKILL, say)
+    instead of waiting forever for tasks that will never come."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
     def watch() -> None:
         while True:
@@ -88,7 +92,7 @@ class ProcessExecutor(SerialExecutor):
 
     Neither start method copies this process's threads or state, so it is safe under a running progress
     display; each worker imports the package once and keeps its per-scenario set-up between tasks.
-    Workers exit by themselves if this process dies.
+    Workers ignore Ctrl-C (this process handles it) and exit by themselves if this process dies.
     """
 
     name = "processes"
@@ -97,7 +101,7 @@ class ProcessExecutor(SerialExecutor):
         self.workers = _worker_count(workers)
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
         self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context(method),
-                                         initializer=_exit_with, initargs=(os.getpid(),))
+                                         initializer=_worker_setup, initargs=(os.getpid(),))
 
     def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
         queued = enumerate(arguments)
@@ -117,9 +121,10 @@ class ProcessExecutor(SerialExecutor):
                     position = pending.pop(future)
                     submit_next()
                     yield position, future.result()
-        finally:
+        finally:  # on an early exit (error, Ctrl-C): drop the queued tasks, let the running ones finish
             for future in pending:
                 future.cancel()
+            wait(pending)
 
     def close(self) -> None:
         self._pool.shutdown(wait=True, cancel_futures=True)
@@ -201,6 +206,8 @@ def make_executor(kind: str = "processes", workers: int | None = None, scheduler
     if kind == "serial" and workers not in (None, 1):
         raise ValueError(f"workers = {workers!r}: the serial executor has exactly 1")
     _worker_count(workers)
+    if kind == "dask" and importlib.util.find_spec("distributed") is None:
+        raise ValueError("--executor dask needs dask[distributed] (pip install 'shiftmass[distributed]')")
     if check_only:
         return None
     if kind == "serial":

@@ -124,8 +124,14 @@ class CampaignStore:
             path.unlink(missing_ok=True)
         return len(leftovers)
 
-    def write_batch(self, number: int, batch: xr.Dataset) -> Path:
-        """Write one completed batch atomically."""
+    def write_batch(self, number: int, batch: xr.Dataset, scenario_hash: str | None = None) -> Path:
+        """Write one completed batch atomically. With ``scenario_hash``, first check that the directory
+        still holds that scenario's campaign (a worker finishing a task of an interrupted campaign must
+        not write into a directory that has since been overwritten by another)."""
+        if scenario_hash is not None:
+            stored = self.read_manifest()["identity"]["scenario_hash"]
+            if stored != scenario_hash:
+                raise CampaignMismatchError(f"{self.root} now holds another campaign; batch {number} not written")
         encoding = {name: {"_FillValue": None} for name in list(batch.variables)
                     if batch[name].dtype.kind in "fiub"}
         path = self.batch_path(number)
@@ -237,11 +243,17 @@ def load_batches(root: Path, lazy: bool = True, allow_partial: bool = False) -> 
     if not numbers:
         raise ValueError(f"campaign {store.root} holds no completed batch yet")
     if lazy:
-        return xr.open_mfdataset([store.batch_path(n) for n in numbers], engine="h5netcdf", combine="nested",
-                                 concat_dim="sample", data_vars="minimal", coords="minimal", compat="override",
-                                 join="exact", combine_attrs="override")
-    return xr.concat([store.read_batch(n) for n in numbers], dim="sample", data_vars="minimal",
-                     coords="minimal", compat="override", join="exact", combine_attrs="override")
+        results = xr.open_mfdataset([store.batch_path(n) for n in numbers], engine="h5netcdf", combine="nested",
+                                    concat_dim="sample", data_vars="minimal", coords="minimal", compat="override",
+                                    join="exact", combine_attrs="override")
+    else:
+        results = xr.concat([store.read_batch(n) for n in numbers], dim="sample", data_vars="minimal",
+                            coords="minimal", compat="override", join="exact", combine_attrs="override")
+    expected = np.concatenate([np.arange(*plan.batch_range(n)) for n in numbers])
+    if not np.array_equal(results["sample"].values, expected):
+        raise ValueError(f"campaign {store.root}: the batch files do not hold samples {expected[0]}…{expected[-1]} "
+                         "in order (files from another campaign?)")
+    return results
 
 
 def package_versions() -> dict:
