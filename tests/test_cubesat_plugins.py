@@ -16,7 +16,6 @@ from shiftmass.kernels.plugins import box_plant
 from shiftmass.kernels.plugins.lqr_magnetic import DETUMBLING, ON_STATION
 from shiftmass.models.aero.gas import FlowTerms, SurfaceInteraction, flow_terms
 from shiftmass.models.control.lqr import LinearAttitudeModel, design_magnetic_lqr
-from shiftmass.models.environment.constants import MU_EARTH
 from shiftmass.models.environment.disturbances import gravity_gradient_torque, magnetic_dipole_torque
 from shiftmass.models.environment.orbit import sun_synchronous_orbit
 from shiftmass.models.environment.track import environment_track, evaluate_environment, mean_density
