@@ -154,3 +154,20 @@ def test_pid_yaw_scenario_runs_the_one_dof_plant():
     assert data.attrs["status"] == 0
     assert np.all(data.euler.sel(axis=["roll", "pitch"]).values == 0.0)
     assert np.degrees(np.abs(data.euler.sel(axis="yaw")).max()) < 1.0
+
+
+def test_cubesat_scenario_runs_the_box_plant_with_lqr_and_magnetorquers():
+    """The shipped CubeSat example on the same engine core: detumbles from ~1 deg/s, masses hold a bias."""
+    from pathlib import Path
+
+    from shiftmass.simulation.scenario import load_scenario, with_overrides
+
+    example = Path(__file__).resolve().parents[1] / "examples" / "lqr_cubesat.toml"
+    scenario = with_overrides(load_scenario(example), {"environment.wind": "corotation", "orbit.duration_orbits": 2.0})
+    data = simulate_sample(scenario, 0)
+    assert data.attrs["status"] == 0
+    error = np.degrees(np.abs(data.euler.values)).max(axis=1)
+    assert error[0] > 10.0 and error[-20:].max() < 2.0
+    assert np.abs(data.actuator_torque.values).max() > 0.0  # magnetorquers worked during detumbling
+    bias = data.travel.values[-20:].mean(axis=0)
+    assert np.abs(bias[1:]).min() > 1e-3  # pitch and yaw masses offset the CoM that sits off the roll axis

@@ -57,7 +57,7 @@ BOX = {
              "com_offset_m": [0.0, 0.002, -0.001]},
     "masses": [{"name": "x", "mass_kg": 0.15, "axis": [1.0, 0.0, 0.0], "travel_m": [-0.035, 0.035]}],
     "orbit": {"altitude_km": 300.0},
-    "controller": {"kind": "quaternion_feedback"},
+    "controller": {"kind": "lqr"},
     "driver": {"max_speed_m_s": 0.01, "max_accel_m_s2": 0.001},
 }
 
@@ -165,9 +165,16 @@ BAD_INPUTS = [
     ("estimate-density", variant(SPHERE, change("estimate", "density", -1e-11)), "estimate.density", "-1e-11"),
     ("estimate-flow", variant(SPHERE, change("estimate", "flow", "relative")), "estimate.flow", '"relative"'),
     ("controller-missing", variant(SPHERE, change("controller", _MISSING)), "controller", "missing required"),
-    ("controller-kind", variant(SPHERE, change("controller", "kind", "lqr")), "controller.kind", '"lqr"'),
+    ("controller-kind", variant(SPHERE, change("controller", "kind", "mpc")), "controller.kind", '"mpc"'),
     ("phase-margin-90", variant(SPHERE, change("controller", "kind", "pid_yaw"),
                                 change("controller", "phase_margin_deg", 90)), "controller.phase_margin_deg", "90"),
+    ("lqr-on-sphere", variant(SPHERE, change("controller", "kind", "lqr")), "controller.kind", 'needs host.kind = "box"'),
+    ("qf-on-box", variant(BOX, change("controller", "kind", "quaternion_feedback")), "controller.kind",
+     'need host.kind = "sphere"'),
+    ("pid-with-two-masses", variant(SPHERE, change("controller", "kind", "pid_yaw")), "controller.kind",
+     "exactly one mass with axis [0, 1, 0]"),
+    ("schedule-without-hysteresis", variant(BOX, change("controller", "schedule_rate_off_deg_s", 0.01)),
+     "controller.schedule_rate_off_deg_s", "hysteresis"),
     ("damping-on-pid", variant(SPHERE, change("controller", "kind", "pid_yaw"), change("controller", "damping", 0.7)),
      "controller.damping", "0.7"),
     ("roll-torque-without-actuator", variant(SPHERE, change("controller", "roll_actuator", "none"),
@@ -256,7 +263,7 @@ def test_allowed_range_is_in_the_message():
 # --------------------------------------------------------------------------------------- valid scenarios
 def test_defaults_and_si_conversion():
     scenario = parse_scenario(variant(SPHERE, change("orbit", "argument_of_latitude_deg", 90.0),
-                                      change("controller", "kind", "pid_yaw")))
+                                      change("controller", "kind", "pid_yaw"), change("masses", SPHERE["masses"][:1])))
     resolved = scenario.to_dict()
     assert resolved["host"]["density_kg_m3"] == 500.0 and resolved["host"]["kappa"] == 0.1
     assert resolved["driver"] == {"kind": "pid", "rate_hz": 10.0, "max_speed_m_s": 0.1, "max_accel_m_s2": 0.01,

@@ -18,6 +18,7 @@ import xarray as xr
 from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
 from shiftmass.models.control.mass_driver import MassDriver
+from shiftmass.models.control.lqr import design_magnetic_lqr
 from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid
 from shiftmass.models.control.quaternion_feedback import (
     QuaternionFeedback,
@@ -27,8 +28,10 @@ from shiftmass.models.control.quaternion_feedback import (
 from shiftmass.models.environment.track import EnvironmentTrack, environment_track
 from shiftmass.simulation.closed_loop import Schedule, result_dataset, simulate
 from shiftmass.simulation.dispersions import SampleDraw, draw_sample
+from shiftmass.simulation.cubesat import BoxPlant
 from shiftmass.simulation.plants import SpherePlant, YawPlant
 from shiftmass.simulation.scenario import (
+    LqrSpec,
     PidYawSpec,
     QuaternionFeedbackSpec,
     Scenario,
@@ -67,36 +70,45 @@ def _track(scenario: Scenario, draw: SampleDraw) -> EnvironmentTrack:
 
 def prepare(scenario: Scenario) -> EngineContext:
     """Set-up shared by all samples of ``scenario`` (one environment evaluation, one density estimate)."""
-    _plant(scenario)  # fail early on an unsupported host/controller combination
     nominal = draw_sample(scenario, 0)
     return EngineContext(scenario, _track(scenario, nominal), _environment_key(nominal), estimated_density(scenario))
 
 
 def _plant(scenario: Scenario):
+    """The plant plugin for the scenario's host and controller (the scenario checks they fit together)."""
     host = scenario.host
-    if not isinstance(host, SphereHostSpec):
-        raise ValueError("host.kind = \"box\": the engine has no box plant yet (panel aerodynamics in the loop "
-                         "arrives with the CubeSat study); use host.kind = \"sphere\"")
     system = build_mass_system(scenario)
+    if not isinstance(host, SphereHostSpec):
+        return BoxPlant(system, host.size)
     if isinstance(scenario.controller, PidYawSpec):
         return YawPlant(system, host.radius)
     return SpherePlant(system, host.radius)
 
 
-def _truth_drag_coefficient(scenario: Scenario, draw: SampleDraw, track: EnvironmentTrack):
-    """The truth C_D: the (dispersed) fixed value, or Sentman's sphere C_D along the track (Eqs. 23–28)."""
-    if scenario.aerodynamics.model == "fixed_cd":
-        return draw.cd
-    interaction = build_surface_interaction(scenario, draw.accommodation)
+def _truth_track(scenario: Scenario, plant, draw: SampleDraw, track: EnvironmentTrack):
+    """The plant's truth channels with the truth aerodynamics: the (dispersed) fixed C_D, or Sentman with the
+    sample's σ_a (Eqs. 23–28; for a sphere its C_D along the track, for a box per panel inside the loop)."""
     samples = track.samples
+    fixed = scenario.aerodynamics.model == "fixed_cd"
+    interaction = None if fixed else build_surface_interaction(scenario, draw.accommodation)
+    if isinstance(plant, BoxPlant):
+        return plant.truth_track(samples, drag_coefficient=draw.cd) if fixed else plant.truth_track(samples, interaction)
+    if fixed:
+        return plant.truth_track(samples, draw.cd)
     speed = np.linalg.norm(samples.v_eci - samples.air_velocity_eci, axis=1)
-    return aero.sphere_cd(speed, samples.temperature, samples.number_density, interaction.accommodation,
-                          interaction.wall_temperature, law=interaction.law.value, mixture=interaction.mixture.value)
+    cd = aero.sphere_cd(speed, samples.temperature, samples.number_density, interaction.accommodation,
+                        interaction.wall_temperature, law=interaction.law.value, mixture=interaction.mixture.value)
+    return plant.truth_track(samples, cd)
 
 
-def _controller(scenario: Scenario, plant, density: float, speed: float):
+def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: np.ndarray):
     """The on-board controller, designed from the estimate only (ρ̂, Ĉ_D, flow = inertial velocity)."""
     spec = scenario.controller
+    if isinstance(spec, LqrSpec):
+        return design_magnetic_lqr(plant.system, plant.centre, plant.face_areas, density, scenario.estimate.cd,
+                                   float(np.linalg.norm(r0)), spec.max_dipole, spec.rate_on, spec.rate_off,
+                                   spec.angle_on)[0]
+    speed = float(np.linalg.norm(v0))
     host = plant.system.host
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
     drag = drag_scale * speed**2
@@ -160,9 +172,9 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
     spec = scenario.driver
     return SampleRun(
         plant=plant,
-        controller=_controller(scenario, plant, context.density_estimate, float(np.linalg.norm(v0))),
+        controller=_controller(scenario, plant, context.density_estimate, r0, v0),
         driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed),
-        truth=plant.truth_track(samples, _truth_drag_coefficient(scenario, draw, track)),
+        truth=_truth_track(scenario, plant, draw, track),
         navigation=navigation_track(samples),
         initial_state=_initial_state(plant, draw, r0, v0),
         schedule=Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,

@@ -57,6 +57,7 @@ from shiftmass.simulation.scenario_sections import (
     Normal,
     OrbitSpec,
     OutputsSpec,
+    LqrSpec,
     PidYawSpec,
     QuaternionFeedbackSpec,
     Scenario,
@@ -79,7 +80,7 @@ __all__ = [
     "sweep_grid", "parse_override_value", "parse_sweep_values", "build_mass_system", "build_orbit",
     "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
     "SphereHostSpec", "BoxHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
-    "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
+    "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "LqrSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
     "CampaignSpec", "DispersionsSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
 ]
 
@@ -164,7 +165,7 @@ class _Checks:
             if name in names[:i]:
                 self.add(f"masses[{i}].name", f"duplicate name (also masses[{names.index(name)}].name); names must "
                          "be unique", name)
-        controller = self.controller(doc["controller"])
+        controller = self.controller(doc["controller"], host, masses)
         driver = self.driver(doc["driver"], controller)
         integrator = self.integrator(doc["integrator"], controller, driver)
         outputs = OutputsSpec(doc["outputs"]["interval_s"])
@@ -257,9 +258,23 @@ class _Checks:
         density = None if table["density"] == "mean" else table["density"]
         return EstimateSpec(table["cd"], density, table["flow"])
 
-    @staticmethod
-    def controller(table: dict) -> ControllerSpec:
-        if table["kind"] == "pid_yaw":
+    def controller(self, table: dict, host: HostSpec, masses: tuple) -> ControllerSpec:
+        kind = table["kind"]
+        if kind == "lqr" and not isinstance(host, BoxHostSpec):
+            self.add("controller.kind", "\"lqr\" (magnetorquers, panel aerodynamics) needs host.kind = \"box\"", kind)
+        if kind != "lqr" and isinstance(host, BoxHostSpec):
+            self.add("controller.kind", "a box host flies with \"lqr\"; \"quaternion_feedback\" and \"pid_yaw\" "
+                     "need host.kind = \"sphere\"", kind)
+        if kind == "pid_yaw" and (len(masses) != 1 or not np.allclose(masses[0].axis, (0.0, 1.0, 0.0))):
+            self.add("controller.kind", "\"pid_yaw\" (1-DOF yaw model) needs exactly one mass with axis [0, 1, 0]",
+                     kind)
+        if kind == "lqr":
+            if table["schedule_rate_off_deg_s"] <= table["schedule_rate_on_deg_s"]:
+                self.add("controller.schedule_rate_off_deg_s", "must exceed controller.schedule_rate_on_deg_s = "
+                         f"{table['schedule_rate_on_deg_s']:g} deg/s (hysteresis)", table["schedule_rate_off_deg_s"])
+            return LqrSpec(table["rate_hz"], table["max_dipole_am2"], math.radians(table["schedule_rate_on_deg_s"]),
+                           math.radians(table["schedule_rate_off_deg_s"]), math.radians(table["schedule_angle_on_deg"]))
+        if kind == "pid_yaw":
             return PidYawSpec(table["rate_hz"], table["bandwidth_factor"], math.radians(table["phase_margin_deg"]))
         return QuaternionFeedbackSpec(table["rate_hz"], table["bandwidth_factor"], table["damping"],
                                       table["roll_actuator"], table.get("max_roll_torque_nm"))

@@ -209,13 +209,14 @@ SCHEMA: tuple[Section, ...] = (
             "inertial"),
     )),
     Section("controller", "Attitude controller (discrete, zero-order hold).", (
-        Key("kind", Choice(("quaternion_feedback", "pid_yaw")), "Quaternion feedback with partial feedback "
-            "linearisation (paper Eq. 43, 3 DOF) or the yaw PID of the reduced 1-DOF model (Eqs. 38-42)."),
+        Key("kind", Choice(("quaternion_feedback", "pid_yaw", "lqr")), "Quaternion feedback with partial feedback "
+            "linearisation (paper Eq. 43, 3 DOF, sphere host), the yaw PID of the reduced 1-DOF model (Eqs. 38-42, "
+            "sphere host) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box host)."),
         Key("rate_hz", POSITIVE, "Update rate.", "Hz", 1.0),
         Key("bandwidth_factor", POSITIVE, "Closed-loop bandwidth ω_cl as a multiple of the natural frequency "
             "of the aerodynamic spring (paper: 2 for quaternion feedback, 4 for the PID).", "",
             Derived("2 (quaternion_feedback), 4 (pid_yaw)", lambda document, table: _controller_bandwidth(table),
-                    ("controller.kind",))),
+                    ("controller.kind",)), when(kind=("quaternion_feedback", "pid_yaw"))),
         Key("damping", POSITIVE, "Closed-loop damping ratio ξ (Eq. 44).", "", 0.7,
             when(kind="quaternion_feedback")),
         Key("roll_actuator", Choice(("ideal", "none")), "Ideal torquer about roll (the shifting masses cannot "
@@ -225,6 +226,15 @@ SCHEMA: tuple[Section, ...] = (
             when(kind="quaternion_feedback", roll_actuator="ideal")),
         Key("phase_margin_deg", Number(0.0, 90.0, low_open=True, high_open=True), "Phase margin of the PID "
             "design (paper: 30°).", "deg", 30.0, when(kind="pid_yaw")),
+        Key("max_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod (COTS 3U class).", "A·m²", 0.2,
+            when(kind="lqr")),
+        Key("schedule_rate_on_deg_s", POSITIVE, "Gain schedule: the on-station gains take over when the rate "
+            "error falls below this (and the attitude error below schedule_angle_on_deg).", "deg/s", 0.0573,
+            when(kind="lqr")),
+        Key("schedule_rate_off_deg_s", POSITIVE, "Gain schedule: back to the gentler detumbling gains when the "
+            "rate error exceeds this (hysteresis; > schedule_rate_on_deg_s).", "deg/s", 0.286, when(kind="lqr")),
+        Key("schedule_angle_on_deg", Number(0.0, 180.0, low_open=True), "Gain schedule: attitude error below "
+            "which the on-station gains may take over.", "deg", 10.0, when(kind="lqr")),
     ), required=True),
     Section("driver", "Mass driver: moves each mass towards the position the controller commands.", (
         Key("kind", Choice(("pid",)), "PID position servo with speed and acceleration limits (paper).", "",

@@ -227,7 +227,26 @@ class PidYawSpec:
         return 1.0 / self.rate
 
 
-ControllerSpec = QuaternionFeedbackSpec | PidYawSpec
+@dataclass(frozen=True)
+class LqrSpec:
+    """Gain-scheduled LQR with shifting masses and magnetorquers (the paper's 3U CubeSat): ``rate`` (Hz),
+    magnetorquer limit ``max_dipole`` (A·m² per rod), schedule thresholds ``rate_on``/``rate_off`` (rad/s)
+    and ``angle_on`` (rad)."""
+
+    rate: float
+    max_dipole: float
+    rate_on: float
+    rate_off: float
+    angle_on: float
+    kind: str = field(default="lqr", init=False)
+
+    @property
+    def period(self) -> float:
+        """Update period (s)."""
+        return 1.0 / self.rate
+
+
+ControllerSpec = QuaternionFeedbackSpec | PidYawSpec | LqrSpec
 
 
 @dataclass(frozen=True)
