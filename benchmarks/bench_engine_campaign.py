@@ -71,13 +71,30 @@ def _speedup() -> float:
             for repetition in range(SPEEDUP_REPETITIONS):  # interleaved, best of each: load spikes of a shared
                 for workers, pool in pools.items():       # machine only ever lengthen a run
                     out = Path(folder) / f"campaign-{workers}-{repetition}"
+                    cpu = _children_cpu_seconds()
                     walls[workers].append(_timed_campaign(scenario, pool, out))
+                    cpu = _children_cpu_seconds() - cpu
+                    print(f"# {workers} worker(s): wall {walls[workers][-1]:.2f} s, worker CPU {cpu:.2f} s "
+                          f"({cpu / walls[workers][-1] / workers:.0%} of the cores)", file=sys.stderr)
                     shutil.rmtree(out)
         finally:
             for pool in pools.values():
                 pool.close()
-    print(f"# wall 1 process {walls[1]} s, 2 processes {walls[2]} s", file=sys.stderr)
     return min(walls[1]) / min(walls[2])
+
+
+def _children_cpu_seconds() -> float:
+    """User + system CPU time (s) of the live descendants of this process (psutil)."""
+    import psutil
+
+    total = 0.0
+    for process in psutil.Process().children(recursive=True):
+        try:
+            times = process.cpu_times()
+        except psutil.NoSuchProcess:
+            continue
+        total += times.user + times.system
+    return total
 
 
 def _overhead() -> float:
