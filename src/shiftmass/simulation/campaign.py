@@ -31,7 +31,8 @@ from shiftmass.simulation.executors import make_executor
 from shiftmass.simulation.statistics import (DEFAULT_STABILISATION_THRESHOLD, METRIC_UNITS, sample_metrics,
                                              summarize_metrics)
 from shiftmass.simulation.storage import (CampaignMismatchError, CampaignPlan, CampaignStore, check_directory,
-                                          json_ready, load_batches, mark_completed, open_store)
+                                          json_ready, load_batches, mark_completed, open_store,
+                                          write_text_atomically)
 
 SWEEP_FILE = "sweep.json"
 SWEEP_FORMAT_VERSION = 1
@@ -67,7 +68,8 @@ def simulate_batch_to_file(scenario, start: int, stop: int, stabilisation_thresh
                            number: int) -> int:
     """:func:`simulate_batch`, written by the worker itself as batch ``number`` of the campaign directory
     ``root`` (atomically, so a retried task just replaces the file by the same bytes, and only while the
-    directory holds this scenario's campaign); returns the number of samples. Used when the workers see the campaign directory: results then never travel back."""
+    directory holds this scenario's campaign); returns the number of samples. Used when the workers see
+    the campaign directory: the results then never travel back."""
     from shiftmass.simulation.scenario import scenario_hash
 
     batch = simulate_batch(scenario, start, stop, stabilisation_threshold)
@@ -107,7 +109,7 @@ def campaign_plan(scenario, stabilisation_threshold: float = DEFAULT_STABILISATI
     settings = scenario.campaign
     if settings.format != "netcdf":
         raise ValueError(f"campaign.format = {settings.format!r}: only \"netcdf\" storage is available "
-                         "(Zarr needs the zarr package, which is not installed)")
+                         "(Zarr would need the zarr package, which shiftmass does not depend on)")
     return CampaignPlan(scenario_hash(scenario), settings.seed, settings.samples, settings.batch_size,
                         float(stabilisation_threshold))
 
@@ -252,7 +254,7 @@ def run_sweep(scenario, grid: dict[str, list], out_dir: Path, executor="processe
         check_directory(root / entry["directory"], plan, overwrite)
     with _ExecutorHandle(executor, workers, scheduler, quiet=not progress) as handle:
         root.mkdir(parents=True, exist_ok=True)
-        (root / SWEEP_FILE).write_text(json.dumps(record, indent=2, sort_keys=True) + "\n")
+        write_text_atomically(root / SWEEP_FILE, json.dumps(record, indent=2, sort_keys=True) + "\n")
         for entry, (_, point), plan in zip(entries, points, plans):
             _run_plan(point, plan, root / entry["directory"], handle, progress, overwrite)
     return root
@@ -277,8 +279,9 @@ def _check_sweep_directory(root: Path, record: dict, overwrite: bool) -> None:
     if path.is_file():
         stored = json.loads(path.read_text())
         if stored != record and not overwrite:
-            raise CampaignMismatchError(f"{root} holds a different sweep (grid {stored.get('grid')!r}, requested "
-                                        f"{record['grid']!r}); use --overwrite to replace it, or choose another --out")
+            raise CampaignMismatchError(f"{root} holds a different sweep (stored grid {stored.get('grid')!r}, "
+                                        f"requested {record['grid']!r}, or another base scenario); use --overwrite "
+                                        "to replace it, or choose another --out")
     elif root.is_dir() and any(root.iterdir()):
         raise ValueError(f"{root} is not a sweep directory and not empty; choose an empty or new --out")
 

@@ -154,7 +154,7 @@ class CampaignStore:
         self.write_text(name, json.dumps(content, indent=2, sort_keys=True, allow_nan=True) + "\n")
 
     def write_text(self, name: str, text: str) -> None:
-        _atomic_write(self.root / name, lambda temporary: Path(temporary).write_text(text, encoding="utf-8"))
+        write_text_atomically(self.root / name, text)
 
     def scenario_name(self) -> str:
         """``scenario.name`` of the stored scenario."""
@@ -296,6 +296,11 @@ def _remove_campaign_files(store: CampaignStore) -> None:
     for name in (MANIFEST_FILE, SCENARIO_FILE):
         (store.root / name).unlink(missing_ok=True)
     store.remove_temporary_files()
+
+
+def write_text_atomically(path: Path, text: str) -> None:
+    """Replace ``path`` by ``text`` (UTF-8) atomically."""
+    _atomic_write(Path(path), lambda temporary: Path(temporary).write_text(text, encoding="utf-8"))
 
 
 def _atomic_write(path: Path, write) -> None:
