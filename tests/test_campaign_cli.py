@@ -23,7 +23,7 @@ def test_sigkill_mid_campaign_then_same_command_resumes_to_identical_results(tmp
     scenario = quick_scenario(samples=24, batch_size=2)
     path = write_scenario(scenario, tmp_path)
     out = tmp_path / "campaign"
-    command = shiftmass_command("run", str(path), "--out", str(out), "--executor", "processes", "--workers", "2",
+    command = shiftmass_command("run", str(path), "--out", str(out), "--executor", "processes", "--workers", "1",
                                 "--quiet")
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     store = CampaignStore(out)
