@@ -42,9 +42,9 @@ import math
 from numba import njit
 
 from shiftmass.kernels.multibody import slider_derivative
-from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.plugins import sphere_plant
-from shiftmass.kernels.rotations import euler321_from_dcm, quat_rotate_xyz
+from shiftmass.kernels.plugins.sphere_plant import record_state
+from shiftmass.kernels.rotations import quat_rotate_xyz
 from shiftmass.kernels.sentman import drag_and_lift_per_sine
 
 V_REL, DYNAMIC_PRESSURE, POSITION, FIELD, TERMS = 0, 3, 4, 7, 10
@@ -161,14 +161,7 @@ def record(t, y, u, env, nav, p, row):
     magnetorquer torque (3, N·m), aerodynamic torque about the host CoM (3, N·m)."""
     n_masses = p[2].shape[0]
     tau, r_ib, r_ob = p[12], p[14], p[15]
-    attitude_in_orbit_frame(y, nav, r_ib, r_ob)
-    euler321_from_dcm(r_ob, row)  # row[0:3] = roll, pitch, yaw
-    for c in range(3):
-        row[3 + c] = y[4 + c]
-    for n in range(n_masses):
-        row[6 + n] = y[7 + n]
-        row[6 + n_masses + n] = y[7 + n_masses + n]
-    base = 6 + 2 * n_masses
+    base = record_state(y, nav, n_masses, r_ib, r_ob, row)
     row[base], row[base + 1], row[base + 2] = magnetic_torque(y, u, env, p)
     aero_load(y, env, p)
     for c in range(3):

@@ -58,12 +58,10 @@ def post_step(y, p):
     return 0
 
 
-@njit(cache=True, error_model="numpy")
-def record(t, y, u, env, nav, p, row):
-    """Output row: Euler 3-2-1 of B0 relative to the orbit frame (3, rad), ω (3, rad/s), s (N, m), ṡ (N, m/s),
-    actuator torque (3, N·m), aerodynamic torque about the host CoM (3, N·m)."""
-    m, centre, r_ib, r_ob = p[2], p[6], p[14], p[15]
-    n_masses = m.shape[0]
+@njit(cache=True, error_model="numpy", inline="always")
+def record_state(y, nav, n_masses, r_ib, r_ob, row):
+    """Columns shared by the 3-DOF plants: Euler 3-2-1 of B0 relative to the orbit frame (3, rad), ω (3, rad/s),
+    s (N, m), ṡ (N, m/s). Returns the index of the next free column."""
     attitude_in_orbit_frame(y, nav, r_ib, r_ob)
     euler321_from_dcm(r_ob, row)  # row[0:3] = roll, pitch, yaw
     for c in range(3):
@@ -71,7 +69,16 @@ def record(t, y, u, env, nav, p, row):
     for n in range(n_masses):
         row[6 + n] = y[7 + n]
         row[6 + n_masses + n] = y[7 + n_masses + n]
-    base = 6 + 2 * n_masses
+    return 6 + 2 * n_masses
+
+
+@njit(cache=True, error_model="numpy")
+def record(t, y, u, env, nav, p, row):
+    """Output row: Euler 3-2-1 of B0 relative to the orbit frame (3, rad), ω (3, rad/s), s (N, m), ṡ (N, m/s),
+    actuator torque (3, N·m), aerodynamic torque about the host CoM (3, N·m)."""
+    m, centre, r_ib, r_ob = p[2], p[6], p[14], p[15]
+    n_masses = m.shape[0]
+    base = record_state(y, nav, n_masses, r_ib, r_ob, row)
     for c in range(3):
         row[base + c] = u[n_masses + c]
     fx, fy, fz = _body_force(y, env)
