@@ -41,7 +41,7 @@ DRAW_PREFIX = "draw_"
 SUMMARY_VARIABLES = [*METRIC_UNITS, "failed", "reason"]
 _UNSAFE_NAME_CHARACTERS = re.compile(r"[^A-Za-z0-9._=+-]+")
 
-_prepared: dict[str, tuple] = {}  # per process: scenario hash → (scenario, engine context)
+_prepared: dict[str, object] = {}  # per process: "context" → the engine context of the last scenario run here
 
 
 def simulate_batch(scenario, start: int, stop: int,
@@ -49,18 +49,15 @@ def simulate_batch(scenario, start: int, stop: int,
     """Samples ``start … stop − 1`` of ``scenario`` as one batch dataset (trajectories and metrics).
 
     Pure: the result depends on the arguments only. The engine's per-scenario context is prepared once
-    per process and reused by the following batches of the same scenario (by hash: each task brings its
-    own unpickled copy of the scenario, so the first copy and its context are kept together).
+    per process and reused by the following batches of the same scenario (each task brings its own
+    unpickled copy of the scenario; the context recognises equal copies by their hash).
     """
     from shiftmass.simulation.engine import prepare, simulate_sample
-    from shiftmass.simulation.scenario import scenario_hash
 
-    key = scenario_hash(scenario)
-    if key not in _prepared:
-        _prepared.clear()
-        _prepared[key] = (scenario, prepare(scenario))
-    prepared_scenario, context = _prepared[key]
-    samples = [simulate_sample(prepared_scenario, index, context=context) for index in range(start, stop)]
+    context = _prepared.get("context")
+    if context is None or not context.serves(scenario):
+        context = _prepared["context"] = prepare(scenario)
+    samples = [simulate_sample(scenario, index, context=context) for index in range(start, stop)]
     return assemble_batch(samples, np.arange(start, stop), stabilisation_threshold)
 
 

@@ -41,6 +41,7 @@ from shiftmass.simulation.scenario import (
     build_orbit,
     build_surface_interaction,
     estimated_density,
+    scenario_hash,
 )
 from shiftmass.simulation.tracks import body_quaternion, navigation_track
 
@@ -54,6 +55,12 @@ class EngineContext:
     nominal_track: EnvironmentTrack
     nominal_key: tuple
     density_estimate: float
+    scenario_hash: str
+
+    def serves(self, scenario: Scenario) -> bool:
+        """True when this context was prepared for ``scenario`` (the same object or an equal copy, e.g. the
+        one a worker process unpickled)."""
+        return scenario is self.scenario or scenario_hash(scenario) == self.scenario_hash
 
 
 def _environment_key(draw: SampleDraw) -> tuple:
@@ -71,7 +78,8 @@ def _track(scenario: Scenario, draw: SampleDraw) -> EnvironmentTrack:
 def prepare(scenario: Scenario) -> EngineContext:
     """Set-up shared by all samples of ``scenario`` (one environment evaluation, one density estimate)."""
     nominal = draw_sample(scenario, 0)
-    return EngineContext(scenario, _track(scenario, nominal), _environment_key(nominal), estimated_density(scenario))
+    return EngineContext(scenario, _track(scenario, nominal), _environment_key(nominal), estimated_density(scenario),
+                         scenario_hash(scenario))
 
 
 def _plant(scenario: Scenario):
@@ -162,7 +170,7 @@ class SampleRun:
 
 def build_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> SampleRun:
     """Plant, on-board controller, driver, tracks and initial state of sample ``index``."""
-    if context is None or context.scenario is not scenario:
+    if context is None or not context.serves(scenario):
         context = prepare(scenario)
     draw = draw_sample(scenario, index)
     track = context.nominal_track if _environment_key(draw) == context.nominal_key else _track(scenario, draw)
