@@ -136,8 +136,26 @@ def test_second_writer_is_locked_out(scenario, tmp_path):
     open_store(tmp_path / "campaign", plan, scenario.to_toml()).close()  # released
 
 
-def test_zarr_format_is_refused_with_a_clear_message(tmp_path):
-    scenario = quick_scenario(samples=2, batch_size=1, **{"campaign.format": "zarr"})
-    with pytest.raises(ValueError, match="campaign.format = 'zarr'.*zarr package"):
-        run_campaign(scenario, tmp_path / "campaign", "serial", progress=False)
-    assert not (tmp_path / "campaign").exists()
+def test_zarr_campaign_holds_the_same_results_and_resumes(tmp_path):
+    """campaign.format = "zarr": one Zarr store per batch, the same numbers as netCDF, atomic and resumable."""
+    netcdf = quick_scenario(samples=4, batch_size=2)
+    zarr = quick_scenario(samples=4, batch_size=2, **{"campaign.format": "zarr"})
+    run_campaign(netcdf, tmp_path / "netcdf", "serial", progress=False)
+    root = run_campaign(zarr, tmp_path / "zarr", "serial", progress=False)
+    stores = sorted(p.name for p in (root / "batches").iterdir())
+    assert stores == ["batch-000000.zarr", "batch-000001.zarr"] and all((root / "batches" / n).is_dir() for n in stores)
+    expected = load_campaign(tmp_path / "netcdf", lazy=False)
+    for lazy in (False, True):
+        loaded = load_campaign(root, lazy=lazy).load()
+        for name in expected.data_vars:
+            np.testing.assert_array_equal(loaded[name].values, expected[name].values)
+    # an interrupted write leaves a temporary folder; a lost batch is recomputed on resume, nothing else
+    import shutil
+
+    shutil.rmtree(root / "batches" / "batch-000001.zarr")
+    (root / "batches" / "batch-000001.zarr.abc123.tmp").mkdir()
+    kept = (root / "batches" / "batch-000000.zarr").stat().st_mtime_ns
+    run_campaign(zarr, root, "serial", progress=False)
+    assert sorted(p.name for p in (root / "batches").iterdir()) == stores
+    assert (root / "batches" / "batch-000000.zarr").stat().st_mtime_ns == kept
+    np.testing.assert_array_equal(load_campaign(root, lazy=False)["euler"].values, expected["euler"].values)

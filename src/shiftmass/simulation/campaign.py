@@ -104,11 +104,8 @@ def campaign_plan(scenario, stabilisation_threshold: float = DEFAULT_STABILISATI
     from shiftmass.simulation.scenario import scenario_hash
 
     settings = scenario.campaign
-    if settings.format != "netcdf":
-        raise ValueError(f"campaign.format = {settings.format!r}: only \"netcdf\" storage is available "
-                         "(Zarr would need the zarr package, which shiftmass does not depend on)")
     return CampaignPlan(scenario_hash(scenario), settings.seed, settings.samples, settings.batch_size,
-                        float(stabilisation_threshold))
+                        float(stabilisation_threshold), settings.format)
 
 
 class _ExecutorHandle:

@@ -5,12 +5,14 @@ Layout of a campaign directory::
     scenario.toml          the resolved scenario (``Scenario.to_toml()``: every key, defaults filled)
     campaign.json          identity (format, scenario hash, seed, samples, batch size, metric settings),
                            package versions, git revision of the code, start and completion times (UTC)
-    batches/batch-000012.nc  one netCDF-4 file per completed batch: samples × time (+ axis, mass) and
+    batches/batch-000012.nc  one netCDF-4 file per completed batch (``campaign.format = "netcdf"``) or one
+                           Zarr store ``batch-000012.zarr`` (``"zarr"``): samples × time (+ axis, mass) and
                            the per-sample metrics; batch k holds samples [k·batch_size, (k+1)·batch_size)
 
 Every file is written atomically: to a temporary name in the same folder, flushed to disk (fsync), then
-renamed over the final name (``os.replace``), so a batch is either complete or absent. Temporary files
-left by an interrupted write end in ``.tmp`` and are removed when the campaign is opened again. A lock
+renamed over the final name (``os.replace``), so a batch is either complete or absent; a Zarr store is
+written as a temporary folder and renamed the same way. Temporaries left by an interrupted write end in
+``.tmp`` and are removed when the campaign is opened again. A lock
 on ``.lock`` (POSIX ``flock``) keeps two runs from writing the same directory at once.
 """
 
@@ -19,8 +21,9 @@ from __future__ import annotations
 import json
 import os
 import re
-import subprocess
 import secrets
+import shutil
+import subprocess
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from importlib import metadata
@@ -35,7 +38,10 @@ MANIFEST_FILE = "campaign.json"
 BATCH_DIR = "batches"
 LOCK_FILE = ".lock"
 TEMP_SUFFIX = ".tmp"
-BATCH_PATTERN = re.compile(r"^batch-(\d{6,})\.nc$")
+STORAGE_SUFFIXES = {"netcdf": ".nc", "zarr": ".zarr"}
+ZARR_FORMAT = 2
+"""Zarr stores are written in format 2, whose specification covers every data type stored (strings too)."""
+BATCH_PATTERN = re.compile(r"^batch-(\d{6,})\.(nc|zarr)$")
 VERSIONED_PACKAGES = ("numpy", "numba", "xarray", "pymsis", "shiftmass")
 OWN_NAMES = {SCENARIO_FILE, MANIFEST_FILE, BATCH_DIR, LOCK_FILE}
 
@@ -51,18 +57,20 @@ class CampaignBusyError(ValueError):
 @dataclass(frozen=True)
 class CampaignPlan:
     """What defines a campaign's results: the scenario (by hash), the sample seed, the number of samples,
-    how they are split into batches, and the stabilisation threshold (rad) of the stored metrics."""
+    how they are split into batches, the stabilisation threshold (rad) of the stored metrics, and the
+    batch storage ("netcdf" or "zarr")."""
 
     scenario_hash: str
     seed: int
     samples: int
     batch_size: int
     stabilisation_threshold: float
+    storage: str = "netcdf"
 
     def identity(self) -> dict:
         return {"format": FORMAT_VERSION, "scenario_hash": self.scenario_hash, "seed": int(self.seed),
                 "samples": int(self.samples), "batch_size": int(self.batch_size),
-                "stabilisation_threshold_rad": float(self.stabilisation_threshold)}
+                "stabilisation_threshold_rad": float(self.stabilisation_threshold), "storage": self.storage}
 
     @property
     def batch_count(self) -> int:
@@ -77,10 +85,19 @@ class CampaignPlan:
 class CampaignStore:
     """Reads and writes the files of one campaign directory (see the module docstring)."""
 
-    def __init__(self, root: Path) -> None:
+    def __init__(self, root: Path, storage: str | None = None) -> None:
         self.root = Path(root)
         self.batch_dir = self.root / BATCH_DIR
         self._lock = None
+        self._storage = storage
+
+    @property
+    def storage(self) -> str:
+        """Batch storage of this campaign: given, or read from its manifest ("netcdf" without one)."""
+        if self._storage is None:
+            manifest = self.root / MANIFEST_FILE
+            self._storage = self.read_manifest()["identity"].get("storage", "netcdf") if manifest.is_file() else "netcdf"
+        return self._storage
 
     def lock(self) -> None:
         """Take the exclusive writer lock (:class:`CampaignBusyError` if another process holds it)."""
@@ -107,7 +124,7 @@ class CampaignStore:
         self.close()
 
     def batch_path(self, number: int) -> Path:
-        return self.batch_dir / f"batch-{number:06d}.nc"
+        return self.batch_dir / f"batch-{number:06d}{STORAGE_SUFFIXES[self.storage]}"
 
     def completed_batches(self) -> list[int]:
         """Numbers of the batches present, sorted."""
@@ -121,7 +138,7 @@ class CampaignStore:
         leftovers = [p for folder in (self.root, self.batch_dir) if folder.is_dir()
                      for p in folder.iterdir() if p.name.endswith(TEMP_SUFFIX)]
         for path in leftovers:
-            path.unlink(missing_ok=True)
+            _remove(path)
         return len(leftovers)
 
     def write_batch(self, number: int, batch: xr.Dataset, scenario_hash: str | None = None) -> Path:
@@ -135,12 +152,16 @@ class CampaignStore:
         encoding = {name: {"_FillValue": None} for name in list(batch.variables)
                     if batch[name].dtype.kind in "fiub"}
         path = self.batch_path(number)
-        _atomic_write(path, lambda temporary: batch.to_netcdf(temporary, engine="h5netcdf", encoding=encoding))
+        if self.storage == "zarr":
+            _atomic_write_folder(path, lambda temporary: batch.to_zarr(temporary, mode="w-", encoding=encoding,
+                                                                      consolidated=False, zarr_format=ZARR_FORMAT))
+        else:
+            _atomic_write(path, lambda temporary: batch.to_netcdf(temporary, engine="h5netcdf", encoding=encoding))
         return path
 
     def read_batch(self, number: int, variables: list[str] | None = None) -> xr.Dataset:
         """One batch loaded in memory (optionally only some variables)."""
-        with xr.open_dataset(self.batch_path(number), engine="h5netcdf") as dataset:
+        with _open_batch(self.batch_path(number)) as dataset:
             selected = dataset if variables is None else dataset[variables]
             return selected.load()
 
@@ -175,7 +196,7 @@ def open_store(root: Path, plan: CampaignPlan, scenario_toml: str, overwrite: bo
     unless ``overwrite``, which deletes its campaign files (and nothing else). A non-empty directory
     that is not a campaign is always refused. Nothing is written before these checks pass.
     """
-    store = CampaignStore(root)
+    store = CampaignStore(root, plan.storage)
     resumable = check_directory(store.root, plan, overwrite)
     store.root.mkdir(parents=True, exist_ok=True)
     store.lock()
@@ -243,9 +264,10 @@ def load_batches(root: Path, lazy: bool = True, allow_partial: bool = False) -> 
     if not numbers:
         raise ValueError(f"campaign {store.root} holds no completed batch yet")
     if lazy:
-        results = xr.open_mfdataset([store.batch_path(n) for n in numbers], engine="h5netcdf", combine="nested",
-                                    concat_dim="sample", data_vars="minimal", coords="minimal", compat="override",
-                                    join="exact", combine_attrs="override")
+        options = {"consolidated": False} if store.storage == "zarr" else {}
+        results = xr.open_mfdataset([store.batch_path(n) for n in numbers], engine=_ENGINES[store.storage],
+                                    combine="nested", concat_dim="sample", data_vars="minimal", coords="minimal",
+                                    compat="override", join="exact", combine_attrs="override", **options)
     else:
         results = xr.concat([store.read_batch(n) for n in numbers], dim="sample", data_vars="minimal",
                             coords="minimal", compat="override", join="exact", combine_attrs="override")
@@ -292,7 +314,7 @@ def _remove_campaign_files(store: CampaignStore) -> None:
     if store.batch_dir.is_dir():
         for path in store.batch_dir.iterdir():
             if BATCH_PATTERN.match(path.name) or path.name.endswith(TEMP_SUFFIX):
-                path.unlink()
+                _remove(path)
     for name in (MANIFEST_FILE, SCENARIO_FILE):
         (store.root / name).unlink(missing_ok=True)
     store.remove_temporary_files()
@@ -324,6 +346,52 @@ def _atomic_write(path: Path, write) -> None:
         os.fsync(folder)
     finally:
         os.close(folder)
+
+
+def _atomic_write_folder(path: Path, write) -> None:
+    """Call ``write(temporary_folder)`` beside ``path``, fsync what it wrote, and rename it to ``path`` (a store
+    already at ``path`` — a recomputed batch — is moved aside first, then deleted)."""
+    temporary = path.parent / f"{path.name}.{secrets.token_hex(6)}{TEMP_SUFFIX}"
+    try:
+        write(temporary)
+        for folder, _, names in os.walk(temporary):
+            for name in names:
+                descriptor = os.open(os.path.join(folder, name), os.O_RDONLY)
+                try:
+                    os.fsync(descriptor)
+                finally:
+                    os.close(descriptor)
+        previous = None
+        if path.exists():
+            previous = path.parent / f"{path.name}.{secrets.token_hex(6)}.old{TEMP_SUFFIX}"
+            os.replace(path, previous)
+        os.replace(temporary, path)
+        if previous is not None:
+            shutil.rmtree(previous, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(temporary, ignore_errors=True)
+        raise
+    folder = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(folder)
+    finally:
+        os.close(folder)
+
+
+_ENGINES = {"netcdf": "h5netcdf", "zarr": "zarr"}
+
+
+def _open_batch(path: Path) -> xr.Dataset:
+    engine = "zarr" if path.suffix == ".zarr" else "h5netcdf"
+    return xr.open_dataset(path, engine=engine, **({"consolidated": False} if engine == "zarr" else {}))
+
+
+def _remove(path: Path) -> None:
+    """Delete a file or a folder (a Zarr store)."""
+    if path.is_dir():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        path.unlink(missing_ok=True)
 
 
 def _utc_now() -> str:
