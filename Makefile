@@ -4,6 +4,12 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 B ?=
+# Reference data (HWM14 coefficients, check values): ../shared/data when it is beside the checkout, unless
+# SHIFTMASS_DATA_DIR is set already (otherwise the per-user cache filled by `shiftmass data install`).
+SHARED_DATA := $(abspath ../shared/data)
+ifneq ($(wildcard $(SHARED_DATA)/hwm14),)
+export SHIFTMASS_DATA_DIR ?= $(SHARED_DATA)
+endif
 
 .PHONY: run test bench clean
 
