@@ -77,10 +77,16 @@ def _handle(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     out = args.out if args.out is not None else DEFAULT_ROOT / scenario.name
+    return run_resumable("run", out, args, lambda: run_campaign(scenario, out, **campaign_options(args)))
+
+
+def run_resumable(command: str, out: Path, args: argparse.Namespace, work) -> int:
+    """Run ``work()`` (which returns the result directory) and print that directory unless ``--quiet``;
+    Ctrl-C keeps the completed batches and exits 130 with a hint to resume."""
     try:
-        path = run_campaign(scenario, out, **campaign_options(args))
+        path = work()
     except KeyboardInterrupt:
-        print(f"shiftmass run: interrupted; the completed batches are kept in {out}; run the same command "
+        print(f"shiftmass {command}: interrupted; the completed batches are kept in {out}; run the same command "
               "again to resume", file=sys.stderr)
         return EXIT_INTERRUPTED
     if not args.quiet:

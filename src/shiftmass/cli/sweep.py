@@ -4,9 +4,8 @@ grid (all combinations of the values), with the same sample seeds at every point
 from __future__ import annotations
 
 import argparse
-import sys
 
-from shiftmass.cli.run import DEFAULT_ROOT, EXIT_INTERRUPTED, add_campaign_arguments, campaign_options
+from shiftmass.cli.run import DEFAULT_ROOT, add_campaign_arguments, campaign_options, run_resumable
 
 
 def register(subparsers) -> None:
@@ -41,12 +40,4 @@ def _handle(args: argparse.Namespace) -> int:
     grid = parse_grid(args.settings)
     scenario = load_scenario(args.scenario)
     out = args.out if args.out is not None else DEFAULT_ROOT / f"{scenario.name}-sweep"
-    try:
-        path = run_sweep(scenario, grid, out, **campaign_options(args))
-    except KeyboardInterrupt:
-        print(f"shiftmass sweep: interrupted; the completed batches are kept in {out}; run the same command "
-              "again to resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    if not args.quiet:
-        print(path)
-    return 0
+    return run_resumable("sweep", out, args, lambda: run_sweep(scenario, grid, out, **campaign_options(args)))

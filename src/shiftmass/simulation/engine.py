@@ -36,7 +36,6 @@ from shiftmass.simulation.scenario import (
     QuaternionFeedbackSpec,
     Scenario,
     SphereHostSpec,
-    build_activity,
     build_mass_system,
     build_orbit,
     build_surface_interaction,

@@ -332,20 +332,12 @@ def _atomic_write(path: Path, write) -> None:
     os.close(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # mode as umask allows
     try:
         write(temporary)
-        descriptor = os.open(temporary, os.O_RDONLY)
-        try:
-            os.fsync(descriptor)
-        finally:
-            os.close(descriptor)
+        _fsync(temporary)
         os.replace(temporary, path)
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
-    folder = os.open(path.parent, os.O_RDONLY)
-    try:
-        os.fsync(folder)
-    finally:
-        os.close(folder)
+    _fsync(path.parent)
 
 
 def _atomic_write_folder(path: Path, write) -> None:
@@ -356,11 +348,7 @@ def _atomic_write_folder(path: Path, write) -> None:
         write(temporary)
         for folder, _, names in os.walk(temporary):
             for name in names:
-                descriptor = os.open(os.path.join(folder, name), os.O_RDONLY)
-                try:
-                    os.fsync(descriptor)
-                finally:
-                    os.close(descriptor)
+                _fsync(os.path.join(folder, name))
         previous = None
         if path.exists():
             previous = path.parent / f"{path.name}.{secrets.token_hex(6)}.old{TEMP_SUFFIX}"
@@ -371,11 +359,16 @@ def _atomic_write_folder(path: Path, write) -> None:
     except BaseException:
         shutil.rmtree(temporary, ignore_errors=True)
         raise
-    folder = os.open(path.parent, os.O_RDONLY)
+    _fsync(path.parent)
+
+
+def _fsync(path) -> None:
+    """Flush a file's (or a folder's entries') data to disk."""
+    descriptor = os.open(path, os.O_RDONLY)
     try:
-        os.fsync(folder)
+        os.fsync(descriptor)
     finally:
-        os.close(folder)
+        os.close(descriptor)
 
 
 _ENGINES = {"netcdf": "h5netcdf", "zarr": "zarr"}
