@@ -167,11 +167,13 @@ class SampleRun:
                         self.schedule)
 
 
-def build_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> SampleRun:
-    """Plant, on-board controller, driver, tracks and initial state of sample ``index``."""
+def build_sample(scenario: Scenario, index: int, context: EngineContext | None = None,
+                 draw: SampleDraw | None = None) -> SampleRun:
+    """Plant, on-board controller, driver, tracks and initial state of sample ``index``; ``draw`` replaces
+    the sample's dispersion draw (e.g. a fixed initial condition from a paper figure)."""
     if context is None or not context.serves(scenario):
         context = prepare(scenario)
-    draw = draw_sample(scenario, index)
+    draw = draw_sample(scenario, index) if draw is None else draw
     track = context.nominal_track if _environment_key(draw) == context.nominal_key else _track(scenario, draw)
     plant = _plant(scenario)
     samples = track.samples
