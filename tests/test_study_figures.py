@@ -37,3 +37,29 @@ def test_fig7_stabilisation_time_grows_with_altitude(tmp_path):
         low, high = data.mean_ci.sel(altitude=300.0).values
         assert low <= data["mean"].sel(altitude=300.0) <= high
         assert data["three_sigma"].sel(altitude=300.0) > data["mean"].sel(altitude=300.0)
+
+
+def test_fig5_more_mass_needs_less_travel(tmp_path):
+    """Quick Fig. 5: the required range scales like M/m (Eq. 37: the mass's torque authority is D μ/M · y),
+    and the PID keeps the yaw error below a degree."""
+    png, netcdf = run_figure("fig5", tmp_path, quick=True)
+    assert png.stat().st_size > 10_000
+    with xr.open_dataset(netcdf, engine="h5netcdf") as data:
+        assert list(data.mass_fraction.values) == [0.02, 0.05] and data.failed.values.sum() == 0
+        light, heavy = data.shifting_range_3sigma.sel(mass_fraction=0.02), data.shifting_range_3sigma.sel(mass_fraction=0.05)
+        ratio = (light / heavy).values
+        assert np.all((ratio > 1.8) & (ratio < 3.2)), ratio  # ≈ 0.05/0.02 = 2.5 through the reduced mass
+        assert float(data.attitude_error_3sigma.max()) < 1.0
+
+
+def test_fig6_unstable_configuration_needs_more_travel(tmp_path):
+    """Quick Fig. 6 (d_p = −3 % and +3 % of R): the CoM trailing the CoP needs more shifting range than
+    leading it, and the relative range grows with altitude (paper's findings)."""
+    _, netcdf = run_figure("fig6", tmp_path, quick=True)
+    with xr.open_dataset(netcdf, engine="h5netcdf") as data:
+        travel = data.shifting_range_3sigma
+        assert np.all(travel.sel(d_p_over_radius=-0.03).values > travel.sel(d_p_over_radius=0.03).values)
+        assert np.all(travel.sel(altitude=400.0).values > travel.sel(altitude=300.0).values)
+        assert data.failed.values.sum() == 0
+        low, high = data.shifting_range_3sigma_ci.sel(d_p_over_radius=0.03, altitude=300.0).values
+        assert low <= travel.sel(d_p_over_radius=0.03, altitude=300.0) <= high

@@ -13,6 +13,8 @@ FIGURES: dict[str, str] = {
     "fig2": "shiftmass.analyses.fig2_density",
     "fig3": "shiftmass.analyses.fig3_winds",
     "fig4": "shiftmass.analyses.fig4_sphere_cd",
+    "fig5": "shiftmass.analyses.fig5_mass_fraction",
+    "fig6": "shiftmass.analyses.fig6_com_offset",
     "fig7": "shiftmass.analyses.fig7_stabilisation",
     "fig9": "shiftmass.analyses.fig9_cubesat",
 }

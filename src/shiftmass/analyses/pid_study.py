@@ -1,0 +1,112 @@
+"""The paper's 1-DOF study (section "Reduced model with one rotational degree-of-freedom", Figs. 5–6): a
+10 cm sphere holding ψ = 0 with one mass moving along j under the yaw PID (bandwidth 4 ω_n, phase margin
+30°), the truth C_D dispersed (normal 2.2 ± 0.22, Table 1), 4 orbits from the ideal attitude, 100 samples per
+design point; the 3σ values (mean + 3 std) of the required shifting range (max |travel|, % of R) and of the
+attitude error (max |ψ|), with 95 % bootstrap confidence intervals, versus altitude.
+
+Not stated in the paper and chosen here: 10:30 LTAN SSO at the figures' altitudes, moderate activity,
+co-rotation + HWM14 winds, travel limits ±0.9 R (so the requirement is measured, not clipped), dt = 1 s with
+controller and driver at 1 Hz. Quick: 2 altitudes, 8 samples, 1 orbit.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H
+from shiftmass.simulation.engine import prepare, simulate_sample
+from shiftmass.simulation.scenario import parse_scenario
+from shiftmass.simulation.statistics import bootstrap_mean_and_three_sigma
+
+RADIUS = 0.1
+SAMPLES = 100
+
+
+def scenario_document(altitude_km: float, mass_fraction: float, d_p_over_radius: float, samples: int,
+                      orbits: float) -> dict:
+    """One design point of the 1-DOF study."""
+    return {
+        "scenario": {"name": "pid_study", "description": "paper Figs. 5-6 design point"},
+        "host": {"kind": "sphere", "radius_m": RADIUS, "density_kg_m3": 500.0, "kappa": 0.1,
+                 "d_p_over_radius": d_p_over_radius},
+        "masses": [{"name": "y", "mass_fraction": mass_fraction, "axis": [0.0, 1.0, 0.0],
+                    "travel_over_radius": [-0.9, 0.9]}],
+        "orbit": {"altitude_km": altitude_km, "ltan_h": LTAN_H, "epoch": str(EPOCH)[:19], "duration_orbits": orbits},
+        "environment": {"activity": "moderate", "wind": "hwm14"},
+        "aerodynamics": {"model": "fixed_cd", "cd": 2.2},
+        "controller": {"kind": "pid_yaw", "rate_hz": 1.0, "bandwidth_factor": 4.0, "phase_margin_deg": 30.0},
+        "driver": {"rate_hz": 1.0},
+        "integrator": {"dt_s": 1.0},
+        "outputs": {"interval_s": 60.0},
+        "campaign": {"samples": samples, "seed": 5},
+        "dispersions": {"cd": {"distribution": "normal", "mean": 2.2, "std": 0.22}},
+    }
+
+
+def sweep(parameter: str, values, fixed: dict, quick: bool) -> xr.Dataset:
+    """Run the design points ``parameter`` ∈ ``values`` (mass_fraction or d_p_over_radius, the other taken from
+    ``fixed``) at every altitude; per-sample maxima and their 3σ statistics."""
+    altitudes = (300.0, 400.0) if quick else ALTITUDES_KM
+    samples, orbits = (8, 1.0) if quick else (SAMPLES, 4.0)
+    shape = (len(values), len(altitudes), samples)
+    travel, error, failed = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape[:2], dtype=int)
+    for i, value in enumerate(values):
+        for j, altitude in enumerate(altitudes):
+            settings = {**fixed, parameter: value}
+            scenario = parse_scenario(scenario_document(altitude, settings["mass_fraction"],
+                                                        settings["d_p_over_radius"], samples, orbits),
+                                      source="pid_study")
+            context = prepare(scenario)
+            for k in range(samples):
+                run = simulate_sample(scenario, k, context)
+                failed[i, j] += run.attrs["status"] != 0
+                travel[i, j, k] = 100.0 * float(np.abs(run.travel).max()) / RADIUS
+                error[i, j, k] = float(np.degrees(np.abs(run.euler.sel(axis="yaw")).max()))
+    dims = (parameter, "altitude")
+    data = {"shifting_range": ((*dims, "sample"), travel, {"units": "percent of R", "long_name": "max |travel|"}),
+            "attitude_error": ((*dims, "sample"), error, {"units": "degree", "long_name": "max |yaw|"}),
+            "failed": (dims, failed, {"units": "1", "long_name": "samples flagged by the engine"})}
+    for name in ("shifting_range", "attitude_error"):
+        values_ = data[name][1]
+        three, low, high = (np.full(shape[:2], np.nan) for _ in range(3))
+        for i in range(shape[0]):
+            for j in range(shape[1]):
+                finite = values_[i, j][np.isfinite(values_[i, j])]
+                if finite.size >= 2:
+                    three[i, j] = finite.mean() + 3.0 * finite.std(ddof=1)
+                    _, boot = bootstrap_mean_and_three_sigma(finite[:, None])
+                    low[i, j], high[i, j] = np.quantile(boot[:, 0], [0.025, 0.975])
+        units = data[name][2]["units"]
+        data[f"{name}_3sigma"] = (dims, three, {"units": units, "long_name": f"mean + 3 std of {name}"})
+        data[f"{name}_3sigma_ci"] = ((*dims, "bound"), np.stack([low, high], axis=-1),
+                                     {"units": units, "long_name": "95 % bootstrap CI of the 3σ value"})
+    return xr.Dataset(data, coords={parameter: np.asarray(values, dtype=float),
+                                    "altitude": ("altitude", np.array(altitudes), {"units": "km"}),
+                                    "sample": np.arange(samples), "bound": ["low", "high"]},
+                      attrs={"samples": samples, "orbits_per_run": orbits, **{f"fixed_{k}": v for k, v in fixed.items()}})
+
+
+def plot(data: xr.Dataset, parameter: str, label, title: str, path: Path) -> None:
+    """(a) 3σ shifting range (% of R) and (b) 3σ attitude error (deg) versus altitude, one curve per value."""
+    figure = Figure(figsize=(11.0, 4.6), layout="constrained")
+    panels = figure.subplots(1, 2)
+    for panel, name, ylabel in ((panels[0], "shifting_range", "shifting range, 3σ (% of R)"),
+                                (panels[1], "attitude_error", "attitude error |ψ|, 3σ (deg)")):
+        for value in data[parameter].values:
+            point = data.sel({parameter: value})
+            y = point[f"{name}_3sigma"].values
+            bounds = point[f"{name}_3sigma_ci"].values
+            panel.errorbar(point.altitude.values, y, yerr=[y - bounds[:, 0], bounds[:, 1] - y], marker="o",
+                           capsize=3, label=label(value))
+        panel.set(xlabel="altitude (km)", ylabel=ylabel)
+        panel.grid(alpha=0.3)
+        panel.legend()
+    panels[0].set_title("(a) shifting range")
+    panels[1].set_title("(b) attitude error")
+    figure.suptitle(f"{title}: {int(data.attrs['samples'])} samples × {data.attrs['orbits_per_run']:g} orbits per "
+                    "point, error bars 95 % bootstrap CI")
+    figure.savefig(path, dpi=150)
