@@ -38,6 +38,16 @@ def write_figure(out_dir: Path, name: str, data: xr.Dataset, plot: Callable[[xr.
     return [png, netcdf]
 
 
+def finite_statistics(values: np.ndarray) -> dict[str, float]:
+    """Monte Carlo statistics of the finite entries of ``values`` (1-D): n, mean, std, the paper's 3σ value
+    (mean + 3 std), the 99.73 % quantile where n allows, and 95 % seeded-bootstrap intervals
+    (``statistics.STATISTICS``)."""
+    from shiftmass.simulation.statistics import STATISTICS, column_statistics
+
+    values = np.asarray(values, dtype=float)
+    return dict(zip(STATISTICS, column_statistics(values[np.isfinite(values)][:, None])[:, 0]))
+
+
 def write_dataset(data: xr.Dataset, path: Path) -> Path:
     """Write ``data`` as netCDF-4 to ``path`` (parents created) and return the path."""
     path = Path(path)

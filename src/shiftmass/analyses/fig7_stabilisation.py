@@ -22,10 +22,10 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, write_figure
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, finite_statistics, write_figure
 from shiftmass.simulation.engine import prepare, simulate_sample
 from shiftmass.simulation.scenario import parse_scenario
-from shiftmass.simulation.statistics import bootstrap_mean_and_three_sigma, stabilisation_time
+from shiftmass.simulation.statistics import stabilisation_time
 
 THRESHOLD_DEG = 5.0
 SAMPLES = 25
@@ -66,15 +66,12 @@ def compute(quick: bool = False) -> xr.Dataset:
         euler = xr.concat([run.euler for run in runs], dim="sample")
         times.append(stabilisation_time(euler, np.radians(THRESHOLD_DEG)).values)  # NaN: never settled or failed
     times = np.array(times)
-    mean, three_sigma, low, high, settled = (np.full(len(altitudes), np.nan) for _ in range(5))
-    ci = np.full((len(altitudes), 4), np.nan)
-    for k, row in enumerate(times):
-        finite = row[np.isfinite(row)]
-        settled[k] = finite.size
-        if finite.size >= 2:
-            mean[k], three_sigma[k] = finite.mean(), finite.mean() + 3.0 * finite.std(ddof=1)
-            boot_mean, boot_three = bootstrap_mean_and_three_sigma(finite[:, None])
-            ci[k] = [*np.quantile(boot_mean[:, 0], [0.025, 0.975]), *np.quantile(boot_three[:, 0], [0.025, 0.975])]
+    rows = [finite_statistics(row) for row in times]
+    mean = np.array([row["mean"] for row in rows])
+    three_sigma = np.array([row["three_sigma"] for row in rows])
+    settled = np.array([row["n"] for row in rows])
+    ci = np.array([[row["mean_ci_low"], row["mean_ci_high"], row["three_sigma_ci_low"], row["three_sigma_ci_high"]]
+                   for row in rows])
     seconds = {"units": "s"}
     return xr.Dataset(
         {

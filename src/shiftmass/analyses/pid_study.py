@@ -17,10 +17,9 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, finite_statistics
 from shiftmass.simulation.engine import prepare, simulate_sample
 from shiftmass.simulation.scenario import parse_scenario
-from shiftmass.simulation.statistics import bootstrap_mean_and_three_sigma
 
 RADIUS = 0.1
 SAMPLES = 100
@@ -71,15 +70,10 @@ def sweep(parameter: str, values, fixed: dict, quick: bool) -> xr.Dataset:
             "attitude_error": ((*dims, "sample"), error, {"units": "degree", "long_name": "max |yaw|"}),
             "failed": (dims, failed, {"units": "1", "long_name": "samples flagged by the engine"})}
     for name in ("shifting_range", "attitude_error"):
-        values_ = data[name][1]
-        three, low, high = (np.full(shape[:2], np.nan) for _ in range(3))
-        for i in range(shape[0]):
-            for j in range(shape[1]):
-                finite = values_[i, j][np.isfinite(values_[i, j])]
-                if finite.size >= 2:
-                    three[i, j] = finite.mean() + 3.0 * finite.std(ddof=1)
-                    _, boot = bootstrap_mean_and_three_sigma(finite[:, None])
-                    low[i, j], high[i, j] = np.quantile(boot[:, 0], [0.025, 0.975])
+        rows = [[finite_statistics(cell) for cell in point] for point in data[name][1]]
+        three = np.array([[cell["three_sigma"] for cell in point] for point in rows])
+        low = np.array([[cell["three_sigma_ci_low"] for cell in point] for point in rows])
+        high = np.array([[cell["three_sigma_ci_high"] for cell in point] for point in rows])
         units = data[name][2]["units"]
         data[f"{name}_3sigma"] = (dims, three, {"units": units, "long_name": f"mean + 3 std of {name}"})
         data[f"{name}_3sigma_ci"] = ((*dims, "bound"), np.stack([low, high], axis=-1),

@@ -176,11 +176,12 @@ def _summary_table(values: np.ndarray, usable: np.ndarray, resamples: int, seed:
     patterns, group_of_column = np.unique(valid.T, axis=0, return_inverse=True)
     for group, pattern in enumerate(patterns):
         columns = np.flatnonzero(group_of_column.ravel() == group)
-        table[columns] = _column_statistics(values[pattern][:, columns], resamples, seed).T
+        table[columns] = column_statistics(values[pattern][:, columns], resamples, seed).T
     return table
 
 
-def _column_statistics(values: np.ndarray, resamples: int, seed: int) -> np.ndarray:
+def column_statistics(values: np.ndarray, resamples: int = BOOTSTRAP_RESAMPLES,
+                      seed: int = BOOTSTRAP_SEED) -> np.ndarray:
     """Statistics (rows in :data:`STATISTICS` order) of each column of ``values`` (samples × columns)."""
     n, columns = values.shape
     result = np.full((len(STATISTICS), columns), np.nan)
