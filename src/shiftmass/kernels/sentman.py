@@ -106,61 +106,59 @@ def sphere_drag_coefficient_ufunc(s, vr):
     return sphere_drag_coefficient(s, vr)
 
 
-@njit(cache=True)
-def panel_force_torque(flow_dir, normals, areas, centroids, about, dynamic_pressure,
-                       speed_ratios, vr_ratios, weights, force_out, torque_out):
-    """Aerodynamic force and torque on a convex flat-faced body, written into ``force_out``/``torque_out``.
+@njit(cache=True, error_model="numpy", inline="always")
+def panel_loads(ix, iy, iz, normals, areas, centroids, ax, ay, az, dynamic_pressure,
+                speed_ratios, s_first, vr_ratios, vr_first, weights, w_first, n_terms):
+    """Force and torque (fx, fy, fz, tx, ty, tz) on a convex flat-faced body, as a tuple (no allocation).
 
-    ``flow_dir``: unit ``i_F`` (3,) in body axes; ``normals`` (n, 3) unit outward normals, ``areas`` (n,)
-    m^2, ``centroids`` (n, 3) m, all in body axes; ``about`` (3,) the point the torque is taken about (m);
-    ``dynamic_pressure`` = rho v^2/2 (Pa) of the whole mixture; per species k: ``speed_ratios[k]``,
-    ``vr_ratios[k]`` and ``weights[k]`` (mass fractions rho_k/rho, summing to 1). Force in N, torque in
-    N m, body axes. Each face gets a uniform load (gamma is constant on a flat face) acting at its
-    centroid:
+    ``(ix, iy, iz)``: unit ``i_F`` in body axes; ``normals`` (n, 3) unit outward normals, ``areas`` (n,) m^2,
+    ``centroids`` (n, 3) m, body axes; ``(ax, ay, az)`` the point the torque is taken about (m);
+    ``dynamic_pressure`` = rho v^2/2 (Pa) of the whole mixture. Term k of the mixture (k < ``n_terms``) has
+    speed ratio ``speed_ratios[s_first + k]``, re-emission ratio ``vr_ratios[vr_first + k]`` and mass
+    fraction ``weights[w_first + k]`` (the offsets let a caller read them from a packed channel array).
+    Each face gets a uniform load (gamma is constant on a flat face) acting at its centroid:
 
         dF = q A [-C_d i_F - (C_l/l) (n - gamma i_F)]
 
     No shadowing: on a convex body no face hides another from the free stream.
     """
-    fx = 0.0
-    fy = 0.0
-    fz = 0.0
-    tx = 0.0
-    ty = 0.0
-    tz = 0.0
+    fx = fy = fz = tx = ty = tz = 0.0
     for i in range(areas.shape[0]):
-        nx = normals[i, 0]
-        ny = normals[i, 1]
-        nz = normals[i, 2]
-        gamma = flow_dir[0] * nx + flow_dir[1] * ny + flow_dir[2] * nz
+        nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
+        gamma = ix * nx + iy * ny + iz * nz  # Eq. (25): gamma = cos(phi)
         c_d = 0.0
         c_l_per_sine = 0.0
-        for k in range(weights.shape[0]):
-            d, l = drag_and_lift_per_sine(gamma, speed_ratios[k], vr_ratios[k])
-            c_d += weights[k] * d
-            c_l_per_sine += weights[k] * l
+        for k in range(n_terms):
+            d, l = drag_and_lift_per_sine(gamma, speed_ratios[s_first + k], vr_ratios[vr_first + k])
+            c_d += weights[w_first + k] * d
+            c_l_per_sine += weights[w_first + k] * l
         qa = dynamic_pressure * areas[i]
         # along -i_F: drag (Eqs. 21, 23); along -(n - gamma i_F): lift (Eqs. 22, 24)
         along_flow = qa * (c_l_per_sine * gamma - c_d)
         along_normal = -qa * c_l_per_sine
-        dfx = along_flow * flow_dir[0] + along_normal * nx
-        dfy = along_flow * flow_dir[1] + along_normal * ny
-        dfz = along_flow * flow_dir[2] + along_normal * nz
-        rx = centroids[i, 0] - about[0]
-        ry = centroids[i, 1] - about[1]
-        rz = centroids[i, 2] - about[2]
+        dfx = along_flow * ix + along_normal * nx
+        dfy = along_flow * iy + along_normal * ny
+        dfz = along_flow * iz + along_normal * nz
+        rx, ry, rz = centroids[i, 0] - ax, centroids[i, 1] - ay, centroids[i, 2] - az
         fx += dfx
         fy += dfy
         fz += dfz
         tx += ry * dfz - rz * dfy
         ty += rz * dfx - rx * dfz
         tz += rx * dfy - ry * dfx
-    force_out[0] = fx
-    force_out[1] = fy
-    force_out[2] = fz
-    torque_out[0] = tx
-    torque_out[1] = ty
-    torque_out[2] = tz
+    return fx, fy, fz, tx, ty, tz
+
+
+@njit(cache=True)
+def panel_force_torque(flow_dir, normals, areas, centroids, about, dynamic_pressure,
+                       speed_ratios, vr_ratios, weights, force_out, torque_out):
+    """:func:`panel_loads` with array arguments: ``flow_dir`` (3,) unit i_F, ``about`` (3,), per-species
+    ``speed_ratios``, ``vr_ratios``, ``weights`` (mass fractions summing to 1); writes ``force_out`` (N)
+    and ``torque_out`` (N m), body axes."""
+    loads = panel_loads(flow_dir[0], flow_dir[1], flow_dir[2], normals, areas, centroids, about[0], about[1],
+                        about[2], dynamic_pressure, speed_ratios, 0, vr_ratios, 0, weights, 0, weights.shape[0])
+    force_out[0], force_out[1], force_out[2] = loads[0], loads[1], loads[2]
+    torque_out[0], torque_out[1], torque_out[2] = loads[3], loads[4], loads[5]
 
 
 @njit(cache=True)

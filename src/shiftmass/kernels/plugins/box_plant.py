@@ -22,7 +22,7 @@ index      channel                meaning
 K = (len(env) − 10)/3: the species present in the atmosphere (mass-weighted mixture) or one term (mean
 molar mass). Per derivative the flow direction i_F = R_BI v_rel/|v_rel| is formed in body axes and every
 face gets the Sentman load of its incidence γ = i_F·n at its centroid (the load of
-``kernels.sentman.panel_force_torque``, with the face coefficients from ``drag_and_lift_per_sine``),
+``kernels.sentman.panel_loads``, reading the mixture terms straight from the channels),
 so force and torque about the host CoM follow the attitude. Gravity gradient: 3μ/|r|⁵ r_B × (I_c r_B) with
 I_c the inertia of the whole system about the system CoM at the current travels; to first order in
 size/|r| the net tidal force vanishes, so this torque holds about the host CoM too and no force is added.
@@ -45,7 +45,7 @@ from shiftmass.kernels.multibody import slider_derivative
 from shiftmass.kernels.plugins import sphere_plant
 from shiftmass.kernels.plugins.sphere_plant import record_state
 from shiftmass.kernels.rotations import quat_rotate_xyz
-from shiftmass.kernels.sentman import drag_and_lift_per_sine
+from shiftmass.kernels.sentman import panel_loads
 
 V_REL, DYNAMIC_PRESSURE, POSITION, FIELD, TERMS = 0, 3, 4, 7, 10
 """First index of each truth channel (see the table above)."""
@@ -62,30 +62,9 @@ def aero_load(y, env, p):
     vx, vy, vz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[V_REL], env[V_REL + 1], env[V_REL + 2])
     speed = math.sqrt(vx * vx + vy * vy + vz * vz)
     ix, iy, iz = vx / speed, vy / speed, vz / speed  # i_F in B0
-    q = env[DYNAMIC_PRESSURE]
-    fx = fy = fz = tx = ty = tz = 0.0
-    for face in range(areas.shape[0]):
-        nx, ny, nz = normals[face, 0], normals[face, 1], normals[face, 2]
-        gamma = ix * nx + iy * ny + iz * nz  # Eq. (25): γ = cos φ
-        c_d = c_l = 0.0
-        for k in range(n_terms):
-            d, l = drag_and_lift_per_sine(gamma, env[TERMS + k], env[TERMS + n_terms + k])  # Eqs. (23)-(27)
-            w = env[TERMS + 2 * n_terms + k]
-            c_d += w * d
-            c_l += w * l
-        qa = q * areas[face]
-        along_flow = qa * (c_l * gamma - c_d)  # drag along −i_F (Eq. 21), lift along −(n − γ i_F) (Eq. 22)
-        along_normal = -qa * c_l
-        dfx = along_flow * ix + along_normal * nx
-        dfy = along_flow * iy + along_normal * ny
-        dfz = along_flow * iz + along_normal * nz
-        cx, cy, cz = centroids[face, 0], centroids[face, 1], centroids[face, 2]
-        fx += dfx
-        fy += dfy
-        fz += dfz
-        tx += cy * dfz - cz * dfy
-        ty += cz * dfx - cx * dfz
-        tz += cx * dfy - cy * dfx
+    fx, fy, fz, tx, ty, tz = panel_loads(  # Eqs. (21)-(27), centroids relative to the host CoM
+        ix, iy, iz, normals, areas, centroids, 0.0, 0.0, 0.0, env[DYNAMIC_PRESSURE],
+        env, TERMS, env, TERMS + n_terms, env, TERMS + 2 * n_terms, n_terms)
     force[0], force[1], force[2] = fx, fy, fz
     tau[0], tau[1], tau[2] = tx, ty, tz
 
