@@ -62,11 +62,13 @@ def run_closed_loop(plant_derivative, plant_post_step, plant_record, controller_
     cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t, env0)
     for step in range(n_steps):
         t = t_start + step * dt
-        if step % output_every == 0:
+        record = step % output_every == 0
+        control = step % control_every == 0
+        if record or control:
             cubic_evaluate(nav_track[0], nav_track[1], nav_track[2], nav_track[3], t, nav)
+        if record:
             plant_record(t, y, u, env0, nav, plant_p, out[step // output_every])
-        if step % control_every == 0:
-            cubic_evaluate(nav_track[0], nav_track[1], nav_track[2], nav_track[3], t, nav)
+        if control:
             controller_step(t, y, nav, control_p, control_state, command)
         if step % drive_every == 0:
             driver_step(drive_every * dt, y, command, drive_p, drive_state, u)
