@@ -193,8 +193,19 @@ class EstimateSpec:
     flow: str
 
 
+class PeriodicTask:
+    """A discrete flight-software task run at ``rate`` (Hz)."""
+
+    rate: float
+
+    @property
+    def period(self) -> float:
+        """Update period (s)."""
+        return 1.0 / self.rate
+
+
 @dataclass(frozen=True)
-class QuaternionFeedbackSpec:
+class QuaternionFeedbackSpec(PeriodicTask):
     """Quaternion feedback (Eq. 43): ``rate`` (Hz), ω_cl = ``bandwidth_factor`` × ω_n, ``damping`` ξ, roll
     actuator "ideal" (saturating at ``max_roll_torque`` N·m) or "none"."""
 
@@ -205,14 +216,9 @@ class QuaternionFeedbackSpec:
     max_roll_torque: float | None
     kind: str = field(default="quaternion_feedback", init=False)
 
-    @property
-    def period(self) -> float:
-        """Update period (s)."""
-        return 1.0 / self.rate
-
 
 @dataclass(frozen=True)
-class PidYawSpec:
+class PidYawSpec(PeriodicTask):
     """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), bandwidth ``bandwidth_factor`` × ω_n,
     ``phase_margin`` (rad)."""
 
@@ -221,14 +227,9 @@ class PidYawSpec:
     phase_margin: float
     kind: str = field(default="pid_yaw", init=False)
 
-    @property
-    def period(self) -> float:
-        """Update period (s)."""
-        return 1.0 / self.rate
-
 
 @dataclass(frozen=True)
-class LqrSpec:
+class LqrSpec(PeriodicTask):
     """Gain-scheduled LQR with shifting masses and magnetorquers (the paper's 3U CubeSat): ``rate`` (Hz),
     magnetorquer limit ``max_dipole`` (A·m² per rod), schedule thresholds ``rate_on``/``rate_off`` (rad/s)
     and ``angle_on`` (rad)."""
@@ -240,17 +241,12 @@ class LqrSpec:
     angle_on: float
     kind: str = field(default="lqr", init=False)
 
-    @property
-    def period(self) -> float:
-        """Update period (s)."""
-        return 1.0 / self.rate
-
 
 ControllerSpec = QuaternionFeedbackSpec | PidYawSpec | LqrSpec
 
 
 @dataclass(frozen=True)
-class DriverSpec:
+class DriverSpec(PeriodicTask):
     """Mass driver: ``rate`` (Hz), limits ``max_speed`` (m/s) and ``max_accel`` (m/s²), servo
     ``natural_frequency`` (rad/s) and ``damping``."""
 
@@ -260,11 +256,6 @@ class DriverSpec:
     max_accel: float
     natural_frequency: float
     damping: float
-
-    @property
-    def period(self) -> float:
-        """Update period (s)."""
-        return 1.0 / self.rate
 
 
 @dataclass(frozen=True)
