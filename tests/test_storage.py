@@ -64,14 +64,21 @@ def test_worker_write_is_refused_once_the_directory_holds_another_campaign(campa
     assert store.completed_batches() == [0, 1, 2] and not list(store.batch_dir.glob("*.tmp"))
 
 
-def test_leftover_temporary_file_is_ignored_and_removed_on_resume(campaign, scenario, tmp_path):
-    out, expected = campaign
-    copy = tmp_path / "campaign"
-    copy.mkdir()
+def partial_copy(out, copy, batches):
+    """A campaign directory holding the manifest, the scenario and only the given batches of ``out`` (as after
+    an interruption)."""
+    (copy / "batches").mkdir(parents=True)
     for name in ("scenario.toml", "campaign.json"):
         (copy / name).write_bytes((out / name).read_bytes())
-    (copy / "batches").mkdir()
-    (copy / "batches" / "batch-000000.nc").write_bytes((out / "batches" / "batch-000000.nc").read_bytes())
+    for k in batches:
+        name = f"batches/batch-{k:06d}.nc"
+        (copy / name).write_bytes((out / name).read_bytes())
+    return copy
+
+
+def test_leftover_temporary_file_is_ignored_and_removed_on_resume(campaign, scenario, tmp_path):
+    out, expected = campaign
+    copy = partial_copy(out, tmp_path / "campaign", batches=(0,))
     # an interrupted atomic write of batch 1: a truncated file under its temporary name
     leftover = copy / "batches" / "batch-000001.nc.3f2a9c1b.tmp"
     leftover.write_bytes((out / "batches" / "batch-000001.nc").read_bytes()[:1000])
@@ -86,13 +93,7 @@ def test_leftover_temporary_file_is_ignored_and_removed_on_resume(campaign, scen
 
 def test_resume_computes_only_missing_batches(campaign, scenario, tmp_path):
     out, expected = campaign
-    copy = tmp_path / "campaign"
-    copy.mkdir()
-    for name in ("scenario.toml", "campaign.json"):
-        (copy / name).write_bytes((out / name).read_bytes())
-    (copy / "batches").mkdir()
-    for k in (0, 2):
-        (copy / "batches" / f"batch-00000{k}.nc").write_bytes((out / "batches" / f"batch-00000{k}.nc").read_bytes())
+    copy = partial_copy(out, tmp_path / "campaign", batches=(0, 2))
     before = {k: os.stat(copy / "batches" / f"batch-00000{k}.nc").st_mtime_ns for k in (0, 2)}
     run_campaign(scenario, copy, "serial", progress=False)
     after = {k: os.stat(copy / "batches" / f"batch-00000{k}.nc").st_mtime_ns for k in (0, 2)}
