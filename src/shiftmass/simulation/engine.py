@@ -42,7 +42,7 @@ from shiftmass.simulation.scenario import (
     estimated_density,
     scenario_hash,
 )
-from shiftmass.simulation.tracks import body_quaternion, navigation_track
+from shiftmass.simulation.tracks import body_quaternion, navigation_track, relative_flow_eci
 
 
 @dataclass(frozen=True)
@@ -102,7 +102,7 @@ def _truth_track(scenario: Scenario, plant, draw: SampleDraw, track: Environment
         return plant.truth_track(samples, drag_coefficient=draw.cd) if fixed else plant.truth_track(samples, interaction)
     if fixed:
         return plant.truth_track(samples, draw.cd)
-    speed = np.linalg.norm(samples.v_eci - samples.air_velocity_eci, axis=1)
+    speed = np.linalg.norm(relative_flow_eci(samples), axis=1)
     cd = aero.sphere_cd(speed, samples.temperature, samples.number_density, interaction.accommodation,
                         interaction.wall_temperature, law=interaction.law.value, mixture=interaction.mixture.value)
     return plant.truth_track(samples, cd)
