@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from shiftmass.cli.main import main
-from shiftmass.datadir import ENV_VAR, dataset_dir
+from shiftmass.datadir import ENV_VAR, PACKAGE_DATA, dataset_dir
 from shiftmass.models.environment.hwm14 import hwm14
 from shiftmass.models.environment.hwm14_files import (
     KNOWN_FILES,
@@ -16,6 +16,7 @@ from shiftmass.models.environment.hwm14_files import (
     QUIET_FILE,
     HWM14ChecksumError,
     HWM14DataError,
+    active_source,
     sha256_of,
 )
 
@@ -85,14 +86,39 @@ def test_install_from_a_folder_that_does_not_exist(target_root, tmp_path):
     assert not target_root.exists()
 
 
-def test_model_without_files_says_how_to_install(target_root):
+def test_model_without_any_installed_copy_uses_the_packaged_files(target_root, tmp_path, monkeypatch, capsys):
+    """No SHIFTMASS_DATA_DIR copy, an empty home: the files shipped inside the package are used, verified,
+    and give the official check value (checkhwm14.f90 height profile, 400 km)."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "empty-cache"))
+    source = active_source()
+    assert source.label == "package" and source.folder == PACKAGE_DATA / "hwm14"
+    for known in KNOWN_FILES:
+        assert sha256_of(source.folder / known.name) == known.sha256
+    mer, zon = hwm14(150, 43200.0, 400.0, -45.0, -85.0, 80.0)
+    assert abs(mer - 51.259) < 1.5e-3 and abs(zon + 100.946) < 1.5e-3
+    assert main(["data", "status"]) == 0
+    out = capsys.readouterr().out
+    assert "using the package copy" in out and out.count(" ok") == 3
+
+
+def test_an_incomplete_copy_is_reported_not_skipped(source, target_root, capsys):
+    folder = _copy_release(source, target_root / "hwm14", skip=QUIET_FILE)
     with pytest.raises(HWM14DataError) as excinfo:
         hwm14(150, 43200.0, 300.0, 0.0, 0.0, -1.0)
-    assert isinstance(excinfo.value, FileNotFoundError)
     message = str(excinfo.value)
-    assert "shiftmass data install hwm14" in message
-    assert str(target_root / "hwm14") in message and QUIET_FILE in message
-    assert "SHIFTMASS_DATA_DIR" in message and 'wind = "corotation"' in message
+    assert str(folder) in message and QUIET_FILE in message
+    assert "shiftmass data install hwm14" in message and 'wind = "corotation"' in message
+    assert main(["data", "status"]) == 2
+    captured = capsys.readouterr()
+    assert "MISSING" in captured.out and str(folder) in captured.err
+
+
+def test_install_from_a_file_says_it_is_a_file(target_root, tmp_path, capsys):
+    path = tmp_path / "hwm123114.bin"
+    path.write_bytes(b"x")
+    assert main(["data", "install", "hwm14", "--from", str(path)]) == 2
+    assert "is a file" in capsys.readouterr().err
+    assert not target_root.exists()
 
 
 def test_model_with_a_corrupted_file_reports_the_checksums(source, target_root):

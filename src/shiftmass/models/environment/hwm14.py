@@ -1,7 +1,7 @@
 """HWM14 horizontal wind model: quiet-time HWM14 plus DWM07 disturbance winds (public edge).
 
 Implemented in NumPy from the clean-room specification ``shared/data/hwm14/MODEL.md`` and NRL's
-coefficient files, found through ``shiftmass.datadir.dataset_dir("hwm14")`` (see ``hwm14_files``).
+coefficient files shipped with the package or overridden by ``SHIFTMASS_DATA_DIR`` (see ``hwm14_files``).
 
 Units at this edge are the model's published ones: day of year (integer), UT in seconds, altitude in
 km, geodetic latitude/longitude in degrees, magnetic local time in hours, ap/Kp indices. They are

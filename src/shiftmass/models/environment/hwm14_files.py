@@ -1,7 +1,9 @@
 """HWM14 coefficient files: the known release, checksum verification, parsing and the per-process cache.
 
-The three NRL files (``hwm123114.bin``, ``dwm07b104i.dat``, ``gd2qd.dat``) live in
-``shiftmass.datadir.dataset_dir("hwm14")``; they are never part of the repository. Layouts follow
+The three NRL files (``hwm123114.bin``, ``dwm07b104i.dat``, ``gd2qd.dat``) ship inside the package
+(``shiftmass/data/hwm14``, with PROVENANCE.md); ``SHIFTMASS_DATA_DIR`` or a copy installed with
+``shiftmass data install`` overrides them (``shiftmass.datadir.resolve_dataset``). Every load verifies
+size and sha256. Layouts follow
 MODEL.md §2. Parsed values are converted to SI once, here: spline knots km → m, the DWM07 width
 (4.0, km and degrees) → m and rad.
 """
@@ -16,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shiftmass.datadir import dataset_dir
+from shiftmass.datadir import DataSource, resolve_dataset
 
 DATASET = "hwm14"
 QUIET_FILE = "hwm123114.bin"
@@ -40,9 +42,10 @@ KNOWN_FILES: tuple[KnownFile, ...] = (
 )
 
 INSTALL_HINT = (
-    "Install the HWM14 coefficient files with `shiftmass data install hwm14 --from DIR` "
-    "(DIR holding " + ", ".join(f.name for f in KNOWN_FILES) + "), "
-    "or set SHIFTMASS_DATA_DIR to a folder whose hwm14/ sub-folder holds them, "
+    "Complete or remove that copy: `shiftmass data install hwm14 --from DIR` "
+    "(DIR holding " + ", ".join(f.name for f in KNOWN_FILES) + ") installs a verified set, "
+    "and without any copy outside the package the files shipped with shiftmass are used "
+    "(`shiftmass data status` shows which); "
     'or choose wind = "corotation" in the scenario.'
 )
 
@@ -252,11 +255,17 @@ def _load(directory: Path) -> HWM14Coefficients:
     )
 
 
+def active_source() -> DataSource:
+    """Where the coefficients are read from: ``SHIFTMASS_DATA_DIR/hwm14``, the user cache or the package
+    (the first holding any of the three files; see ``shiftmass.datadir``)."""
+    return resolve_dataset(DATASET, tuple(f.name for f in KNOWN_FILES))
+
+
 def load_coefficients(directory: Path | None = None) -> HWM14Coefficients:
-    """Verified, parsed coefficients from ``directory`` (default ``dataset_dir("hwm14")``).
+    """Verified, parsed coefficients from ``directory`` (default :func:`active_source`).
 
     Parsed once per process and folder; failures are not cached, so installing the files fixes the
     next call.
     """
-    folder = Path(directory) if directory is not None else dataset_dir(DATASET)
+    folder = Path(directory) if directory is not None else active_source().folder
     return _load(folder.resolve())
