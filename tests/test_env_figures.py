@@ -53,3 +53,21 @@ def test_figures_are_registered_and_run_from_the_cli(tmp_path, capsys):
     assert FIGURES["fig3"] == "shiftmass.analyses.fig3_winds"
     assert main(["figure", "fig2", "--out", str(tmp_path), "--quick"]) == 0
     assert "fig2_density.png" in capsys.readouterr().out
+
+
+def test_fig2_states_the_ellipsoid_part_of_the_variation(tmp_path):
+    """The circular orbit's geodetic height varies by ≈ a f sin²(φ_max) (WGS-84 flattening, closed form to
+    first order in f); at a constant geodetic height the along-orbit variation is smaller, and the caption
+    says so with the data's numbers."""
+    written = fig2_density.run(tmp_path, quick=True)
+    with _open(written[1]) as data:
+        flattening, equatorial_km = 1.0 / 298.257223563, 6378.137
+        for altitude in data.altitude.values:
+            row = data.sel(altitude=altitude)
+            phi_max = np.radians(float(np.abs(row.geodetic_latitude).max()))
+            expected = equatorial_km * flattening * np.sin(phi_max) ** 2
+            assert abs(float(np.ptp(row.geodetic_height.values)) - expected) < 0.3
+            assert np.ptp(row.density_variation_constant_height.values) < np.ptp(row.density_variation.values)
+        caption = data.attrs["caption"]
+        assert "constant geodetic height" in caption and "epoch" in caption
+        assert f"{np.ptp(data.density_variation_constant_height.values[0]):.0f} %" in caption

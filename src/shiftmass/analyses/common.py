@@ -29,13 +29,56 @@ def orbit_track_coordinates(phase: np.ndarray) -> dict:
     }
 
 
+CAPTION_ATTR = "caption"
+"""Dataset attribute holding a figure's caption block: what was run, samples × orbits, dispersions, models,
+the choices the paper leaves open. ``write_figure`` prints it under the plot."""
+CAPTION_FONT_SIZE = 7.5
+CAPTION_LINE_PX = 20.0  # 7.5 pt × 1.25 line spacing at 150 dpi
+
+
 def write_figure(out_dir: Path, name: str, data: xr.Dataset, plot: Callable[[xr.Dataset, Path], None]) -> list[Path]:
-    """Write ``name.nc`` (the data) and ``name.png`` (``plot(data, path)``) into ``out_dir``; return both."""
+    """Write ``name.nc`` (the data) and ``name.png`` (``plot(data, path)``) into ``out_dir``; return both.
+    The dataset's ``caption`` attribute, when present, is printed as a caption block under the plot."""
     out_dir = Path(out_dir)
     netcdf, png = out_dir / f"{name}.nc", out_dir / f"{name}.png"
     write_dataset(data, netcdf)
     plot(data, png)
+    caption = data.attrs.get(CAPTION_ATTR)
+    if caption:
+        add_caption_block(png, str(caption))
     return [png, netcdf]
+
+
+def plural(count: float, noun: str) -> str:
+    """``"1 orbit"``, ``"4 orbits"``, ``"0.5 orbits"``, ``"1 sample"``, ``"100 samples"``."""
+    return f"{count:g} {noun}" if float(count) == 1.0 else f"{count:g} {noun}s"
+
+
+def wrap_caption(text: str, width: int) -> list[str]:
+    """The caption's paragraphs (separated by newlines) wrapped to ``width`` characters."""
+    import textwrap
+
+    lines: list[str] = []
+    for paragraph in text.split("\n"):
+        lines.extend(textwrap.wrap(paragraph, width=width, subsequent_indent="  ") or [""])
+    return lines
+
+
+def add_caption_block(png: Path, caption: str) -> None:
+    """Append ``caption`` as a text block under the image in ``png`` (pixels of the plot unchanged)."""
+    import matplotlib.image as mpimg
+    from matplotlib.figure import Figure
+
+    image = mpimg.imread(png)
+    height, width = image.shape[:2]
+    dpi = 150.0
+    lines = wrap_caption(caption, width=max(60, int(width / 9.0)))
+    block = int(CAPTION_LINE_PX * (len(lines) + 1))
+    figure = Figure(figsize=(width / dpi, (height + block) / dpi), dpi=dpi)
+    figure.figimage(image, xo=0, yo=block, origin="upper")
+    figure.text(8.0 / width, (block - 6.0) / (height + block), "\n".join(lines), fontsize=CAPTION_FONT_SIZE,
+                va="top", ha="left", family="DejaVu Sans", linespacing=1.25)
+    figure.savefig(png, dpi=dpi)
 
 
 def finite_statistics(values: np.ndarray) -> dict[str, float]:

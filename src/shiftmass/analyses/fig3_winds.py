@@ -16,7 +16,8 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, orbit_track_coordinates, write_figure
+from shiftmass.analyses.common import (ACTIVITY, ALTITUDES_KM, EPOCH, LTAN_H, orbit_track_coordinates, plural,
+                                       write_figure)
 from shiftmass.models.environment.activity import solar_activity
 from shiftmass.models.environment.hwm14 import hwm14
 from shiftmass.models.environment.orbit import sun_synchronous_orbit
@@ -46,7 +47,15 @@ def compute_wind_map(quick: bool = False) -> xr.Dataset:
         coords={"latitude": ("latitude", latitudes, {"units": "degrees_north", "long_name": "geodetic latitude"}),
                 "longitude": ("longitude", longitudes, {"units": "degrees_east", "long_name": "east longitude"})},
         attrs={"title": "Fig. 3a: HWM14 wind at 450 km, June solstice, moderate activity",
-               "date": str(EPOCH)[:10], "ut_s": MAP_UT_S, "altitude_km": MAP_ALTITUDE_KM, "ap3h": activity.ap},
+               "date": str(EPOCH)[:10], "ut_s": MAP_UT_S, "altitude_km": MAP_ALTITUDE_KM, "ap3h": activity.ap,
+               "model_substitution": "HWM14 (Drob et al. 2015) in place of the paper's HWM93",
+               "caption": (
+                   f"What was run: HWM14 horizontal wind (quiet-time model + DWM07 disturbance winds, 3-hour "
+                   f"ap = {activity.ap:g}) at {MAP_ALTITUDE_KM:.0f} km geodetic height on a {step:g}° latitude/"
+                   f"longitude grid, {str(EPOCH)[:10]} (northern summer solstice) {MAP_UT_S / 3600:.0f}:00 UT.\n"
+                   "Model substitution: the paper's Fig. 3a uses HWM93; HWM14 is its successor (the NRL release "
+                   "shipped with shiftmass, checked against the official check values to 1.5e-3 m/s).\n"
+                   "Open choices: the UT of the map (not stated in the paper; 12:00 UT).")},
     )
 
 
@@ -76,7 +85,16 @@ def compute_sideslip(quick: bool = False) -> xr.Dataset:
         coords=orbit_track_coordinates(phase),
         attrs={"title": "Fig. 3b: sideslip angle along a 10:30 LTAN sun-synchronous orbit",
                "epoch": str(EPOCH), "ltan_h": LTAN_H, "activity": ACTIVITY, "ap3h": activity.ap,
-               "attitude": "pointed along the inertial velocity (orbit frame)"},
+               "attitude": "pointed along the inertial velocity (orbit frame)",
+               "model_substitution": "HWM14 (Drob et al. 2015) in place of the paper's HWM07",
+               "caption": (
+                   f"What was run: flow yaw ψ_flow in the orbit frame of a spacecraft pointed along its inertial "
+                   f"velocity, circular 10:30 LTAN SSO (secular J2), {plural(orbits, 'nodal period')} sampled "
+                   f"{samples_per_orbit} times per orbit, epoch {str(EPOCH)[:16]} UTC at the ascending node, "
+                   f"{ACTIVITY} activity; relative flow = inertial velocity − (co-rotating air + HWM14 wind).\n"
+                   "Co-rotation alone (dotted black line, drawn once): its curves at the five altitudes differ "
+                   f"by at most {np.max(np.ptp(np.array(corotation), axis=0)):.2f}°, so they coincide.\n"
+                   "Model substitution: HWM14 in place of the paper's HWM07 (its predecessor, not distributed).")},
     )
 
 
@@ -99,10 +117,10 @@ def _plot_sideslip(data: xr.Dataset, path: Path) -> None:
     figure = Figure(figsize=(8.0, 4.5), layout="constrained")
     axes = figure.subplots()
     for altitude in data.altitude.values:
-        line, = axes.plot(data.orbit_phase, data.sideslip_hwm14.sel(altitude=altitude), label=f"{altitude:.0f} km")
-        axes.plot(data.orbit_phase, data.sideslip_corotation.sel(altitude=altitude), color=line.get_color(),
-                  linestyle=":", linewidth=1.0)
-    axes.plot([], [], color="0.3", linestyle=":", label="co-rotation only")
+        axes.plot(data.orbit_phase, data.sideslip_hwm14.sel(altitude=altitude), label=f"{altitude:.0f} km")
+    middle = data.altitude.values[len(data.altitude) // 2]
+    axes.plot(data.orbit_phase, data.sideslip_corotation.sel(altitude=middle), color="black", linestyle=":",
+              linewidth=1.5, label="co-rotation only (all altitudes)")
     axes.set(xlabel="time since ascending node (orbits)", ylabel="sideslip angle ψ_flow (deg)",
              title="(b) 10:30 LTAN SSO, co-rotation + HWM14 wind, moderate activity")
     axes.grid(alpha=0.3)

@@ -77,6 +77,17 @@ def compute(quick: bool = False) -> xr.Dataset:
             "accommodation_panel_a": ACCOMMODATION_A,
             "reemission_law": "koppenwallner (Eq. 28)",
             "mixture_rule": "mass_weighted",
+            "caption": (
+                "What was run: Sentman (1961) drag coefficient of a sphere (A_ref = πR², Eqs. 23–28, Koppenwallner "
+                "re-emission, mass-weighted mixture of the NRLMSISE-00 species at each point) along one nodal period "
+                f"of the 10:30 LTAN SSO (epoch {str(EPOCH)[:16]} UTC), speed relative to the co-rotating "
+                f"atmosphere, wall temperature {WALL_TEMPERATURE_K:g} K; curves = orbit means, bands (a) = range "
+                "along the orbit.\n"
+                f"(a) σ_a = {ACCOMMODATION_A} for the three activity presets "
+                + ", ".join(f"{name} (F10.7 = {a.f107:g}, Ap = {a.ap:g})" for name, a in ACTIVITY_PRESETS.items())
+                + f"; (b) {ACTIVITY_B} activity, σ_a from 0.8 to 1.\n"
+                "Open choices: σ_a = 0.9 in (a) (the paper's range is 0.8–1), wall temperature 300 K, the "
+                "re-emission law and mixture rule (docs/aerodynamics.md)."),
         },
     )
 

@@ -20,7 +20,8 @@ from matplotlib.figure import Figure
 
 from shiftmass.analyses.common import EPOCH, LTAN_H, write_figure
 from shiftmass.simulation.closed_loop import result_dataset
-from shiftmass.simulation.cubesat import CUBESAT_3U_SIZE, COM_OFFSET, MAX_DIPOLE, shift_mass_sat_system
+from shiftmass.simulation.cubesat import (CUBESAT_3U_SIZE, COM_OFFSET, HOST_MASS, MAX_DIPOLE, SHIFTING_MASS, TRAVEL,
+                                          shift_mass_sat_system)
 from shiftmass.simulation.dispersions import draw_sample
 from shiftmass.simulation.engine import build_sample
 from shiftmass.simulation.scenario import parse_scenario
@@ -58,7 +59,17 @@ def compute(quick: bool = False) -> xr.Dataset:
     data = result_dataset(run.plant, run.simulate())
     data.attrs.update({"title": "Fig. 9: Shift-Mass Sat, Euler angles and shifting-mass positions",
                        "initial_rate_rad_s": np.array(INITIAL_RATE), "altitude_km": 300.0,
-                       "scenario_toml": scenario.to_toml()})
+                       "scenario_toml": scenario.to_toml(),
+                       "caption": (
+                           "What was run: one closed-loop run of the 3U Shift-Mass Sat (box 0.34 × 0.1 × 0.1 m, three "
+                           f"{1e3 * SHIFTING_MASS:.0f} g masses with ±{1e3 * TRAVEL:.0f} mm travel, "
+                           f"{MAX_DIPOLE:g} A·m² magnetorquers, gain-scheduled LQR at 1 Hz) at 300 km, 10:30 LTAN SSO, "
+                           f"{'1 orbit' if quick else '4 orbits'}, from the orbit-frame attitude with 0.01 rad/s about "
+                           "each axis; truth NRLMSISE-00 (moderate), co-rotation + HWM14, Sentman panels σ_a = 0.9.\n"
+                           f"Chosen to match the paper (it gives neither): host mass {HOST_MASS} kg so that one mass "
+                           "from mid-travel to an end moves the CoM by the paper's 1.82 mm, and a host CoM offset "
+                           f"of ({1e3 * COM_OFFSET[1]:+.1f}, {1e3 * COM_OFFSET[2]:+.1f}) mm off the roll axis, which "
+                           "produces the steady mass bias the paper describes (docstring of simulation/cubesat.py).")})
     return data
 
 
