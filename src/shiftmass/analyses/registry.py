@@ -16,6 +16,7 @@ FIGURES: dict[str, str] = {
     "fig5": "shiftmass.analyses.fig5_mass_fraction",
     "fig6": "shiftmass.analyses.fig6_com_offset",
     "fig7": "shiftmass.analyses.fig7_stabilisation",
+    "fig8": "shiftmass.analyses.fig8_cubesat_model",
     "fig9": "shiftmass.analyses.fig9_cubesat",
 }
 
