@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[1] / "src" / "shiftmass"
-ORDER = ["kernels", "models", "simulation", "analyses", "cli"]
+ORDER = ["kernels", "models", "simulation", "analyses", "reports", "cli"]
 
 
 def imported_layers(path: Path) -> set[str]:

@@ -21,6 +21,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shiftmass.cli.run",
     "shiftmass.cli.sweep",
     "shiftmass.cli.summary",
+    "shiftmass.cli.reproduce",
 )
 
 EXIT_USAGE = 2
@@ -46,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     try:
         return int(args.handler(args) or 0)
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError, FileExistsError) as exc:
         print(f"shiftmass {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
 
