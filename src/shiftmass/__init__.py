@@ -14,6 +14,19 @@ from pathlib import Path
 __version__ = "0.1.0"
 
 
+_digest: list[str] = []
+
+
+def source_digest() -> str:
+    """First 16 hex digits of the SHA-256 of the version and every source file of the package (once per process)."""
+    if not _digest:
+        digest = hashlib.sha256(__version__.encode())
+        for path in sorted(Path(__file__).parent.rglob("*.py")):
+            digest.update(path.read_bytes())
+        _digest.append(digest.hexdigest()[:16])
+    return _digest[0]
+
+
 def _configure_numba_cache() -> None:
     """Point numba's on-disk cache at a folder keyed by a hash of this package's sources.
 
@@ -26,10 +39,7 @@ def _configure_numba_cache() -> None:
         return
     from shiftmass.datadir import user_cache_dir
 
-    digest = hashlib.sha256(__version__.encode())
-    for path in sorted(Path(__file__).parent.rglob("*.py")):
-        digest.update(path.read_bytes())
-    folder = str(user_cache_dir() / "numba" / digest.hexdigest()[:16])
+    folder = str(user_cache_dir() / "numba" / source_digest())
     os.environ["NUMBA_CACHE_DIR"] = folder
     if "numba" in sys.modules:  # imported before us: its config is already loaded
         sys.modules["numba"].config.CACHE_DIR = folder

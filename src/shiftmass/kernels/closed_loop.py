@@ -1,8 +1,8 @@
 """The closed-loop engine core: fixed-step RK4 plant, discrete controller and mass driver with zero-order
 hold, interpolated environment, decimated outputs, divergence detection.
 
-Plugins are numba kernels passed as arguments (one compiled specialisation per combination); their
-parameters are opaque tuples the engine never looks into:
+Plugins are numba kernels filling the *slots* of :data:`SLOTS`; their parameters are opaque tuples the
+engine never looks into:
 
 ``plant_derivative(t, y, u, env, p, dy)``
     ẏ of the plant state ``y`` for the held actuator input ``u`` and the *truth* environment channels
@@ -19,16 +19,34 @@ parameters are opaque tuples the engine never looks into:
 ``driver_step(h, y, command, p, state, u)``
     the mass driver, run every ``h`` seconds: turns the command into the held plant input ``u``.
 
+Compilation and caching: numba cannot cache a function that takes compiled functions as arguments, so the
+loop is not compiled from here. :func:`compiled_loop` writes, once per plugin combination, a small module
+into the (source-hash keyed) numba cache folder that imports the plugins under the slot names as module
+globals and holds the source of :func:`loop_chunk`, compiled there with ``cache=True``: a second process
+loads the machine code from disk and compiles nothing. Adding a slot is one entry in :data:`SLOTS`, one
+call in :func:`loop_chunk` and one argument in the caller.
+
+Chunks: :func:`loop_chunk` integrates steps ``first … last − 1`` of a run and keeps everything it needs
+between calls in the caller's arrays (state, held command and input, controller and driver states and
+the ``work`` buffers, whose truth-channel values carry over from one step to the next), so a run cut into
+chunks gives the same bits as one call.
+
 Tracks are ``(coefficients, t0, step, exp_mask)`` for ``cubic_evaluate``; times are seconds after the
 track epoch, the run starting at ``t_start``.
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib.util
+import inspect
 import math
+import os
+import sys
+import tempfile
+from pathlib import Path
 
 import numpy as np
-from numba import njit
 
 from shiftmass.kernels.interpolation import cubic_evaluate
 
@@ -36,57 +54,65 @@ STATUS_OK = 0
 STATUS_NON_FINITE = 1
 STATUS_ENVELOPE = 2
 
+SLOTS = ("plant_derivative", "plant_post_step", "plant_record", "controller_step", "driver_step")
+"""Plugin slots of the loop, in the order :func:`compiled_loop` takes them."""
 
-@njit(error_model="numpy")
-def run_closed_loop(plant_derivative, plant_post_step, plant_record, controller_step, driver_step,
-                    y, t_start, dt, n_steps, control_every, drive_every, output_every,
-                    truth, nav_track, plant_p, control_p, control_state, drive_p, drive_state,
-                    command, u, out):
-    """Integrate ``n_steps`` RK4 steps of ``dt`` seconds from ``y`` (advanced in place).
+GENERATED_PACKAGE = "shiftmass_loops"
+"""Prefix of the module names of the generated loops."""
 
-    The controller runs every ``control_every`` steps, the driver every ``drive_every`` steps, and an
-    output row is written every ``output_every`` steps (rows 0 … n_steps // output_every of ``out``).
-    Returns ``(status, step)``: status 0 when the run completed, 1 when the state became non-finite,
-    2 when it left the envelope, with the step at which that happened (rows after it are left NaN).
+__all__ = ["STATUS_OK", "STATUS_NON_FINITE", "STATUS_ENVELOPE", "SLOTS", "compiled_loop", "loop_chunk",
+           "work_buffers", "cubic_evaluate", "math", "np"]
+
+
+def work_buffers(state_size: int, truth_channels: int, nav_channels: int) -> tuple:
+    """Scratch and carry-over arrays of :func:`loop_chunk`: (k, tmp, total, env0, env_mid, env1, nav)."""
+    return (np.zeros(state_size), np.zeros(state_size), np.zeros(state_size), np.zeros(truth_channels),
+            np.zeros(truth_channels), np.zeros(truth_channels), np.zeros(nav_channels))
+
+
+def loop_chunk(y, t_start, dt, first, last, n_steps, control_every, drive_every, output_every,
+               truth, nav_track, plant_p, control_p, control_state, drive_p, drive_state, command, u, out, work):
+    """Integrate RK4 steps ``first … last − 1`` (of ``n_steps``) of ``dt`` seconds; ``y`` advanced in place.
+
+    Source template of the generated loops (the plugin slots are globals of the generated module; see the
+    module docstring). The controller runs every ``control_every`` steps, the driver every ``drive_every``
+    steps, and an output row is written every ``output_every`` steps (rows 0 … n_steps // output_every of
+    ``out``, the last one by the chunk that ends the run). Returns ``(status, step)``: status 0 when the
+    chunk completed (``step`` = ``last``), 1 when the state became non-finite, 2 when it left the envelope,
+    with the step at which that happened (rows after it are left NaN).
     """
+    k, tmp, total, env0, env_mid, env1, nav = work
     size = y.shape[0]
-    k = np.zeros(size)
-    tmp = np.zeros(size)
-    total = np.zeros(size)
-    n_env = truth[0].shape[1]
-    env0 = np.zeros(n_env)
-    env_mid = np.zeros(n_env)
-    env1 = np.zeros(n_env)
-    nav = np.zeros(nav_track[0].shape[1])
-    t = t_start
-    cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t, env0)
-    for step in range(n_steps):
+    n_env = env0.shape[0]
+    if first == 0:
+        cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t_start, env0)
+    for step in range(first, last):
         t = t_start + step * dt
         record = step % output_every == 0
         control = step % control_every == 0
         if record or control:
             cubic_evaluate(nav_track[0], nav_track[1], nav_track[2], nav_track[3], t, nav)
         if record:
-            plant_record(t, y, u, env0, nav, plant_p, out[step // output_every])
+            plant_record(t, y, u, env0, nav, plant_p, out[step // output_every])  # noqa: F821 (slot)
         if control:
-            controller_step(t, y, nav, control_p, control_state, command)
+            controller_step(t, y, nav, control_p, control_state, command)  # noqa: F821 (slot)
         if step % drive_every == 0:
-            driver_step(drive_every * dt, y, command, drive_p, drive_state, u)
+            driver_step(drive_every * dt, y, command, drive_p, drive_state, u)  # noqa: F821 (slot)
         cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t + 0.5 * dt, env_mid)
         cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t + dt, env1)
-        plant_derivative(t, y, u, env0, plant_p, k)
+        plant_derivative(t, y, u, env0, plant_p, k)  # noqa: F821 (slot)
         for i in range(size):
             total[i] = k[i]
             tmp[i] = y[i] + 0.5 * dt * k[i]
-        plant_derivative(t + 0.5 * dt, tmp, u, env_mid, plant_p, k)
+        plant_derivative(t + 0.5 * dt, tmp, u, env_mid, plant_p, k)  # noqa: F821 (slot)
         for i in range(size):
             total[i] += 2.0 * k[i]
             tmp[i] = y[i] + 0.5 * dt * k[i]
-        plant_derivative(t + 0.5 * dt, tmp, u, env_mid, plant_p, k)
+        plant_derivative(t + 0.5 * dt, tmp, u, env_mid, plant_p, k)  # noqa: F821 (slot)
         for i in range(size):
             total[i] += 2.0 * k[i]
             tmp[i] = y[i] + dt * k[i]
-        plant_derivative(t + dt, tmp, u, env1, plant_p, k)
+        plant_derivative(t + dt, tmp, u, env1, plant_p, k)  # noqa: F821 (slot)
         finite = True
         for i in range(size):
             y[i] += (dt / 6.0) * (total[i] + k[i])
@@ -94,13 +120,109 @@ def run_closed_loop(plant_derivative, plant_post_step, plant_record, controller_
                 finite = False
         if not finite:
             return STATUS_NON_FINITE, step + 1
-        status = plant_post_step(y, plant_p)
+        status = plant_post_step(y, plant_p)  # noqa: F821 (slot)
         if status != STATUS_OK:
             return status, step + 1
         for i in range(n_env):
             env0[i] = env1[i]
-    t = t_start + n_steps * dt
-    if n_steps % output_every == 0:
+    if last == n_steps and n_steps % output_every == 0:
+        t = t_start + n_steps * dt
         cubic_evaluate(nav_track[0], nav_track[1], nav_track[2], nav_track[3], t, nav)
-        plant_record(t, y, u, env0, nav, plant_p, out[n_steps // output_every])
-    return STATUS_OK, n_steps
+        plant_record(t, y, u, env0, nav, plant_p, out[n_steps // output_every])  # noqa: F821 (slot)
+    return STATUS_OK, last
+
+
+_loaded: dict[tuple, object] = {}  # per process: plugin combination → compiled loop dispatcher
+
+
+def _kernel_reference(kernel) -> tuple[str, str]:
+    """(module, name) under which a plugin kernel (a numba dispatcher at module level) is importable."""
+    function = getattr(kernel, "py_func", None)
+    if function is None:
+        raise TypeError(f"plugin {kernel!r} is not a numba njit kernel")
+    module, name = function.__module__, function.__qualname__
+    if getattr(sys.modules.get(module), name, None) is not kernel:
+        raise TypeError(f"plugin {module}.{name} must be a module-level njit kernel (found under that name)")
+    return module, name
+
+
+def _source_digest() -> str:
+    import shiftmass
+
+    return shiftmass.source_digest()
+
+
+def loops_folder() -> Path:
+    """Folder of the generated loop modules: in numba's cache folder, under the package source hash (so a
+    changed plugin, kernel or loop never meets a module or machine code generated from older sources)."""
+    import numba
+
+    base = numba.config.CACHE_DIR or os.environ.get("NUMBA_CACHE_DIR") or tempfile.gettempdir()
+    return Path(base) / "shiftmass-loops" / _source_digest()
+
+
+def _module_source(references: list[tuple[str, str]]) -> str:
+    lines = ['"""Closed loop generated by shiftmass.kernels.closed_loop.compiled_loop for one plugin combination:',
+             "the source of loop_chunk with the plugins bound as module globals, so numba can cache it. Do not",
+             'edit: regenerated from the package sources."""', "",
+             "from numba import njit", "",
+             "from shiftmass.kernels.closed_loop import STATUS_NON_FINITE, STATUS_OK, cubic_evaluate, math, np"]
+    for slot, (module, name) in zip(SLOTS, references):
+        lines.append(f"from {module} import {name} as {slot}")
+    lines += ["", "", inspect.getsource(loop_chunk), "",
+              'run_chunk = njit(cache=True, error_model="numpy")(loop_chunk)', ""]
+    return "\n".join(lines)
+
+
+def compiled_loop(*kernels):
+    """The loop (signature of :func:`loop_chunk`, plugins bound) for the plugin kernels given in the order of
+    :data:`SLOTS`: generated once into :func:`loops_folder`, compiled on first call, cached on disk."""
+    if len(kernels) != len(SLOTS):
+        raise TypeError(f"compiled_loop takes {len(SLOTS)} kernels ({', '.join(SLOTS)}), got {len(kernels)}")
+    key = tuple(id(kernel) for kernel in kernels)
+    loop = _loaded.get(key)
+    if loop is not None:
+        return loop
+    references = [_kernel_reference(kernel) for kernel in kernels]
+    source = _module_source(references)
+    label = "-".join(module.rsplit(".", 1)[-1] for module, _ in (references[0], references[3], references[4]))
+    tag = hashlib.sha256(source.encode()).hexdigest()[:12]
+    stem = f"loop_{label.replace('-', '_')}_{tag}"
+    path = loops_folder() / f"{stem}.py"
+    _write_once(path, source)
+    name = f"{GENERATED_PACKAGE}.{stem}"
+    module = sys.modules.get(name)
+    if module is None:
+        spec = importlib.util.spec_from_file_location(name, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[name] = module
+        spec.loader.exec_module(module)
+    loop = _loaded[key] = module.run_chunk
+    return loop
+
+
+def _write_once(path: Path, source: str) -> None:
+    """Create ``path`` with ``source`` unless it already holds it; never rewrite an equal file (numba's cache
+    index records the file's modification time) and never expose a partial file (concurrent workers)."""
+    try:
+        if path.read_text() == source:
+            return
+    except (OSError, UnicodeDecodeError):
+        pass
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=path.stem, suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(handle, "w") as stream:
+            stream.write(source)
+        try:
+            os.link(temporary, path)  # atomic, fails when another process created it first
+        except FileExistsError:
+            if path.read_text() != source:
+                os.replace(temporary, path)
+                temporary = None
+        except OSError:  # a file system without hard links
+            os.replace(temporary, path)
+            temporary = None
+    finally:
+        if temporary is not None:
+            os.unlink(temporary)

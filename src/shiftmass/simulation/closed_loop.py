@@ -1,15 +1,42 @@
-"""Run one closed loop: schedule checks, buffers, the compiled kernel call, and the output dataset."""
+"""Run one closed loop: schedule checks, buffers, the compiled kernel called chunk by chunk, and the output
+dataset.
+
+The compiled loop runs in chunks of about :data:`CHUNK_SECONDS` of wall time (the step count adapts to the
+measured cost of the previous chunk; the results are the same bits whatever the chunking). Between chunks
+Python has control: pending signal handlers run (Ctrl-C raises ``KeyboardInterrupt`` there, within a chunk
+of the signal, even inside one long sample) and the hook set with :func:`set_chunk_hook` is called.
+"""
 
 from __future__ import annotations
 
 import math
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import xarray as xr
 
-from shiftmass.kernels.closed_loop import run_closed_loop
+from shiftmass.kernels.closed_loop import compiled_loop, work_buffers
 from shiftmass.simulation.tracks import SplineTrack
+
+CHUNK_SECONDS = 0.05
+"""Target wall time (s) of one compiled chunk; chunks stay well below 0.2 s even on a loaded machine."""
+FIRST_CHUNK_STEPS = 1024
+"""Steps of a run's first chunk (then sized from the measured cost)."""
+MIN_CHUNK_STEPS = 16
+CHUNK_GROWTH = 8.0
+"""Largest factor by which one chunk may be longer than the previous one."""
+
+_chunk_hook: list[Callable[[], None] | None] = [None]
+
+
+def set_chunk_hook(hook: Callable[[], None] | None) -> Callable[[], None] | None:
+    """Call ``hook()`` (no arguments) between the compiled chunks of every run in this process, e.g. to poll a
+    stop flag and raise; ``None`` removes it. Returns the previous hook. An exception raised by the hook
+    ends the run and propagates to the caller of :func:`simulate`."""
+    previous = _chunk_hook[0]
+    _chunk_hook[0] = hook
+    return previous
 
 FAILURE_REASONS = {0: "", 1: "non-finite state", 2: "left the valid envelope (rate or travel limit)"}
 
@@ -64,8 +91,12 @@ class RunResult:
 
 
 def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTrack, y0: np.ndarray,
-             schedule: Schedule, t_start: float = 0.0) -> RunResult:
-    """Integrate the closed loop from ``y0`` at ``t_start`` (s after the tracks' epoch) for the schedule."""
+             schedule: Schedule, t_start: float = 0.0, chunk_steps: int | None = None) -> RunResult:
+    """Integrate the closed loop from ``y0`` at ``t_start`` (s after the tracks' epoch) for the schedule.
+
+    The compiled loop runs in chunks of ``chunk_steps`` steps, or (default) of about
+    :data:`CHUNK_SECONDS` each; the chunk hook (:func:`set_chunk_hook`) and Python's signal handlers run
+    between chunks."""
     end = t_start + schedule.n_steps * schedule.dt
     for name, track in (("truth", truth), ("navigation", navigation)):
         if track.t0 > t_start + 1e-9 or track.end < end - 1e-9:
@@ -79,11 +110,32 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
     y = np.array(y0, dtype=float)
     command = np.zeros(plant.input_size())
     u = np.zeros(plant.input_size())
-    status, step = run_closed_loop(
-        plant.derivative, plant.post_step, plant.record, controller.kernel, driver.kernel,
-        y, float(t_start), float(schedule.dt), n_steps, control_every, drive_every, output_every,
-        truth.as_kernel_tuple(), navigation.as_kernel_tuple(), plant.parameters(), controller.parameters(),
-        controller.state(), driver.parameters(plant.first_travel_index), driver.state(), command, u, rows)
+    loop = compiled_loop(plant.derivative, plant.post_step, plant.record, controller.kernel, driver.kernel)
+    truth_tuple, nav_tuple = truth.as_kernel_tuple(), navigation.as_kernel_tuple()
+    plant_p, control_p, control_state = plant.parameters(), controller.parameters(), controller.state()
+    drive_p, drive_state = driver.parameters(plant.first_travel_index), driver.state()
+    work = work_buffers(y.shape[0], truth.coefficients.shape[1], navigation.coefficients.shape[1])
+    t0, dt = float(t_start), float(schedule.dt)
+    fixed = chunk_steps is not None
+    size = int(chunk_steps) if fixed else FIRST_CHUNK_STEPS
+    if size < 1:
+        raise ValueError(f"chunk_steps = {chunk_steps!r}: expected an integer ≥ 1")
+    step, status = 0, 0
+    while True:
+        last = min(step + size, n_steps)
+        started = time.perf_counter()
+        status, step = loop(y, t0, dt, step, last, n_steps, control_every, drive_every, output_every, truth_tuple,
+                            nav_tuple, plant_p, control_p, control_state, drive_p, drive_state, command, u, rows,
+                            work)
+        if status != 0 or step >= n_steps:
+            break
+        if not fixed:
+            elapsed = time.perf_counter() - started
+            wanted = size * CHUNK_SECONDS / elapsed if elapsed > 0.0 else size * CHUNK_GROWTH
+            size = int(min(max(wanted, MIN_CHUNK_STEPS), size * CHUNK_GROWTH))
+        hook = _chunk_hook[0]
+        if hook is not None:
+            hook()
     times = schedule.dt * output_every * np.arange(schedule.n_outputs)
     failure_time = np.nan if status == 0 else step * schedule.dt
     return RunResult(times, rows, int(status), failure_time, y)
@@ -91,6 +143,8 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
 
 def result_dataset(plant, result: RunResult) -> xr.Dataset:
     """The run as an xarray Dataset: dims time × (axis | mass), status attrs."""
+    import xarray as xr
+
     names = [mass.name for mass in plant.system.masses]
     data = {}
     column = 0

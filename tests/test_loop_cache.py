@@ -1,0 +1,142 @@
+"""Compiled-loop caching and chunking: a second process compiles nothing for each shipped plugin combination
+and gives the same bits as a cold (freshly compiling) one; a run cut into chunks gives the same bits as one
+call, failures included; the chunk hook runs between chunks and can stop a run."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shiftmass.simulation import closed_loop
+from shiftmass.simulation.engine import build_sample
+from shiftmass.simulation.scenario import load_scenario, with_overrides
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLES = REPO / "examples"
+COMBINATIONS = {  # one shipped example per plugin combination (plant, controller, driver)
+    "sphere + quaternion feedback": "quick_sphere.toml",
+    "yaw + PID": "pid_yaw_sphere.toml",
+    "box + magnetic LQR": "lqr_cubesat.toml",
+}
+SHORT = {"orbit.duration_s": 300.0, "outputs.interval_s": 10.0}
+
+# Run in a child process: sample 0 of each example, counting numba compilations ("numba:compile" events
+# fire only when numba compiles, not when it loads machine code from its cache).
+CHILD = r"""
+import hashlib, json, sys
+from numba.core import event
+from shiftmass.simulation.engine import build_sample
+from shiftmass.simulation.scenario import load_scenario, with_overrides
+report = {}
+for path in sys.argv[2:]:
+    with event.install_recorder("numba:compile") as recorder:
+        run = build_sample(with_overrides(load_scenario(path), json.loads(sys.argv[1])), 0)
+        result = run.simulate()
+    compiled = sorted({ev.data["dispatcher"].py_func.__qualname__ for _, ev in recorder.buffer if ev.is_start})
+    digest = hashlib.sha256(result.rows.tobytes() + result.final_state.tobytes()).hexdigest()
+    report[path] = {"compiled": compiled, "digest": digest, "status": result.status}
+print(json.dumps(report))
+"""
+
+
+def run_child(paths, environment=None) -> dict:
+    env = {**os.environ, **(environment or {})}
+    result = subprocess.run([sys.executable, "-c", CHILD, json.dumps(SHORT), *map(str, paths)], env=env,
+                            capture_output=True, text=True, timeout=900)
+    assert result.returncode == 0, result.stderr
+    return json.loads(result.stdout.splitlines()[-1])
+
+
+def in_process_digest(path) -> str:
+    import hashlib
+
+    result = build_sample(with_overrides(load_scenario(path), SHORT), 0).simulate()
+    return hashlib.sha256(result.rows.tobytes() + result.final_state.tobytes()).hexdigest()
+
+
+def test_second_process_compiles_nothing_for_each_shipped_combination():
+    paths = [EXAMPLES / name for name in COMBINATIONS.values()]
+    first = run_child(paths)  # fills the package's numba cache if anything is missing
+    second = run_child(paths)
+    for name, path in zip(COMBINATIONS, paths):
+        assert second[str(path)]["compiled"] == [], f"{name}: the second process compiled {second[str(path)]}"
+        assert second[str(path)]["digest"] == first[str(path)]["digest"], name
+        assert second[str(path)]["digest"] == in_process_digest(path), name
+
+
+@pytest.mark.slow
+def test_cold_compiled_loop_gives_the_bits_of_the_cached_one(tmp_path):
+    """A fresh numba cache (everything compiled in that process) against the package cache (loaded)."""
+    path = EXAMPLES / "quick_sphere.toml"
+    cold = run_child([path], {"NUMBA_CACHE_DIR": str(tmp_path / "numba")})[str(path)]
+    assert "loop_chunk" in cold["compiled"]  # it really compiled the loop
+    warm = run_child([path], {"NUMBA_CACHE_DIR": str(tmp_path / "numba")})[str(path)]
+    assert warm["compiled"] == []
+    assert cold["digest"] == warm["digest"] == in_process_digest(path)
+
+
+def chunked(run, chunk_steps):
+    return closed_loop.simulate(run.plant, run.controller, run.driver, run.truth, run.navigation, run.initial_state,
+                                run.schedule, chunk_steps=chunk_steps)
+
+
+@pytest.mark.parametrize("example", COMBINATIONS.values())
+def test_chunked_run_gives_the_bits_of_one_call(example):
+    run = build_sample(with_overrides(load_scenario(EXAMPLES / example), SHORT), 1)
+    whole = chunked(run, run.schedule.n_steps)
+    assert np.isfinite(whole.rows).all()
+    for steps in (1, 7, 64):  # chunk ends on and off the control, drive and output periods
+        parts = chunked(run, steps)
+        assert parts.status == whole.status
+        assert np.array_equal(parts.rows, whole.rows, equal_nan=True)
+        assert np.array_equal(parts.final_state, whole.final_state)
+    adaptive = run.simulate()
+    assert np.array_equal(adaptive.rows, whole.rows) and np.array_equal(adaptive.final_state, whole.final_state)
+
+
+def test_chunked_failure_stops_at_the_same_step():
+    """A sample whose truth force turns non-finite mid-run (NaN spline coefficients from 100 s on): same
+    status, failure time and NaN rows in chunks as in one call."""
+    run = build_sample(with_overrides(load_scenario(EXAMPLES / "quick_sphere.toml"), SHORT), 0)
+    coefficients = run.truth.coefficients.copy()
+    first_bad = int(np.ceil((100.0 - run.truth.t0) / run.truth.step))
+    coefficients[first_bad:] = np.nan
+    run = dataclasses.replace(run, truth=dataclasses.replace(run.truth, coefficients=coefficients))
+    whole = chunked(run, run.schedule.n_steps)
+    assert whole.status == 1 and 90.0 < whole.failure_time <= 110.0
+    for steps in (3, 50):
+        parts = chunked(run, steps)
+        assert parts.status == whole.status and parts.failure_time == whole.failure_time
+        assert np.array_equal(parts.rows, whole.rows, equal_nan=True)
+        assert np.array_equal(parts.final_state, whole.final_state, equal_nan=True)
+
+
+def test_chunk_hook_runs_between_chunks_and_can_stop_a_run():
+    run = build_sample(with_overrides(load_scenario(EXAMPLES / "quick_sphere.toml"), SHORT), 0)
+    calls = []
+
+    class Stop(Exception):
+        pass
+
+    def hook():
+        calls.append(1)
+        if len(calls) == 3:
+            raise Stop
+
+    previous = closed_loop.set_chunk_hook(hook)
+    try:
+        with pytest.raises(Stop):
+            chunked(run, 10)
+    finally:
+        closed_loop.set_chunk_hook(previous)
+    assert len(calls) == 3
+    calls.clear()
+    chunked(run, 10)  # hook removed
+    assert calls == []
