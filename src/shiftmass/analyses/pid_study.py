@@ -26,11 +26,11 @@ SAMPLES = 100
 
 
 def scenario_document(altitude_km: float, mass_fraction: float, d_p_over_radius: float, samples: int,
-                      orbits: float) -> dict:
-    """One design point of the 1-DOF study."""
+                      orbits: float, radius: float = RADIUS) -> dict:
+    """One design point of the 1-DOF study (sphere of ``radius`` m)."""
     return {
         "scenario": {"name": "pid_study", "description": "paper Figs. 5-6 design point"},
-        "host": {"kind": "sphere", "radius_m": RADIUS, "density_kg_m3": 500.0, "kappa": 0.1,
+        "host": {"kind": "sphere", "radius_m": radius, "density_kg_m3": 500.0, "kappa": 0.1,
                  "d_p_over_radius": d_p_over_radius},
         "masses": [{"name": "y", "mass_fraction": mass_fraction, "axis": [0.0, 1.0, 0.0],
                     "travel_over_radius": [-0.9, 0.9]}],
@@ -46,24 +46,27 @@ def scenario_document(altitude_km: float, mass_fraction: float, d_p_over_radius:
     }
 
 
-def sweep(parameter: str, values, fixed: dict, quick: bool) -> xr.Dataset:
-    """Run the design points ``parameter`` ∈ ``values`` (mass_fraction or d_p_over_radius, the other taken from
-    ``fixed``) at every altitude; per-sample maxima and their 3σ statistics."""
-    altitudes = (300.0, 400.0) if quick else ALTITUDES_KM
-    samples, orbits = (8, 1.0) if quick else (SAMPLES, 4.0)
+def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samples: int | None = None) -> xr.Dataset:
+    """Run the design points ``parameter`` ∈ ``values`` (mass_fraction, d_p_over_radius or radius (m); the others
+    taken from ``fixed``, the radius defaulting to 10 cm) at every altitude; per-sample maxima and their 3σ
+    statistics. The shifting range is in % of each point's own radius."""
+    altitudes = altitudes if altitudes is not None else ((300.0, 400.0) if quick else ALTITUDES_KM)
+    default_samples, orbits = (8, 1.0) if quick else (SAMPLES, 4.0)
+    samples = default_samples if samples is None else samples
     shape = (len(values), len(altitudes), samples)
     travel, error, failed = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape[:2], dtype=int)
     for i, value in enumerate(values):
         for j, altitude in enumerate(altitudes):
             settings = {**fixed, parameter: value}
+            radius = settings.get("radius", RADIUS)
             scenario = parse_scenario(scenario_document(altitude, settings["mass_fraction"],
-                                                        settings["d_p_over_radius"], samples, orbits),
+                                                        settings["d_p_over_radius"], samples, orbits, radius),
                                       source="pid_study")
             context = prepare(scenario)
             for k in range(samples):
                 run = simulate_sample(scenario, k, context)
                 failed[i, j] += run.attrs["status"] != 0
-                travel[i, j, k] = 100.0 * float(np.abs(run.travel).max()) / RADIUS
+                travel[i, j, k] = 100.0 * float(np.abs(run.travel).max()) / radius
                 error[i, j, k] = float(np.degrees(np.abs(run.euler.sel(axis="yaw")).max()))
     dims = (parameter, "altitude")
     data = {"shifting_range": ((*dims, "sample"), travel, {"units": "percent of R", "long_name": "max |travel|"}),

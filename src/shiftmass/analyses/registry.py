@@ -18,6 +18,7 @@ FIGURES: dict[str, str] = {
     "fig7": "shiftmass.analyses.fig7_stabilisation",
     "fig8": "shiftmass.analyses.fig8_cubesat_model",
     "fig9": "shiftmass.analyses.fig9_cubesat",
+    "size": "shiftmass.analyses.size_study",
 }
 
 

@@ -26,7 +26,7 @@ def register(subparsers) -> None:
 
 
 def _handle(args: argparse.Namespace) -> int:
-    from shiftmass.reports.reproduce import reproduce
+    from shiftmass.reports.reproduce import PARTS, reproduce
 
     out: Path = args.out
     if args.workers is not None and args.workers < 1:
@@ -43,7 +43,7 @@ def _handle(args: argparse.Namespace) -> int:
 
         with Progress(TextColumn("reproduce"), BarColumn(), MofNCompleteColumn(), TextColumn("{task.description}"),
                       TimeElapsedColumn(), transient=False) as bar:
-            task = bar.add_task("starting", total=8)
+            task = bar.add_task("starting", total=len(PARTS))
 
             def progress(done: int, total: int, name: str) -> None:
                 bar.update(task, completed=done, total=total, description=f"{name} done")

@@ -315,8 +315,34 @@ def fig9(folder: Path) -> list[Claim]:
         "(+0.5, −0.3) mm (Fig. 8), so its size is ours, not the paper's")]
 
 
+# ------------------------------------------------------------------------------------------ vehicle size
+
+def size(folder: Path) -> list[Claim]:
+    data = _open(folder, "size_study")
+    radius_cm = 100.0 * data.radius.values
+    relative = data.shifting_range_3sigma.values  # (radius, altitude), % of R
+    absolute = data.shifting_range_3sigma_mm.values
+    spread = np.ptp(relative, axis=0) / np.mean(relative, axis=0)
+    growth = absolute[-1] / absolute[0]
+    ratio = radius_cm[-1] / radius_cm[0]
+    return [Claim(
+        "size", "The paper names the spacecraft size among the parameters of its Monte Carlo analysis (no figure); "
+                "from the static balance of Eq. (37), with d_p scaled with R, the shifting range in % of R should not "
+                "depend on R and the range in mm should grow ∝ R.",
+        f"3σ range at {_km(data.altitude.values)} for R = {', '.join(f'{r:g}' for r in radius_cm)} cm: "
+        + "; ".join(_fmt(relative[:, k], '% of R') for k in range(relative.shape[1]))
+        + f"; spread across sizes {_fmt(100 * spread, '%', 2)}; range in mm grows ×{_fmt(growth, '', 3)} for "
+          f"×{ratio:g} in R",
+        "new",
+        f"the static expectation holds within {100 * np.min(spread):.2g} % at {data.altitude.values[np.argmin(spread)]:g} "
+        f"km and departs by up to {100 * np.max(spread):.2g} % at {data.altitude.values[np.argmax(spread)]:g} km: "
+        "ω_n ∝ 1/R, so for large spheres in thin air the loop's bandwidth approaches the orbit-rate disturbance and "
+        "the response is no longer quasi-static")]
+
+
 ASSESSORS: dict[str, Callable[[Path], list[Claim]]] = {
     "fig2": fig2, "fig3": fig3, "fig4": fig4, "fig5": fig5, "fig6": fig6, "fig7": fig7, "fig8": fig8, "fig9": fig9,
+    "size": size,
 }
 
 

@@ -15,6 +15,7 @@ PART_TITLES = {
     "fig7": "Fig. 7 — 3-DOF detumbling: stabilisation time",
     "fig8": "Fig. 8 — the 3U Shift-Mass Sat as modelled",
     "fig9": "Fig. 9 — Shift-Mass Sat detumbling with the LQR",
+    "size": "Vehicle size — the 1-DOF study for 5–25 cm spheres (new: named in the paper, not plotted)",
 }
 SUBSTITUTIONS = (
     ("HWM93 (Fig. 3a) and HWM07 (Fig. 3b, and the truth wind of every simulation)",

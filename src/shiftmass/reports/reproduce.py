@@ -29,7 +29,7 @@ from pathlib import Path
 from shiftmass import __version__
 from shiftmass.reports.claims import VERDICTS, Claim, assess
 
-PARTS: tuple[str, ...] = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9")
+PARTS: tuple[str, ...] = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "size")
 """Figure analyses of the registry run by a reproduction, in report order."""
 PROFILES = ("paper", "realistic")
 VERSION_PACKAGES = ("numpy", "scipy", "numba", "pymsis", "ppigrf", "pyerfa", "xarray", "h5netcdf", "matplotlib",
@@ -182,6 +182,6 @@ def reproduce(out: Path, quick: bool = False, profile: str = "realistic", worker
     return reproduction
 
 
-_EXPECTED_SECONDS = {"fig7": 40.0, "fig5": 30.0, "fig6": 30.0, "fig9": 8.0, "fig4": 6.0, "fig3": 6.0, "fig2": 4.0,
-                     "fig8": 1.0}
+_EXPECTED_SECONDS = {"fig7": 40.0, "fig5": 30.0, "fig6": 30.0, "size": 15.0, "fig9": 8.0, "fig4": 6.0, "fig3": 6.0,
+                     "fig2": 4.0, "fig8": 1.0}
 """Rough wall time of each part at the paper's counts (s), only used to start the longest first."""
