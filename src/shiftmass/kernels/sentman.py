@@ -24,6 +24,8 @@ import math
 
 from numba import njit, vectorize
 
+_UFUNCS: dict[str, object] = {}  # ufuncs built on first use (see __getattr__)
+
 SQRT_PI = math.sqrt(math.pi)
 
 KOPPENWALLNER = 0
@@ -78,9 +80,8 @@ def reemission_speed_ratio(speed, gas_constant, wall_temperature, accommodation,
     return math.sqrt((2.0 / 3.0) * (1.0 - accommodation) + accommodation * wall_term)
 
 
-@vectorize(["float64(float64, float64, float64, float64, int64)"], cache=True)
-def reemission_speed_ratio_ufunc(speed, gas_constant, wall_temperature, accommodation, law):
-    """NumPy ufunc (broadcasting) of :func:`reemission_speed_ratio`."""
+def _reemission_speed_ratio_scalar(speed, gas_constant, wall_temperature, accommodation, law):
+    """NumPy ufunc (broadcasting) of :func:`reemission_speed_ratio` (``reemission_speed_ratio_ufunc``)."""
     return reemission_speed_ratio(speed, gas_constant, wall_temperature, accommodation, law)
 
 
@@ -100,10 +101,27 @@ def sphere_drag_coefficient(s, vr):
     return incident + (2.0 * SQRT_PI / 3.0) * vr
 
 
-@vectorize(["float64(float64, float64)"], cache=True)
-def sphere_drag_coefficient_ufunc(s, vr):
-    """NumPy ufunc (broadcasting) of :func:`sphere_drag_coefficient`."""
+def _sphere_drag_coefficient_scalar(s, vr):
+    """NumPy ufunc (broadcasting) of :func:`sphere_drag_coefficient` (``sphere_drag_coefficient_ufunc``)."""
     return sphere_drag_coefficient(s, vr)
+
+
+_UFUNC_SOURCES = {
+    "reemission_speed_ratio_ufunc": (_reemission_speed_ratio_scalar, "float64(float64, float64, float64, float64, int64)"),
+    "sphere_drag_coefficient_ufunc": (_sphere_drag_coefficient_scalar, "float64(float64, float64)"),
+}
+
+
+def __getattr__(name):
+    """The ufuncs are built (from numba's cache) on first access: an eager ``@vectorize`` with a signature
+    loads its machine code when the module is imported, which every import of the engine would pay."""
+    if name not in _UFUNC_SOURCES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    ufunc = _UFUNCS.get(name)
+    if ufunc is None:
+        function, signature = _UFUNC_SOURCES[name]
+        ufunc = _UFUNCS[name] = vectorize([signature], cache=True)(function)
+    return ufunc
 
 
 @njit(cache=True, error_model="numpy", inline="always")

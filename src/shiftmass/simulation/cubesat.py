@@ -66,6 +66,8 @@ class BoxPlant:
     omega_max: float = 1.0
     mu: float = MU_EARTH
 
+    environment_channels = frozenset({"magnetic_field"})
+    """Optional environment channels needed: the IGRF field for the magnetorquers."""
     derivative = staticmethod(box_plant.derivative)
     post_step = staticmethod(box_plant.post_step)
     record = staticmethod(box_plant.record)

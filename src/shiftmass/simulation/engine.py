@@ -13,12 +13,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import xarray as xr
 
 from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
 from shiftmass.models.control.mass_driver import MassDriver
-from shiftmass.models.control.lqr import design_magnetic_lqr
+from shiftmass.models.control.lqr import MagneticLqr, design_magnetic_lqr
 from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid
 from shiftmass.models.control.quaternion_feedback import (
     QuaternionFeedback,
@@ -66,12 +65,35 @@ def _environment_key(draw: SampleDraw) -> tuple:
     return (draw.epoch_offset_s, draw.argument_of_latitude_rad, draw.f107, draw.f107a, draw.ap)
 
 
+def _plant_class(scenario: Scenario):
+    if not isinstance(scenario.host, SphereHostSpec):
+        return BoxPlant
+    return YawPlant if isinstance(scenario.controller, PidYawSpec) else SpherePlant
+
+
+_CONTROLLER_CLASSES = ((LqrSpec, MagneticLqr), (QuaternionFeedbackSpec, QuaternionFeedback), (PidYawSpec, PidYaw))
+
+
+def required_channels(scenario: Scenario) -> frozenset:
+    """Optional environment channels (``track.OPTIONAL_CHANNELS``) the samples of ``scenario`` need: the union
+    of what its plant (truth channels) and its controller (navigation channels) declare in their
+    ``environment_channels``; a disturbance model that needs one (a residual magnetic dipole needs the IGRF
+    field) adds it here from its scenario settings. Only these are evaluated along the track."""
+    needed = set(_plant_class(scenario).environment_channels)
+    for spec, controller in _CONTROLLER_CLASSES:
+        if isinstance(scenario.controller, spec):
+            needed |= controller.environment_channels
+    return frozenset(needed)
+
+
 def _track(scenario: Scenario, draw: SampleDraw) -> EnvironmentTrack:
-    """Truth environment of one sample on the scenario's grid, covering the run plus two grid steps."""
+    """Truth environment of one sample on the scenario's grid, covering the run plus two grid steps; only the
+    optional channels the scenario needs (:func:`required_channels`)."""
     orbit = build_orbit(scenario, draw.epoch_offset_s, draw.argument_of_latitude_rad)
     step = scenario.environment.track_step
     return environment_track(orbit, scenario.orbit.duration + 2.0 * step, step, draw.activity,
-                             scenario.environment.wind, scenario.environment.atmosphere)
+                             scenario.environment.wind, scenario.environment.atmosphere,
+                             channels=required_channels(scenario))
 
 
 def prepare(scenario: Scenario) -> EngineContext:
@@ -84,12 +106,9 @@ def prepare(scenario: Scenario) -> EngineContext:
 def _plant(scenario: Scenario):
     """The plant plugin for the scenario's host and controller (the scenario checks they fit together)."""
     host = scenario.host
+    plant = _plant_class(scenario)
     system = build_mass_system(scenario)
-    if not isinstance(host, SphereHostSpec):
-        return BoxPlant(system, host.size)
-    if isinstance(scenario.controller, PidYawSpec):
-        return YawPlant(system, host.radius)
-    return SpherePlant(system, host.radius)
+    return plant(system, host.size) if plant is BoxPlant else plant(system, host.radius)
 
 
 def _truth_track(scenario: Scenario, plant, draw: SampleDraw, track: EnvironmentTrack):

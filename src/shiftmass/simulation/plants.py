@@ -35,6 +35,8 @@ class SpherePlant:
     radius: float
     omega_max: float = 1.0
 
+    environment_channels = frozenset()
+    """Optional environment channels (``track.OPTIONAL_CHANNELS``) the plant's truth channels need."""
     derivative = staticmethod(sphere_plant.derivative)
     post_step = staticmethod(sphere_plant.post_step)
     record = staticmethod(sphere_plant.record)
@@ -98,6 +100,7 @@ class YawPlant:
     radius: float
     rate_max: float = 1.0
 
+    environment_channels = frozenset()
     derivative = staticmethod(yaw_plant.derivative)
     post_step = staticmethod(yaw_plant.post_step)
     record = staticmethod(yaw_plant.record)

@@ -14,7 +14,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.special import ndtr, ndtri
 
 from shiftmass.models.aero.gas import SurfaceInteraction
 from shiftmass.models.environment.activity import SolarActivity
@@ -61,6 +60,8 @@ class Normal:
 
     def quantile(self, u: float) -> float:
         """Inverse CDF of the truncated normal at ``u`` in [0, 1)."""
+        from scipy.special import ndtr, ndtri  # imported when a normal dispersion is drawn, not by the engine
+
         lower = ndtr((self.low - self.mean) / self.std)
         upper = ndtr((self.high - self.mean) / self.std)
         probability = min(max(lower + u * (upper - lower), _SMALLEST_PROBABILITY), 1.0 - _SMALLEST_PROBABILITY)

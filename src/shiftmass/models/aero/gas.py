@@ -14,12 +14,17 @@ import enum
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.constants import Avogadro as AVOGADRO
-from scipy.constants import R as MOLAR_GAS_CONSTANT
 
 from shiftmass.kernels import sentman
 from shiftmass.models.aero.validation import require_in_range, require_nonnegative, require_positive
 from shiftmass.models.environment.atmosphere import SPECIES
+
+AVOGADRO = 6.02214076e23
+"""Avogadro constant (1/mol), exact in the SI since 2019 (CODATA, as scipy.constants.Avogadro)."""
+BOLTZMANN = 1.380649e-23
+"""Boltzmann constant (J/K), exact in the SI since 2019."""
+MOLAR_GAS_CONSTANT = AVOGADRO * BOLTZMANN
+"""R = N_A k (J/(mol K)), the value of scipy.constants.R."""
 
 _MOLAR_MASS_G = {"N2": 28.0134, "O2": 31.9988, "O": 15.9994, "He": 4.002602, "H": 1.00794,
                  "Ar": 39.948, "N": 14.0067, "O_anomalous": 15.9994, "NO": 30.0061}

@@ -12,7 +12,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import quad
 
 from shiftmass.kernels import sentman
 from shiftmass.models.aero.gas import FlowTerms, sphere_drag_coefficient
@@ -24,6 +23,8 @@ _QUAD_OPTIONS = {"epsabs": 1e-13, "epsrel": 1e-13, "limit": 400}
 def _surface_integral(weight, s: float, vr: float) -> float:
     """``(1 / pi R^2) * integral of C_d(cos t) weight(t) dA`` over the sphere, t the polar angle from
     ``i_F`` (``dA = 2 pi R^2 sin t dt``), integrated separately over the windward and lee hemispheres."""
+
+    from scipy.integrate import quad
 
     def integrand(t):
         return 2.0 * sentman.drag_and_lift_per_sine(math.cos(t), s, vr)[0] * weight(t) * math.sin(t)

@@ -36,7 +36,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import control
 import numpy as np
 
 from shiftmass.kernels.plugins import lqr_magnetic as kernel
@@ -108,6 +107,8 @@ class LinearAttitudeModel:
 
     def lqr(self, weights: LqrWeights) -> tuple[np.ndarray, np.ndarray]:
         """``control.lqr``: gain K (3, 6) of τ = −K x and the closed-loop poles (rad/s)."""
+        import control  # heavy (scipy.signal, matplotlib): imported only when a gain is designed
+
         q, r = weights.matrices()
         gain, _, poles = control.lqr(self.a, self.b, q, r)
         return np.asarray(gain), np.asarray(poles)
@@ -152,6 +153,8 @@ class MagneticLqr:
             raise ValueError(f"controller.face_areas = {areas.tolist()}: must all be > 0 m²")
         object.__setattr__(self, "face_areas", areas)
 
+    environment_channels = frozenset({"magnetic_field"})
+    """Optional environment channels needed: the magnetometer reads the IGRF field (navigation channels)."""
     kernel = staticmethod(kernel.step)
 
     def parameters(self) -> tuple:

@@ -73,6 +73,8 @@ class PidYaw:
             check.finite(f"controller.{name}", getattr(self, name))
         check.positive("controller.period", self.period, "s")
 
+    environment_channels = frozenset()
+    """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
     kernel = staticmethod(kernel.step)
 
     def parameters(self) -> tuple:

@@ -48,6 +48,8 @@ class QuaternionFeedback:
             raise ValueError(f"controller.roll_limit = {self.roll_limit!r}: must be ≥ 0 N·m")
         object.__setattr__(self, "centre", check.vector3("controller.centre", self.centre))
 
+    environment_channels = frozenset()
+    """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
     kernel = staticmethod(kernel.step)
 
     def parameters(self) -> tuple:

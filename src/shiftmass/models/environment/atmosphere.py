@@ -15,7 +15,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pymsis
 
 from shiftmass.models.environment.activity import SolarActivity
 from shiftmass.models.environment.checks import array_in_range, choice, finite_array, non_negative_array
@@ -107,6 +106,8 @@ def _evaluate(times, alt_km, lat_deg, lon_deg, f107, f107a, ap, history, model) 
     else:
         aps[:, 1:] = np.broadcast_to(history, shape + (6,)).reshape(n, 6)
         switches = {"geomagnetic_activity": -1}
+    import pymsis  # imported on first use: its Fortran extension is not needed to import the engine
+
     out = pymsis.calculate(times_f, lon_f, lat_f, alt_f, f107_f, f107a_f, aps, version=MODELS[model],
                            **switches).astype(np.float64)
     return AtmosphereState(

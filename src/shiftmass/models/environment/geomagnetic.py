@@ -11,7 +11,6 @@ from __future__ import annotations
 import datetime
 
 import numpy as np
-import ppigrf
 
 from shiftmass.models.environment.frames import rotate, transpose
 from shiftmass.models.environment.time import utc
@@ -33,6 +32,8 @@ def igrf_ecef(r_ecef: np.ndarray, date) -> np.ndarray:
     colatitude = np.arccos(np.clip(r[..., 2] / radius, -1.0, 1.0))
     longitude = np.arctan2(r[..., 1], r[..., 0])
     moment = datetime.datetime(1970, 1, 1) + datetime.timedelta(microseconds=int(when.astype(np.int64) // 1000))
+    import ppigrf  # imports pandas: only when a field is evaluated
+
     b_r, b_theta, b_phi = (component[0] * NT for component in
                            ppigrf.igrf_gc(radius / 1e3, np.degrees(colatitude), np.degrees(longitude), moment))
     st, ct = np.sin(colatitude), np.cos(colatitude)

@@ -24,7 +24,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from shiftmass.models.environment.checks import array_in_range, choice, finite_array
 from shiftmass.models.environment.constants import (
@@ -219,6 +218,8 @@ class NumericalOrbit:
                 rho = density(t, matrix @ r)
                 acceleration = acceleration - 0.5 * rho * ballistic_coefficient * np.linalg.norm(v_rel) * v_rel
             return np.concatenate([v, acceleration])
+
+        from scipy.integrate import solve_ivp
 
         self._solution = solve_ivp(rhs, (0.0, duration), np.concatenate([r0, v0]), method="DOP853",
                                    rtol=1e-11, atol=1e-6, dense_output=True)

@@ -13,7 +13,6 @@ from __future__ import annotations
 from dataclasses import dataclass, fields
 
 import numpy as np
-import xarray as xr
 
 from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients
 from shiftmass.models.environment.activity import SolarActivity, solar_activity
@@ -31,6 +30,13 @@ from shiftmass.models.environment.orbit import CircularOrbit, NumericalOrbit, su
 from shiftmass.models.environment.sun import shadow_margin, sun_position_eci
 from shiftmass.models.environment.time import after
 from shiftmass.models.environment.winds import WIND_MODELS, atmosphere_velocity_eci
+
+OPTIONAL_CHANNELS = ("magnetic_field",)
+"""Channels evaluated only when asked for (``channels=`` of :func:`evaluate_environment`): the IGRF field
+``b_eci``, needed only by magnetic actuators, magnetometers and magnetic disturbances. A channel not asked
+for is NaN, so a model reading it by mistake fails loudly (non-finite state) instead of using a made-up
+value."""
+ALL_CHANNELS = frozenset(OPTIONAL_CHANNELS)
 
 MAX_STEP_S = 10.0
 """Largest grid spacing (s) for which the cubic interpolation meets 0.1 % in density and 0.001° in flow angles."""
@@ -98,11 +104,15 @@ class EnvironmentSamples:
 
 
 def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str = "hwm14",
-                         atmosphere_model: str = "nrlmsise00") -> EnvironmentSamples:
+                         atmosphere_model: str = "nrlmsise00", channels=ALL_CHANNELS) -> EnvironmentSamples:
     """Evaluate every model directly at ``t_s`` (s after the orbit epoch), vectorised over the times.
 
-    The IGRF coefficients are taken at the middle of the time span (see ``geomagnetic.py``).
+    ``channels``: the :data:`OPTIONAL_CHANNELS` to evaluate (default all); the others are NaN. The IGRF
+    coefficients are taken at the middle of the time span (see ``geomagnetic.py``).
     """
+    unknown = sorted(set(channels) - ALL_CHANNELS)
+    if unknown:
+        raise ValueError(f"channels = {unknown}: expected a subset of {list(OPTIONAL_CHANNELS)}")
     choice("wind", wind, WIND_MODELS)
     choice("atmosphere_model", atmosphere_model, MODELS)
     t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
@@ -121,7 +131,8 @@ def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str =
         epoch=orbit.epoch, t_s=t, r_eci=r, v_eci=v, latitude=lat, longitude=lon, altitude=alt,
         density=air.mass_density, temperature=air.temperature, number_density=air.number_density,
         wind_eci=wind_eci, air_velocity_eci=air_velocity, v_rel_orbit=v_rel, speed=speed, theta_flow=theta,
-        psi_flow=psi, b_eci=igrf_eci(r, ecef_from_eci, middle), sun_eci=sun, shadow_margin=shadow_margin(r, sun),
+        psi_flow=psi, sun_eci=sun,
+        b_eci=igrf_eci(r, ecef_from_eci, middle) if "magnetic_field" in channels else np.full_like(r, np.nan), shadow_margin=shadow_margin(r, sun),
     )
 
 
@@ -191,6 +202,8 @@ class EnvironmentTrack:
 
     def to_xarray(self) -> xr.Dataset:
         """The samples as an xarray Dataset (dims time, xyz, species), with units and descriptions."""
+        import xarray as xr
+
         s = self.samples
         data = {}
         for field in fields(EnvironmentSamples):
@@ -214,11 +227,13 @@ class EnvironmentTrack:
 
 def environment_track(orbit: Orbit, duration_s: float, step_s: float = MAX_STEP_S,
                       activity: str | SolarActivity = "moderate", wind: str = "hwm14",
-                      atmosphere_model: str = "nrlmsise00", start_s: float = 0.0) -> EnvironmentTrack:
+                      atmosphere_model: str = "nrlmsise00", start_s: float = 0.0,
+                      channels=ALL_CHANNELS) -> EnvironmentTrack:
     """Evaluate the environment on the grid start_s, start_s + step_s, … covering ``duration_s`` (s).
 
     ``step_s`` in (0, 10] s; ``activity`` a preset name or ``SolarActivity``; ``wind`` "hwm14" or
-    "corotation"; ``atmosphere_model`` "nrlmsise00" or "nrlmsis2.1".
+    "corotation"; ``atmosphere_model`` "nrlmsise00" or "nrlmsis2.1"; ``channels`` the optional channels to
+    evaluate (:func:`evaluate_environment`).
     """
     step = float(array_in_range("step_s", step_s, 1e-3, MAX_STEP_S, "s"))
     duration = float(array_in_range("duration_s", duration_s, 3.0 * step, np.inf, "s"))
@@ -226,7 +241,7 @@ def environment_track(orbit: Orbit, duration_s: float, step_s: float = MAX_STEP_
     level = solar_activity(activity)
     count = int(np.ceil(duration / step - 1e-9)) + 1
     t = start + step * np.arange(count)
-    samples = evaluate_environment(orbit, t, level, wind, atmosphere_model)
+    samples = evaluate_environment(orbit, t, level, wind, atmosphere_model, channels)
     return EnvironmentTrack(samples, step, level, wind, atmosphere_model)
 
 
