@@ -63,7 +63,11 @@ def test_failed_sample_is_carried_through_and_reported(tmp_path, capsys):
     summary = json.loads(capsys.readouterr().out)
     assert (summary["samples"], summary["succeeded"], summary["failed"]) == (6, 5, 1)
     assert summary["failures"] == {ENVELOPE: 1}
-    assert summary["metrics"]["max_abs_euler[yaw]"]["n"] == 5
+    yaw = summary["metrics"]["max_abs_euler[yaw]"]
+    assert (yaw["n_total"], yaw["n_failed"], yaw["n_censored"]) == (6, 1, 0)  # the failed sample is not dropped
+    assert yaw["three_sigma"]["value"] is None and yaw["tolerance_99_95"]["n_needed"] == 299
+    settling = summary["metrics"]["stabilisation_time"]
+    assert settling["n_total"] == 6 and settling["n_failed"] == 1
     assert main(["summary", str(out)]) == 0
     table = capsys.readouterr().out
     assert "max_abs_euler[yaw]" in table and f"1 × {ENVELOPE}" in table

@@ -201,7 +201,7 @@ def summarize(out_dir: Path) -> xr.Dataset:
     if not numbers:
         raise ValueError(f"campaign {store.root} holds no completed batch yet")
     metrics = xr.concat([store.read_batch(n, SUMMARY_VARIABLES) for n in numbers], dim="sample")
-    summary = summarize_metrics(metrics)
+    summary = summarize_metrics(metrics, **_summary_bounds(store))
     identity = manifest["identity"]
     batches = -(-identity["samples"] // identity["batch_size"])
     summary.attrs.update({
@@ -211,6 +211,17 @@ def summarize(out_dir: Path) -> xr.Dataset:
         "stabilisation_threshold_rad": identity["stabilisation_threshold_rad"],
     })
     return summary
+
+
+def _summary_bounds(store: CampaignStore) -> dict:
+    """The stored scenario's run length (s; where unsettled samples are censored, used when the batches
+    predate the ``run_length_s`` attribute) and travel limits ({mass: largest |travel|, m})."""
+    from shiftmass.simulation.scenario import load_scenario
+    from shiftmass.simulation.storage import SCENARIO_FILE
+
+    scenario = load_scenario(store.root / SCENARIO_FILE)
+    limits = {mass.name: max(abs(mass.s_min), abs(mass.s_max)) for mass in scenario.masses}
+    return {"travel_limits": limits, "default_run_length": scenario.orbit.duration}
 
 
 def design_point_name(position: int, overrides: dict) -> str:
