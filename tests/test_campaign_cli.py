@@ -13,6 +13,7 @@ from campaign_support import (alive, assert_bit_identical, descendants, kill_whe
                               wait_until, write_scenario)
 from shiftmass.cli.main import main
 from shiftmass.simulation.campaign import load_campaign, run_campaign
+from shiftmass.simulation.statistics import requirement_met
 from shiftmass.simulation.storage import CampaignStore
 
 ENVELOPE = "left the valid envelope (rate or travel limit)"
@@ -58,6 +59,12 @@ def test_failed_sample_is_carried_through_and_reported(tmp_path, capsys):
     assert results["reason"].values[5] == ENVELOPE and results["failure_time"].values[5] > 0
     assert np.isnan(results["euler"].values[5, -1]).all() and np.isfinite(results["euler"].values[4]).all()
     assert results["failed"].values.tolist() == failed.tolist()
+    yaw_error = results["max_abs_euler"].sel(axis="yaw").values
+    assert np.isnan(yaw_error[5]) and np.isfinite(yaw_error[:5]).all()  # no finite-prefix maximum
+    # "80 % of runs within any limit, 50 % confidence" needs the largest of 6: the diverged one, +∞
+    check = requirement_met(yaw_error, 1e30, coverage=0.8, confidence=0.5, failed=failed)
+    assert not check.met and check.n_exceeding == 1 and check.bound == np.inf
+    assert requirement_met(yaw_error[:5], 1e30, coverage=0.8, confidence=0.5).met  # what dropping it would claim
     capsys.readouterr()
     assert main(["summary", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import xarray as xr
+from scipy import stats
 
 from shiftmass.analyses.registry import run_figure
 
@@ -24,19 +25,39 @@ def test_fig9_cubesat_detumbles_from_the_paper_initial_rate(tmp_path):
         assert np.abs(data.travel.values).max() <= 0.035 * 1.01  # within the 70 mm travel
 
 
-def test_fig7_stabilisation_time_grows_with_altitude(tmp_path):
-    """Quick Fig. 7: every 300 km run settles; the thinner air at 350 km (less aerodynamic authority for the
-    masses) makes the median stabilisation slower."""
+def test_fig7_censors_the_runs_that_do_not_settle(tmp_path):
+    """Quick Fig. 7 (300 and 450 km, 4 samples, 10 orbits): every 300 km run settles; in the thin air of
+    450 km most do not, and they are counted as censored at the run length — never dropped. The Kaplan–Meier
+    statistics equal scipy.stats.ecdf on the same censored data; no settled-only mean is stored."""
     png, netcdf = run_figure("fig7", tmp_path, quick=True)
     assert png.stat().st_size > 10_000
     with xr.open_dataset(netcdf, engine="h5netcdf") as data:
-        assert list(data.altitude.values) == [300.0, 350.0] and data.failed.values.sum() == 0
-        assert data.settled.sel(altitude=300.0) == 4
-        times = np.where(np.isfinite(data.stabilisation_time.values), data.stabilisation_time.values, np.inf)
-        assert np.median(times[1]) > np.median(times[0])
-        low, high = data.mean_ci.sel(altitude=300.0).values
-        assert low <= data["mean"].sel(altitude=300.0) <= high
-        assert data["three_sigma"].sel(altitude=300.0) > data["mean"].sel(altitude=300.0)
+        assert list(data.altitude.values) == [300.0, 450.0] and data.n_failed.values.sum() == 0
+        assert data.n_total.values.tolist() == [4, 4]
+        low, high = data.sel(altitude=300.0), data.sel(altitude=450.0)
+        assert int(low.n_censored) == 0 and float(low.fraction_settled) == 1.0
+        assert int(high.n_censored) > 0 and float(high.fraction_settled) < 1.0
+        for altitude in data.altitude.values:
+            point = data.sel(altitude=altitude)
+            times = point.stabilisation_time.values
+            settled = np.isfinite(times)
+            assert int(point.n_censored) == int((~settled).sum())
+            assert float(point.fraction_settled) == settled.mean()
+            assert np.all(times[settled] <= float(point.run_length))
+            # run length = the last output of a run of orbits_per_run nodal periods (60 s outputs)
+            period = float(point.run_length) / float(point.orbits_per_run)
+            assert 5300.0 < period < 5700.0
+            reference = stats.ecdf(stats.CensoredData(uncensored=times[settled],
+                                                      right=np.full((~settled).sum(), float(point.run_length)))).cdf
+            grid = np.sort(np.append(times[settled], float(point.run_length)))
+            for name, p in (("km_median", 0.5), ("km_q90", 0.9)):
+                reached = reference.evaluate(grid) >= p - 1e-12
+                assert float(point[name]) == (grid[np.argmax(reached)] if reached.any() else np.inf), name
+        assert np.isinf(float(high.km_median))  # at most 1 of 4 settled: the median is "> T"
+        assert not any(name in data for name in ("mean", "three_sigma", "mean_ci", "three_sigma_ci"))
+        settled_300 = low.stabilisation_time.values
+        stored = np.concatenate([np.ravel(data[name].values).astype(float) for name in data.data_vars])
+        assert not np.any(np.isclose(stored, settled_300.mean(), rtol=1e-9))
 
 
 def test_fig5_more_mass_needs_less_travel(tmp_path):
@@ -46,10 +67,19 @@ def test_fig5_more_mass_needs_less_travel(tmp_path):
     assert png.stat().st_size > 10_000
     with xr.open_dataset(netcdf, engine="h5netcdf") as data:
         assert list(data.mass_fraction.values) == [0.02, 0.05] and data.failed.values.sum() == 0
-        light, heavy = data.shifting_range_3sigma.sel(mass_fraction=0.02), data.shifting_range_3sigma.sel(mass_fraction=0.05)
-        ratio = (light / heavy).values
-        assert np.all((ratio > 1.8) & (ratio < 3.2)), ratio  # ≈ 0.05/0.02 = 2.5 through the reduced mass
+        # the CoM moves by (m/M)/(1 + m/M) of the travel (Eq. 37: travel ≈ d_p ψ_flow (M + m)/m), and the
+        # controller commands the CoM shift, so the travel scales with the inverse reduced mass fraction
+        def reduced(fraction):
+            return fraction / (1.0 + fraction)
+
+        expected = reduced(0.05) / reduced(0.02)
+        light, heavy = data.shifting_range.sel(mass_fraction=0.02), data.shifting_range.sel(mass_fraction=0.05)
+        np.testing.assert_allclose((light / heavy).values, expected, rtol=1e-3)  # every sample (same C_D draw)
+        three_sigma = data.shifting_range_3sigma
+        np.testing.assert_allclose((three_sigma.sel(mass_fraction=0.02) / three_sigma.sel(mass_fraction=0.05)).values,
+                                   expected, rtol=1e-3)
         assert float(data.attitude_error_3sigma.max()) < 1.0
+        assert not data.shifting_range_3sigma_exceeds_bound.values.any() and data.failed_sample.values.sum() == 0
 
 
 def test_fig6_unstable_configuration_needs_more_travel(tmp_path):

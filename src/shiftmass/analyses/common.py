@@ -38,14 +38,26 @@ def write_figure(out_dir: Path, name: str, data: xr.Dataset, plot: Callable[[xr.
     return [png, netcdf]
 
 
-def finite_statistics(values: np.ndarray) -> dict[str, float]:
-    """Monte Carlo statistics of the finite entries of ``values`` (1-D): n, mean, std, the paper's 3σ value
-    (mean + 3 std), the 99.73 % quantile where n allows, and 95 % seeded-bootstrap intervals
-    (``statistics.STATISTICS``)."""
-    from shiftmass.simulation.statistics import STATISTICS, column_statistics
+def sample_statistics(values: np.ndarray, failed: np.ndarray | None = None) -> dict[str, float]:
+    """Monte Carlo statistics of all entries of ``values`` (1-D); failed (``failed`` or non-finite) samples
+    count as exceeding every value (+∞), never dropped: n_total, n_failed, the paper's 3σ value (mean + 3
+    std, ddof = 1) with its 95 % seeded-bootstrap interval (+∞ when a sample failed), the median and 99 %
+    order-statistic quantile with its distribution-free 95 % interval, and the Wilks 99 %/95 % tolerance
+    bound (NaN below the 299 samples it needs)."""
+    from shiftmass.simulation.statistics import (COVERAGE, STATISTICS, column_statistics, empirical_quantile,
+                                                 exceeding_values, quantile_interval, tolerance_bound)
 
-    values = np.asarray(values, dtype=float)
-    return dict(zip(STATISTICS, column_statistics(values[np.isfinite(values)][:, None])[:, 0]))
+    values = exceeding_values(values, failed)
+    n_failed = int(np.isinf(values).sum())
+    result = {"n_total": values.size, "n_failed": n_failed, "median": empirical_quantile(values, 0.5),
+              "quantile_99": empirical_quantile(values, COVERAGE),
+              "tolerance_99_95": tolerance_bound(values, COVERAGE).value}
+    result["quantile_99_ci_low"], result["quantile_99_ci_high"] = quantile_interval(values, COVERAGE)
+    moments = dict(zip(STATISTICS, column_statistics(values[:, None])[:, 0])) if not n_failed else \
+        dict.fromkeys(STATISTICS, np.inf)
+    for name in ("mean", "std", "three_sigma", "three_sigma_ci_low", "three_sigma_ci_high"):
+        result[name] = float(moments[name])
+    return result
 
 
 def write_dataset(data: xr.Dataset, path: Path) -> Path:

@@ -1,17 +1,24 @@
-"""Fig. 7: stabilisation time of the 25 cm sphere under quaternion feedback with two shifting masses — mean
-and 3σ maximum (mean + 3 std) of a 25-sample Monte Carlo per altitude (paper, "Three rotational
-degrees-of-freedom case").
+"""Fig. 7: stabilisation time of the 25 cm sphere under quaternion feedback with two shifting masses, from a
+25-sample Monte Carlo per altitude (paper, "Three rotational degrees-of-freedom case") — as a right-censored
+time to event: runs that have not settled by the end of the run are censored there, never dropped.
 
 Conditions (paper): sphere R = 0.25 m (ρ_S = 500 kg/m³, κ = 0.1), CoM leading the CoP by 3 % of R, two 3 %
 masses along pitch and yaw (travel ±R/2), ideal roll actuator, gains of Eq. (44) with ω_cl = 2 ω_n and
 ξ = 0.7; random initial attitude (uniform on SO(3)) and an initial rate of uniform magnitude in
 [0, 0.5] deg/s about a random axis; truth C_D normal 2.2 ± 0.22 (Table 1). Not stated in the paper and
 chosen here: altitudes 250–450 km, 10:30 LTAN SSO, moderate activity, co-rotation + HWM14 winds,
-dt = 1 s with controller and driver at 1 Hz, 30 orbits per run (the authority of the masses falls with the
-density, ~5× from 300 to 400 km); "stabilised" = the largest Euler angle
-relative to the orbit frame stays below 5° from then on (runs that never settle within the run are counted
-and left out of the statistics). 95 % confidence intervals by seeded bootstrap.
-Quick: 300 and 350 km, 4 samples, 10 orbits.
+dt = 1 s with controller and driver at 1 Hz, 30-orbit runs (the authority of the masses falls with the
+density, ~5× from 300 to 400 km); "stabilised" = the largest Euler angle relative to the orbit frame stays
+below 5° from then on.
+
+Statistics (``simulation.statistics.time_to_event_summary``): per altitude the fraction settled by the end
+(exact binomial 95 % interval) and the Kaplan–Meier estimate of P(settled by t) (``scipy.stats.ecdf``) with
+its median and 90 % quantile and 95 % intervals; a quantile not reached within the run is "> T". Failed
+samples never settle (censored at the run length) and are counted. Where fewer than 90 % settle, the runs
+of that altitude are repeated twice as long, up to :data:`MAX_ORBITS`; what is still unsettled then is shown
+as "> T". No mean or mean + 3σ of the settled runs is computed (it would describe only the runs that were
+fast enough to finish).
+Quick: 300 and 450 km, 4 samples, 10-orbit runs, not lengthened.
 """
 
 from __future__ import annotations
@@ -22,13 +29,17 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, finite_statistics, write_figure
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, write_figure
 from shiftmass.simulation.engine import prepare, simulate_sample
 from shiftmass.simulation.scenario import parse_scenario
-from shiftmass.simulation.statistics import stabilisation_time
+from shiftmass.simulation.statistics import CONFIDENCE, stabilisation_time, time_to_event_summary
 
 THRESHOLD_DEG = 5.0
 SAMPLES = 25
+ORBITS = 30.0
+MAX_ORBITS = 120.0  # longest run when lengthening (×2 steps from ORBITS)
+SETTLED_TARGET = 0.9  # lengthen an altitude's runs while fewer than this fraction settle
+CURVE_POINTS = 400
 
 
 def scenario_document(altitude_km: float, samples: int, orbits: float) -> dict:
@@ -53,63 +64,142 @@ def scenario_document(altitude_km: float, samples: int, orbits: float) -> dict:
     }
 
 
+def run_altitude(altitude_km: float, samples: int, orbits: float) -> tuple[np.ndarray, np.ndarray, float]:
+    """Stabilisation time of every sample (NaN: not settled by the end, or failed), the failed flags, and the
+    run length (s, the last output time: where unsettled samples are censored)."""
+    scenario = parse_scenario(scenario_document(altitude_km, samples, orbits), source="fig7_stabilisation")
+    context = prepare(scenario)
+    runs = [simulate_sample(scenario, i, context) for i in range(samples)]
+    failed = np.array([run.attrs["status"] != 0 for run in runs])
+    euler = xr.concat([run.euler for run in runs], dim="sample")
+    times = stabilisation_time(euler, np.radians(THRESHOLD_DEG)).values
+    return np.where(failed, np.nan, times), failed, float(euler["time"].values[-1])
+
+
 def compute(quick: bool = False) -> xr.Dataset:
-    """Stabilisation time of every sample at every altitude, and its Monte Carlo statistics."""
-    altitudes = (300.0, 350.0) if quick else ALTITUDES_KM
-    samples, orbits = (4, 10.0) if quick else (SAMPLES, 30.0)
-    times, failed = [], []
+    """Stabilisation time of every sample at every altitude and its censored-data statistics."""
+    altitudes = (300.0, 450.0) if quick else ALTITUDES_KM
+    samples, orbits, longest = (4, 10.0, 10.0) if quick else (SAMPLES, ORBITS, MAX_ORBITS)
+    results = []
     for altitude in altitudes:
-        scenario = parse_scenario(scenario_document(altitude, samples, orbits), source="fig7_stabilisation")
-        context = prepare(scenario)
-        runs = [simulate_sample(scenario, i, context) for i in range(samples)]
-        failed.append(sum(run.attrs["status"] != 0 for run in runs))
-        euler = xr.concat([run.euler for run in runs], dim="sample")
-        times.append(stabilisation_time(euler, np.radians(THRESHOLD_DEG)).values)  # NaN: never settled or failed
-    times = np.array(times)
-    rows = [finite_statistics(row) for row in times]
-    mean = np.array([row["mean"] for row in rows])
-    three_sigma = np.array([row["three_sigma"] for row in rows])
-    settled = np.array([row["n"] for row in rows])
-    ci = np.array([[row["mean_ci_low"], row["mean_ci_high"], row["three_sigma_ci_low"], row["three_sigma_ci_high"]]
-                   for row in rows])
+        length = orbits
+        while True:
+            times, failed, run_length = run_altitude(altitude, samples, length)
+            summary = time_to_event_summary(times, run_length, failed)
+            if summary.fraction_settled >= SETTLED_TARGET or 2.0 * length > longest:
+                break
+            length *= 2.0
+        results.append((times, failed, run_length, length, summary))
+    curve_time = np.linspace(0.0, max(result[2] for result in results), CURVE_POINTS)
+    quantile_names = ("km_median", "km_q90")
     seconds = {"units": "s"}
+    interval = f"{100 * CONFIDENCE:g} % interval"
+    data = {
+        "stabilisation_time": (("altitude", "sample"), np.array([r[0] for r in results]),
+                               {**seconds, "long_name": f"time after which max |Euler| stays below {THRESHOLD_DEG:g} "
+                                                        "deg; NaN: not settled within the run (censored) or failed"}),
+        "failed_sample": (("altitude", "sample"), np.array([r[1] for r in results]),
+                          {"long_name": "sample flagged by the engine (never settles; censored at the run length)"}),
+        "run_length": ("altitude", np.array([r[2] for r in results]), {**seconds, "long_name": "censoring time"}),
+        "orbits_per_run": ("altitude", np.array([r[3] for r in results]), {"units": "orbits"}),
+        "n_total": ("altitude", np.array([r[4].n_total for r in results]), {"units": "1"}),
+        "n_failed": ("altitude", np.array([r[4].n_failed for r in results]), {"units": "1"}),
+        "n_censored": ("altitude", np.array([r[4].n_censored for r in results]),
+                       {"units": "1", "long_name": "samples not settled by the end of the run (not failed)"}),
+        "fraction_settled": ("altitude", np.array([r[4].fraction_settled for r in results]),
+                             {"units": "1", "long_name": "fraction of all samples settled by the end of the run"}),
+        "fraction_settled_ci": (("altitude", "bound"), np.array([r[4].fraction_settled_ci for r in results]),
+                                {"units": "1", "long_name": f"exact binomial {interval}"}),
+    }
+    for name, label in zip(quantile_names, ("median", "90 % quantile")):
+        table = np.array([r[4].quantiles[name] for r in results])
+        data[name] = ("altitude", table[:, 0], {**seconds, "long_name": f"Kaplan-Meier {label} of the "
+                                                "stabilisation time; +inf: not reached within the run (> T)"})
+        data[f"{name}_ci"] = (("altitude", "bound"), table[:, 1:],
+                              {**seconds, "long_name": f"{interval} (log-log band of the Kaplan-Meier estimate)"})
+    for name, field in (("km_cdf", "curve_cdf"), ("km_cdf_low", "curve_low"), ("km_cdf_high", "curve_high")):
+        data[name] = (("altitude", "km_time"), np.array([_step(r[4].curve_time, getattr(r[4], field), curve_time, r[2])
+                                                        for r in results]),
+                      {"units": "1", "long_name": "Kaplan-Meier P(settled by t)" + ("" if name == "km_cdf" else
+                                                                                   f", {interval} bound")})
     return xr.Dataset(
-        {
-            "stabilisation_time": (("altitude", "sample"), times,
-                                   {**seconds, "long_name": f"time after which max |Euler| stays below {THRESHOLD_DEG:g} deg"}),
-            "mean": ("altitude", mean, {**seconds, "long_name": "mean stabilisation time"}),
-            "three_sigma": ("altitude", three_sigma, {**seconds, "long_name": "mean + 3 std of the stabilisation time"}),
-            "mean_ci": (("altitude", "bound"), ci[:, :2], {**seconds, "long_name": "95 % bootstrap CI of the mean"}),
-            "three_sigma_ci": (("altitude", "bound"), ci[:, 2:], {**seconds, "long_name": "95 % bootstrap CI of 3σ"}),
-            "settled": ("altitude", settled, {"units": "1", "long_name": "samples that settled within the run"}),
-            "failed": ("altitude", np.array(failed), {"units": "1", "long_name": "samples flagged by the engine"}),
-        },
+        data,
         coords={"altitude": ("altitude", np.array(altitudes), {"units": "km"}), "sample": np.arange(samples),
-                "bound": ["low", "high"]},
+                "bound": ["low", "high"], "km_time": ("km_time", curve_time, seconds)},
         attrs={"title": "Fig. 7: stabilisation time, quaternion feedback with two shifting masses",
-               "threshold_deg": THRESHOLD_DEG, "orbits_per_run": orbits, "samples": samples},
+               "threshold_deg": THRESHOLD_DEG, "samples": samples, "confidence": CONFIDENCE,
+               "settled_target": SETTLED_TARGET, "max_orbits": longest,
+               "statistics": "right-censored at the run length; Kaplan-Meier (scipy.stats.ecdf); failed samples "
+                             "counted and censored; no settled-only mean"},
     )
 
 
+def _step(knots: np.ndarray, values: np.ndarray, grid: np.ndarray, run_length: float) -> np.ndarray:
+    """Right-continuous step function (``values`` from each knot on) on ``grid``; NaN after ``run_length``."""
+    index = np.searchsorted(knots, grid, side="right") - 1
+    curve = np.where(index >= 0, values[np.clip(index, 0, None)], 0.0)
+    return np.where(grid <= run_length * (1 + 1e-12), curve, np.nan)
+
+
+
+
+
 def _plot(data: xr.Dataset, path: Path) -> None:
-    figure = Figure(figsize=(8.0, 4.8), layout="constrained")
-    axes = figure.subplots()
+    figure = Figure(figsize=(13.0, 4.8), layout="constrained")
+    curves, times, fractions = figure.subplots(1, 3)
+    hours = data.km_time.values / 3600.0
+    for altitude in data.altitude.values:
+        point = data.sel(altitude=altitude)
+        line, = curves.step(hours, point.km_cdf.values, where="post", label=f"{altitude:g} km")
+        curves.fill_between(hours, point.km_cdf_low.values, point.km_cdf_high.values, step="post",
+                            color=line.get_color(), alpha=0.15)
+    curves.axhline(0.5, color="0.5", lw=0.8, ls=":")
+    curves.axhline(0.9, color="0.5", lw=0.8, ls=":")
+    curves.set(xlabel="time since the start (h)", ylabel="P(settled by t)", ylim=(0.0, 1.02),
+               title="(a) Kaplan–Meier estimate, 95 % band")
+    curves.legend(fontsize=8)
     altitude = data.altitude.values
-    for name, label, marker in (("mean", "mean", "o"), ("three_sigma", "3σ maximum (mean + 3 std)", "s")):
+    run_hours = data.run_length.values / 3600.0
+    for name, label, marker, offset in (("km_median", "median", "o", -2.0), ("km_q90", "90 % quantile", "s", 2.0)):
         value = data[name].values / 3600.0
         bounds = data[f"{name}_ci"].values / 3600.0
-        axes.errorbar(altitude, value, yerr=[value - bounds[:, 0], bounds[:, 1] - value], marker=marker,
-                      capsize=4, label=label)
-    samples = int(data.attrs["samples"])
-    for x, y, settled in zip(altitude, data["three_sigma"].values / 3600.0, data["settled"].values):
-        if np.isfinite(y):
-            axes.annotate(f"{int(settled)}/{samples} settled", (x, y), textcoords="offset points", xytext=(0, 8),
-                          ha="center", fontsize=8)
-    axes.set(xlabel="altitude (km)", ylabel="stabilisation time (h)",
-             title=f"25 cm sphere, 2 × 3 % masses, quaternion feedback (ω_cl = 2 ω_n)\n{samples} samples per "
-                   f"altitude, {data.attrs['orbits_per_run']:g}-orbit runs, error bars: 95 % bootstrap CI")
-    axes.grid(alpha=0.3)
-    axes.legend()
+        x = altitude + offset
+        reached = np.isfinite(value)
+        high = np.where(np.isfinite(bounds[:, 1]), bounds[:, 1], run_hours)
+        low = np.where(np.isfinite(bounds[:, 0]), bounds[:, 0], run_hours)
+        shown = np.where(reached, value, run_hours)
+        container = times.errorbar(x[reached], shown[reached], yerr=[shown[reached] - low[reached],
+                                                                     high[reached] - shown[reached]],
+                                   marker=marker, ls="none", capsize=3, label=label)
+        color = container[0].get_color()
+        for xi, yi, lo in zip(x[~reached], shown[~reached], low[~reached]):  # "> T": arrow up from the run end
+            times.annotate("", (xi, yi * 1.2), (xi, yi), arrowprops={"arrowstyle": "->", "color": color})
+            times.plot([xi, xi], [lo, yi], color=color, lw=1.0)  # the interval's finite lower end up to T
+            times.plot([xi], [yi], marker=marker, color=color, mfc="none")
+            times.annotate(f"> {yi:.3g} h", (xi, yi * 1.2), textcoords="offset points", xytext=(3 * offset, 3),
+                           ha="right" if offset < 0 else "left", fontsize=7, color=color)
+    times.plot(altitude, run_hours, color="0.6", lw=0.8, ls="--", label="run length T")
+    times.set_ylim(0.0, 1.4 * float(run_hours.max()))
+    times.set(xlabel="altitude (km)", ylabel="stabilisation time (h)",
+              title="(b) Kaplan–Meier median and 90 % quantile, 95 % CI")
+    times.legend(fontsize=8)
+    value = data.fraction_settled.values
+    bounds = data.fraction_settled_ci.values
+    fractions.errorbar(altitude, value, yerr=[value - bounds[:, 0], bounds[:, 1] - value], marker="o", capsize=4,
+                       ls="none")
+    for x, y, n, total, failed, orbits in zip(altitude, value, data.n_censored.values, data.n_total.values,
+                                              data.n_failed.values, data.orbits_per_run.values):
+        fractions.annotate(f"{total - n - failed}/{total} in {orbits:g} orbits" + (f", {failed} failed" if failed else ""),
+                           (x, y), textcoords="offset points", xytext=(0, 8), ha="center", fontsize=7)
+    fractions.axhline(data.attrs["settled_target"], color="0.5", lw=0.8, ls=":")
+    fractions.set(xlabel="altitude (km)", ylabel="fraction settled by the end of the run", ylim=(-0.02, 1.1),
+                  title="(c) settled fraction, exact 95 % CI")
+    for panel in (curves, times, fractions):
+        panel.grid(alpha=0.3)
+    figure.suptitle(f"25 cm sphere, 2 × 3 % masses, quaternion feedback (ω_cl = 2 ω_n): {int(data.attrs['samples'])} "
+                    f"samples per altitude, stabilised = max |Euler| stays below {data.attrs['threshold_deg']:g}°\n"
+                    "unsettled runs are censored at the run length T (never dropped; failed runs never settle); "
+                    f"runs lengthened ×2 while < 90 % settle, up to {data.attrs['max_orbits']:g} orbits")
     figure.savefig(path, dpi=150)
 
 

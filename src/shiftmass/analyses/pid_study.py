@@ -2,7 +2,11 @@
 10 cm sphere holding ψ = 0 with one mass moving along j under the yaw PID (bandwidth 4 ω_n, phase margin
 30°), the truth C_D dispersed (normal 2.2 ± 0.22, Table 1), 4 orbits from the ideal attitude, 100 samples per
 design point; the 3σ values (mean + 3 std) of the required shifting range (max |travel|, % of R) and of the
-attitude error (max |ψ|), with 95 % bootstrap confidence intervals, versus altitude.
+attitude error (max |ψ|), with 95 % bootstrap confidence intervals, versus altitude. Every sample counts: a
+failed sample has no whole-run maximum (NaN, flagged in ``failed_sample``) and counts as exceeding every
+value, so the 3σ value of its design point is +∞ (annotated on the plot, not computed from the others). The
+data also hold the largest value, the 99 % order-statistic quantile and the Wilks 99 %/95 % tolerance bound
+(NaN below the 299 samples it needs), and flag a 3σ value beyond the physical bound (the travel limit, 180°).
 
 Not stated in the paper and chosen here: 10:30 LTAN SSO at the figures' altitudes, moderate activity,
 co-rotation + HWM14 winds, travel limits ±0.9 R (so the requirement is measured, not clipped), dt = 1 s with
@@ -17,12 +21,13 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, finite_statistics
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, sample_statistics
 from shiftmass.simulation.engine import prepare, simulate_sample
 from shiftmass.simulation.scenario import parse_scenario
 
 RADIUS = 0.1
 SAMPLES = 100
+TRAVEL_OVER_RADIUS = 0.9  # travel limits ±0.9 R
 
 
 def scenario_document(altitude_km: float, mass_fraction: float, d_p_over_radius: float, samples: int,
@@ -33,7 +38,7 @@ def scenario_document(altitude_km: float, mass_fraction: float, d_p_over_radius:
         "host": {"kind": "sphere", "radius_m": RADIUS, "density_kg_m3": 500.0, "kappa": 0.1,
                  "d_p_over_radius": d_p_over_radius},
         "masses": [{"name": "y", "mass_fraction": mass_fraction, "axis": [0.0, 1.0, 0.0],
-                    "travel_over_radius": [-0.9, 0.9]}],
+                    "travel_over_radius": [-TRAVEL_OVER_RADIUS, TRAVEL_OVER_RADIUS]}],
         "orbit": {"altitude_km": altitude_km, "ltan_h": LTAN_H, "epoch": str(EPOCH)[:19], "duration_orbits": orbits},
         "environment": {"activity": "moderate", "wind": "hwm14"},
         "aerodynamics": {"model": "fixed_cd", "cd": 2.2},
@@ -52,7 +57,8 @@ def sweep(parameter: str, values, fixed: dict, quick: bool) -> xr.Dataset:
     altitudes = (300.0, 400.0) if quick else ALTITUDES_KM
     samples, orbits = (8, 1.0) if quick else (SAMPLES, 4.0)
     shape = (len(values), len(altitudes), samples)
-    travel, error, failed = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape[:2], dtype=int)
+    travel, error, failed = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape, dtype=bool)
+    travel_bound = 100.0 * TRAVEL_OVER_RADIUS
     for i, value in enumerate(values):
         for j, altitude in enumerate(altitudes):
             settings = {**fixed, parameter: value}
@@ -62,22 +68,43 @@ def sweep(parameter: str, values, fixed: dict, quick: bool) -> xr.Dataset:
             context = prepare(scenario)
             for k in range(samples):
                 run = simulate_sample(scenario, k, context)
-                failed[i, j] += run.attrs["status"] != 0
-                travel[i, j, k] = 100.0 * float(np.abs(run.travel).max()) / RADIUS
-                error[i, j, k] = float(np.degrees(np.abs(run.euler.sel(axis="yaw")).max()))
+                if run.attrs["status"] != 0:  # no whole-run maximum: flagged, counted as exceeding
+                    failed[i, j, k] = True
+                    continue
+                travel[i, j, k] = 100.0 * float(np.abs(run.travel.values).max()) / RADIUS
+                error[i, j, k] = float(np.degrees(np.abs(run.euler.sel(axis="yaw").values).max()))
     dims = (parameter, "altitude")
-    data = {"shifting_range": ((*dims, "sample"), travel, {"units": "percent of R", "long_name": "max |travel|"}),
-            "attitude_error": ((*dims, "sample"), error, {"units": "degree", "long_name": "max |yaw|"}),
-            "failed": (dims, failed, {"units": "1", "long_name": "samples flagged by the engine"})}
+    data = {"shifting_range": ((*dims, "sample"), travel, {"units": "percent of R", "long_name": "max |travel|",
+                                                          "physical_bound": travel_bound}),
+            "attitude_error": ((*dims, "sample"), error, {"units": "degree", "long_name": "max |yaw|",
+                                                         "physical_bound": 180.0}),
+            "failed_sample": ((*dims, "sample"), failed,
+                              {"long_name": "flagged by the engine (NaN maxima; counted as exceeding every value)"}),
+            "failed": (dims, failed.sum(axis=-1), {"units": "1", "long_name": "samples flagged by the engine"})}
     for name in ("shifting_range", "attitude_error"):
-        rows = [[finite_statistics(cell) for cell in point] for point in data[name][1]]
-        three = np.array([[cell["three_sigma"] for cell in point] for point in rows])
-        low = np.array([[cell["three_sigma_ci_low"] for cell in point] for point in rows])
-        high = np.array([[cell["three_sigma_ci_high"] for cell in point] for point in rows])
-        units = data[name][2]["units"]
-        data[f"{name}_3sigma"] = (dims, three, {"units": units, "long_name": f"mean + 3 std of {name}"})
-        data[f"{name}_3sigma_ci"] = ((*dims, "bound"), np.stack([low, high], axis=-1),
+        rows = [[sample_statistics(cell, flags) for cell, flags in zip(point, point_failed)]
+                for point, point_failed in zip(data[name][1], failed)]
+
+        def table(statistic: str) -> np.ndarray:
+            return np.array([[cell[statistic] for cell in point] for point in rows])
+
+        attrs = data[name][2]
+        units, bound = attrs["units"], attrs["physical_bound"]
+        three = table("three_sigma")
+        data[f"{name}_3sigma"] = (dims, three, {"units": units, "long_name": f"mean + 3 std of {name} over all "
+                                                "samples (the paper's 3σ value; +inf if a sample failed)"})
+        data[f"{name}_3sigma_ci"] = ((*dims, "bound"), np.stack([table("three_sigma_ci_low"),
+                                                                  table("three_sigma_ci_high")], axis=-1),
                                      {"units": units, "long_name": "95 % bootstrap CI of the 3σ value"})
+        data[f"{name}_3sigma_exceeds_bound"] = (dims, three > bound,
+                                                {"long_name": f"3σ value beyond the physical bound {bound:g} {units}"})
+        data[f"{name}_max"] = (dims, np.max(np.where(failed, np.inf, data[name][1]), axis=-1),
+                               {"units": units, "long_name": f"largest {name} of all samples (+inf if one failed)"})
+        data[f"{name}_quantile_99"] = (dims, table("quantile_99"),
+                                       {"units": units, "long_name": "empirical 99 % quantile (order statistic)"})
+        data[f"{name}_tolerance_99_95"] = (dims, table("tolerance_99_95"),
+                                           {"units": units, "long_name": "99 % of runs below with 95 % confidence "
+                                                                         "(Wilks; NaN below 299 samples)"})
     return xr.Dataset(data, coords={parameter: np.asarray(values, dtype=float),
                                     "altitude": ("altitude", np.array(altitudes), {"units": "km"}),
                                     "sample": np.arange(samples), "bound": ["low", "high"]},
@@ -94,8 +121,18 @@ def plot(data: xr.Dataset, parameter: str, label, title: str, path: Path) -> Non
             point = data.sel({parameter: value})
             y = point[f"{name}_3sigma"].values
             bounds = point[f"{name}_3sigma_ci"].values
-            panel.errorbar(point.altitude.values, y, yerr=[y - bounds[:, 0], bounds[:, 1] - y], marker="o",
-                           capsize=3, label=label(value))
+            shown = np.isfinite(y)  # +inf: a failed sample, annotated instead of dropped
+            line = panel.errorbar(point.altitude.values[shown], y[shown],
+                                  yerr=[y[shown] - bounds[shown, 0], bounds[shown, 1] - y[shown]], marker="o",
+                                  capsize=3, label=label(value))
+            for x, count in zip(point.altitude.values, point["failed"].values):
+                if count:
+                    panel.annotate(f"{int(count)} failed: 3σ undefined", (x, np.nanmax(np.where(shown, y, np.nan),
+                                                                                       initial=0.0)),
+                                   fontsize=7, color=line[0].get_color(), ha="center")
+        bound = data[name].attrs["physical_bound"]
+        if bool(data[f"{name}_3sigma_exceeds_bound"].any()):
+            panel.axhline(bound, color="red", lw=0.8, ls="--", label=f"physical bound {bound:g} (3σ beyond it)")
         panel.set(xlabel="altitude (km)", ylabel=ylabel)
         panel.grid(alpha=0.3)
         panel.legend()
