@@ -63,6 +63,7 @@ def _install(args: argparse.Namespace) -> int:
     import os
     import shutil
 
+    from shiftmass.cli.paths import check_writable_folder
     from shiftmass.datadir import dataset_dir
     from shiftmass.models.environment.hwm14_files import KNOWN_FILES, missing_files, verify_file
 
@@ -82,6 +83,7 @@ def _install(args: argparse.Namespace) -> int:
         verify_file(source / known.name, known)  # HWM14ChecksumError (a ValueError) → exit code 2
 
     target = dataset_dir(args.dataset)
+    check_writable_folder(target, "data folder (SHIFTMASS_DATA_DIR or the user cache)")
     target.mkdir(parents=True, exist_ok=True)
     for known in KNOWN_FILES:
         origin, destination = source / known.name, target / known.name

@@ -46,8 +46,13 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     try:
         return int(args.handler(args) or 0)
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"shiftmass {args.command}: error: {exc}", file=sys.stderr)
+    except (ValueError, OSError, MemoryError) as exc:
+        from shiftmass.cli.errors import describe
+
+        message = describe(exc)
+        if message is None:
+            raise
+        print(f"shiftmass {args.command}: error: {message}", file=sys.stderr)
         return EXIT_USAGE
 
 

@@ -76,8 +76,20 @@ def _handle(args: argparse.Namespace) -> int:
     from shiftmass.simulation.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    out = args.out if args.out is not None else DEFAULT_ROOT / scenario.name
+    out = output_folder(args, scenario.name)
     return run_resumable("run", out, args, lambda: run_campaign(scenario, out, **campaign_options(args)))
+
+
+def output_folder(args: argparse.Namespace, name: str) -> Path:
+    """``--out``, or ``campaigns/<name>`` (never outside ``campaigns/``); checked writable before any work."""
+    from shiftmass.cli.paths import check_writable_folder, output_under
+
+    if args.out is not None:
+        check_writable_folder(args.out, "--out")
+        return args.out
+    out = output_under(DEFAULT_ROOT, name)
+    check_writable_folder(out, "the default output folder (give --out to choose another)")
+    return out
 
 
 def run_resumable(command: str, out: Path, args: argparse.Namespace, work) -> int:

@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import argparse
 
-from shiftmass.cli.run import DEFAULT_ROOT, add_campaign_arguments, campaign_options, run_resumable
+from shiftmass.cli.run import add_campaign_arguments, campaign_options, output_folder, run_resumable
 
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser("sweep", help="run or resume a grid of design points (common random numbers)")
-    add_campaign_arguments(parser, f"{DEFAULT_ROOT}/<scenario name>-sweep")
+    add_campaign_arguments(parser, "campaigns/<scenario name>-sweep")
     parser.add_argument("--set", dest="settings", action="append", required=True, metavar="KEY=V1,V2,...",
                         help="a scenario key and its values, e.g. controller.bandwidth_factor=1,2,4 (repeatable)")
     parser.set_defaults(handler=_handle)
@@ -39,5 +39,5 @@ def _handle(args: argparse.Namespace) -> int:
 
     grid = parse_grid(args.settings)
     scenario = load_scenario(args.scenario)
-    out = args.out if args.out is not None else DEFAULT_ROOT / f"{scenario.name}-sweep"
+    out = output_folder(args, f"{scenario.name}-sweep")
     return run_resumable("sweep", out, args, lambda: run_sweep(scenario, grid, out, **campaign_options(args)))

@@ -25,6 +25,38 @@ EXECUTORS = ("serial", "processes", "dask")
 DASK_TASK_RETRIES = 2  # re-runs of a task that raised (worker deaths are re-scheduled by Dask itself)
 IN_FLIGHT_PER_WORKER = 2
 ORPHAN_CHECK_PERIOD = 0.5  # s between checks by a local worker that the process that started it is alive
+SCHEDULER_TIMEOUT = 10.0  # s to connect to an existing Dask scheduler before giving up
+
+
+class SchedulerUnreachable(ValueError):
+    """The Dask scheduler given by address cannot be reached (the message names the address)."""
+
+
+def check_scheduler_reachable(address: str, timeout: float = SCHEDULER_TIMEOUT) -> None:
+    """Open (and close) a TCP connection to a ``tcp://host:port`` / ``tls://host:port`` / ``host:port``
+    scheduler address: a refused or timed-out connection raises :class:`SchedulerUnreachable` at once,
+    before anything is written or started. Other protocols are left to Dask."""
+    import socket
+    from urllib.parse import urlsplit
+
+    protocol, _, rest = address.rpartition("://")
+    if protocol not in ("", "tcp", "tls"):
+        return
+    try:
+        parts = urlsplit(f"//{rest}")
+        host, port = parts.hostname, parts.port
+    except ValueError:
+        host = port = None
+    if not host or port is None:
+        raise SchedulerUnreachable(f"--scheduler {address!r}: expected an address like tcp://HOST:PORT "
+                                   "(e.g. tcp://127.0.0.1:8786)")
+    try:
+        socket.create_connection((host, port), timeout=timeout).close()
+    except OSError as exc:
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        raise SchedulerUnreachable(f"cannot reach the Dask scheduler at {address} ({reason}, waited at most "
+                                   f"{timeout:g} s); start it (`dask scheduler`), check the address, or use "
+                                   "--executor processes") from None
 
 
 def available_cores() -> int:
@@ -148,7 +180,13 @@ class DaskExecutor(SerialExecutor):
         logging.getLogger("distributed").setLevel(level)
         self._cluster = None
         if scheduler:
-            self._client = Client(scheduler)
+            check_scheduler_reachable(scheduler)
+            try:
+                self._client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+            except (OSError, TimeoutError) as exc:
+                raise SchedulerUnreachable(f"cannot connect to the Dask scheduler at {scheduler} within "
+                                           f"{SCHEDULER_TIMEOUT:g} s ({exc}); start it (`dask scheduler`), check "
+                                           "the address, or use --executor processes") from None
             self.local_files = False  # the workers may run on other machines
         else:
             self._cluster = LocalCluster(n_workers=_worker_count(workers), threads_per_worker=1, processes=True,
@@ -209,6 +247,8 @@ def make_executor(kind: str = "processes", workers: int | None = None, scheduler
     if kind == "dask" and importlib.util.find_spec("distributed") is None:
         raise ValueError("--executor dask needs dask[distributed] (pip install 'shiftmass[distributed]')")
     if check_only:
+        if scheduler:
+            check_scheduler_reachable(scheduler)
         return None
     if kind == "serial":
         return SerialExecutor()

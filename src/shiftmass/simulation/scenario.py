@@ -113,12 +113,36 @@ CROSS_KEY_RULES: tuple[str, ...] = (
 def load_scenario(path) -> Scenario:
     """Read and validate a TOML scenario file (raises ScenarioError, or FileNotFoundError)."""
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
+    text = read_scenario_text(path)
     try:
         mapping = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError([Issue("<file>", f"not valid TOML ({exc})", has_value=False)], str(path)) from None
     return parse_scenario(mapping, source=str(path))
+
+
+def read_scenario_text(path: Path) -> str:
+    """The text of a scenario file (a leading UTF-8 byte-order mark is dropped); a missing file, a folder,
+    an unreadable or a binary file raise an error naming the path and what to do."""
+    if path.is_dir():
+        raise ScenarioError([Issue("<file>", "is a directory; give a scenario file (TOML), e.g. "
+                                   "examples/quick_sphere.toml", has_value=False)], str(path))
+    if not path.exists():
+        raise FileNotFoundError(f"scenario file {path} does not exist; give the path of a TOML scenario "
+                                "(see examples/ and docs/scenario.md)")
+    data = path.read_bytes()  # PermissionError and the like name the path (shown by the CLI)
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError([Issue("<file>", f"not a UTF-8 text file (byte 0x{data[exc.start]:02x} at offset "
+                                   f"{exc.start}); a scenario is a TOML text file", has_value=False)],
+                            str(path)) from None
+    if "\x00" in text:
+        raise ScenarioError([Issue("<file>", f"holds a NUL character (offset {text.index(chr(0))}): a binary "
+                                   "file, not a TOML scenario", has_value=False)], str(path))
+    return text
 
 
 def parse_scenario(mapping: Mapping, source: str = "<string>") -> Scenario:

@@ -30,6 +30,7 @@ from shiftmass.simulation.scenario_values import (
     Integer,
     Interval,
     Invalid,
+    Name,
     Issue,
     Number,
     Text,
@@ -128,9 +129,16 @@ def _controller_bandwidth(table):
     return {"quaternion_feedback": 2.0, "pid_yaw": 4.0}.get(table.get("kind"))
 
 
+MAX_SAMPLES = 10**12
+"""Upper bound of campaign.samples (the resource estimate refuses what does not fit the machine)."""
+MAX_BATCH_SIZE = 10**6
+MAX_DURATION_ORBITS = 1.0e5
+"""Upper bounds of the simulated time (about 20 years at 150 km); steps per sample are limited separately."""
+MAX_DURATION_S = 1.0e9
+
 SCHEMA: tuple[Section, ...] = (
     Section("scenario", "Identification of the scenario.", (
-        Key("name", Text(), "Short name, used in campaign directories and reports."),
+        Key("name", Name(), "Short name, used in campaign directories and reports (a safe file name)."),
         Key("description", Text(empty=True), "Free text.", default=""),
     ), required=True),
     Section("host", "The host body (everything but the shifting masses). B0 has its origin at the host CoM.", (
@@ -173,9 +181,10 @@ SCHEMA: tuple[Section, ...] = (
             "(default: June solstice 2024, as the paper's figures).", "", "2024-06-21T00:00:00"),
         Key("argument_of_latitude_deg", Number(-360.0, 360.0), "Argument of latitude at the epoch "
             "(0 = ascending node).", "deg", 0.0),
-        Key("duration_orbits", POSITIVE, "Simulated time in nodal periods (the paper's runs: 4 orbits).", "",
-            4.0),
-        Key("duration_s", POSITIVE, "Simulated time in seconds (instead of duration_orbits).", "s", UNSET),
+        Key("duration_orbits", Number(0.0, MAX_DURATION_ORBITS, low_open=True), "Simulated time in nodal "
+            "periods (the paper's runs: 4 orbits).", "", 4.0),
+        Key("duration_s", Number(0.0, MAX_DURATION_S, low_open=True), "Simulated time in seconds (instead of "
+            "duration_orbits).", "s", UNSET),
     ), required=True, groups=(OneOf(("duration_orbits", "duration_s"), required=False),)),
     Section("environment", "Truth environment along the orbit, evaluated on a track and interpolated.", (
         Key("atmosphere", Choice(tuple(ATMOSPHERE_MODELS)), "Atmosphere model.", "", "nrlmsise00"),
@@ -257,9 +266,11 @@ SCHEMA: tuple[Section, ...] = (
         Key("interval_s", POSITIVE, "Output interval; a multiple of integrator.dt_s.", "s", 60.0),
     )),
     Section("campaign", "Monte Carlo campaign.", (
-        Key("samples", Integer(1), "Number of samples (paper: 100 per design point).", "", 100),
+        Key("samples", Integer(1, MAX_SAMPLES), "Number of samples (paper: 100 per design point). Whether a "
+            "campaign fits this machine is estimated before it starts (`shiftmass check`).", "", 100),
         Key("seed", Integer(0), "Root seed; sample i uses SeedSequence(seed, spawn_key=(i,)).", "", 0),
-        Key("batch_size", Integer(1), "Samples per stored batch.", "", 50),
+        Key("batch_size", Integer(1, MAX_BATCH_SIZE), "Samples per stored batch (held in memory together).", "",
+            50),
         Key("format", Choice(("netcdf", "zarr")), "Result storage format.", "", "netcdf"),
     )),
     Section("dispersions", "Per-sample dispersions. Each quantity is a fixed number or a distribution table "
@@ -352,8 +363,9 @@ class _Reader:
             try:
                 resolved[key.name] = key.kind.check(raw[key.name])
             except Invalid as exc:
-                value = exc.value if exc.has_value or exc.suffix else raw[key.name]
-                self.add(full + exc.suffix, exc.reason, value, exc.has_value or not exc.suffix)
+                for problem in exc.problems:
+                    value = problem.value if problem.has_value or problem.suffix else raw[key.name]
+                    self.add(full + problem.suffix, problem.reason, value, problem.has_value or not problem.suffix)
                 self.failed.add(full)
             return
         group = section.group_of(key.name)

@@ -74,6 +74,14 @@ class Invalid(Exception):
         self.suffix = suffix
         self.value = value
         self.has_value = has_value
+        self.problems: tuple[Invalid, ...] = (self,)
+
+    @classmethod
+    def every(cls, problems: list[Invalid]) -> Invalid:
+        """One exception reporting all ``problems`` of a table together (``problems`` non-empty)."""
+        combined = cls(problems[0].reason, problems[0].suffix, problems[0].value, problems[0].has_value)
+        combined.problems = tuple(problems)
+        return combined
 
 
 def _number_text(x: float) -> str:
@@ -112,7 +120,7 @@ class Number:
 
     def check(self, value) -> float:
         if not _is_number(value):
-            raise Invalid(f"expected a number in {self.allowed()}")
+            raise Invalid("expected a finite number" if self == Number() else f"expected a number in {self.allowed()}")
         x = float(value)
         if not math.isfinite(x):
             raise Invalid(f"must be finite; allowed {self.allowed()}")
@@ -137,7 +145,7 @@ class Integer:
         return "integer"
 
     def allowed(self) -> str:
-        return f"integer ≥ {self.low}" if self.high == 2**63 - 1 else f"integer in [{self.low}, {self.high}]"
+        return f"integer in [{self.low}, {self.high}]"
 
     def check(self, value) -> int:
         if not isinstance(value, int) or isinstance(value, bool):
@@ -165,6 +173,30 @@ class Text:
             raise Invalid(f"expected a {self.allowed()}")
         if not self.empty and not value.strip():
             raise Invalid("must not be empty")
+        return value
+
+
+@dataclass(frozen=True)
+class Name:
+    """A name that is safe as a file name on every system: letters, digits, ``.``, ``_`` and ``-``, starting
+    with a letter or digit, at most ``longest`` characters (campaign directories are named after it)."""
+
+    longest: int = 100
+
+    @property
+    def type_name(self) -> str:
+        return "string"
+
+    def allowed(self) -> str:
+        return f"1–{self.longest} characters A–Z a–z 0–9 . _ -, starting with a letter or digit"
+
+    def check(self, value) -> str:
+        import re
+
+        if not isinstance(value, str):
+            raise Invalid(f"expected a name: {self.allowed()}")
+        if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", value) or len(value) > self.longest:
+            raise Invalid(f"not a safe file name (it names the campaign directory); allowed {self.allowed()}")
         return value
 
 
@@ -365,14 +397,20 @@ class Distribution:
         parameters = {name: Number() for name in names}
         if kind == "uniform":
             parameters = {name: self.support for name in names}
-        resolved = check_table({k: v for k, v in value.items() if k != "distribution"}, parameters, names)
+        resolved, problems = table_problems({k: v for k, v in value.items() if k != "distribution"}, parameters,
+                                            names)
         if kind == "normal":
-            if resolved["std"] <= 0.0:
-                raise Invalid("must be > 0 (use a plain number for a fixed value)", ".std", value["std"], True)
-            if not self.support.contains(resolved["mean"]):
-                raise Invalid(f"the mean must lie in {self.support.allowed()}", ".mean", value["mean"], True)
-        elif not resolved["low"] < resolved["high"]:
-            raise Invalid("need low < high (use a plain number for a fixed value)", ".high", value["high"], True)
+            if "std" in resolved and resolved["std"] <= 0.0:
+                problems.append(Invalid("must be > 0 (use a plain number for a fixed value)", ".std", value["std"],
+                                        True))
+            if "mean" in resolved and not self.support.contains(resolved["mean"]):
+                problems.append(Invalid(f"the mean must lie in {self.support.allowed()}", ".mean", value["mean"],
+                                        True))
+        elif {"low", "high"} <= resolved.keys() and not resolved["low"] < resolved["high"]:
+            problems.append(Invalid("need low < high (use a plain number for a fixed value)", ".high",
+                                    value["high"], True))
+        if problems:
+            raise Invalid.every(problems)
         return {"distribution": kind, **resolved}
 
 
@@ -396,19 +434,24 @@ class DensityEstimate:
 
 
 def check_table(table: dict, kinds: Mapping[str, Number], required=()) -> dict:
-    """Check a small inline table of numbers: unknown keys, missing keys, each value (raises Invalid)."""
-    for name in table:
-        if name not in kinds:
-            raise Invalid(f"unknown key{suggestion(name, list(kinds))}; allowed {list(kinds)}", f".{name}",
-                          table[name], True)
-    for name in required:
-        if name not in table:
-            raise Invalid("missing (required)", f".{name}")
+    """Check a small inline table of numbers: unknown keys, missing keys, each value; every problem of the
+    table is reported together (raises Invalid carrying them all)."""
+    resolved, problems = table_problems(table, kinds, required)
+    if problems:
+        raise Invalid.every(problems)
+    return resolved
+
+
+def table_problems(table: dict, kinds: Mapping[str, Number], required=()) -> tuple[dict, list[Invalid]]:
+    """The values of an inline table that are valid, and the problems of the others (see check_table)."""
+    problems = [Invalid(f"unknown key{suggestion(name, list(kinds))}; allowed {list(kinds)}", f".{name}",
+                        table[name], True) for name in table if name not in kinds]
+    problems += [Invalid("missing (required)", f".{name}") for name in required if name not in table]
     resolved = {}
     for name, kind in kinds.items():
         if name in table:
             try:
                 resolved[name] = kind.check(table[name])
             except Invalid as exc:
-                raise Invalid(exc.reason, f".{name}", table[name], True) from None
-    return resolved
+                problems.append(Invalid(exc.reason, f".{name}", table[name], True))
+    return resolved, problems

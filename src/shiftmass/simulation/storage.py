@@ -329,15 +329,34 @@ def _atomic_write(path: Path, write) -> None:
     """Call ``write(temporary_path)`` (a new file beside ``path``), fsync it, rename it to ``path`` and fsync
     the folder."""
     temporary = path.parent / f"{path.name}.{secrets.token_hex(6)}{TEMP_SUFFIX}"
-    os.close(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # mode as umask allows
+    try:
+        os.close(os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))  # mode as umask allows
+    except OSError as exc:
+        raise _named(exc, path) from None
     try:
         write(temporary)
         _fsync(temporary)
         os.replace(temporary, path)
-    except BaseException:
+    except BaseException as exc:
         Path(temporary).unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            raise _named(exc, path) from None
         raise
     _fsync(path.parent)
+
+
+def _named(exc: OSError, path: Path) -> OSError:
+    """``exc`` as an OSError naming ``path`` (libraries such as h5py report the error number but no file, or
+    name the temporary file), with the system's short description of the error."""
+    code = exc.errno
+    if code is None:
+        import re
+
+        found = re.search(r"errno\s*=\s*(\d+)", str(exc))
+        code = int(found.group(1)) if found else None
+    if code is None:
+        return OSError(f"cannot write {path}: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}")
+    return OSError(code, os.strerror(code), str(path))
 
 
 def _atomic_write_folder(path: Path, write) -> None:
@@ -356,8 +375,10 @@ def _atomic_write_folder(path: Path, write) -> None:
         os.replace(temporary, path)
         if previous is not None:
             shutil.rmtree(previous, ignore_errors=True)
-    except BaseException:
+    except BaseException as exc:
         shutil.rmtree(temporary, ignore_errors=True)
+        if isinstance(exc, OSError):
+            raise _named(exc, path) from None
         raise
     _fsync(path.parent)
 
