@@ -300,7 +300,9 @@ def test_gain_schedule_switches_with_hysteresis(track, lqr):
 
 
 def test_allocation_masses_perpendicular_to_the_estimated_force_magnetorquers_the_rest(track, lqr, plant):
-    """Unsaturated: F̂ × ΔS / M_tot (Eq. 45) + m × B_B = τ − (τ_rest · B̂) B̂, with ΔS ⟂ F̂ (Eq. 46)."""
+    """Unsaturated: the magnetorquers' share of the request along F̂ is its part ⟂ B_B, c = P⊥B (τ∥F̂); the
+    masses' torque F̂ × ΔS / M_tot (Eq. 45, ΔS ⟂ F̂: the smallest travels) is the rest's part ⟂ F̂, and the
+    magnetorquers' m × B_B all they can deliver of what the masses leave, P⊥B (τ − τ_masses)."""
     controller = lqr[0]
     p = controller.parameters()
     state = np.array([ON_STATION])
@@ -318,10 +320,17 @@ def test_allocation_masses_perpendicular_to_the_estimated_force_magnetorquers_th
     assert abs(moment @ force) < 1e-9 * np.linalg.norm(moment) * np.linalg.norm(force)
     masses = np.cross(force, moment) / plant.system.total_mass
     b_body = _body(y[:4], nav[6:9])
-    rest = tau - masses
-    np.testing.assert_allclose(masses, tau - (tau @ force) / (force @ force) * force, rtol=1e-9, atol=1e-20)
-    np.testing.assert_allclose(masses + np.cross(command[3:], b_body),
-                               tau - (rest @ b_body) / (b_body @ b_body) * b_body, rtol=1e-9, atol=1e-20)
+    magnetic = np.cross(command[3:], b_body)
+
+    def across(vector, direction):
+        return vector - (vector @ direction) / (direction @ direction) * direction
+
+    share = across((tau @ force) / (force @ force) * force, b_body)
+    np.testing.assert_allclose(masses, across(tau - share, force), rtol=1e-9, atol=1e-20)
+    np.testing.assert_allclose(magnetic, across(tau - masses, b_body), rtol=1e-9, atol=1e-20)
+    # better than the masses taking P⊥F̂ τ alone: the total misses less of the request
+    old_miss = np.linalg.norm(tau - across(tau, force) - across(tau - across(tau, force), b_body))
+    assert np.linalg.norm(tau - masses - magnetic) <= old_miss
 
 
 def test_closed_loop_detumbles_holds_the_orbit_frame_with_a_mass_bias(orbit, track, plant, lqr):

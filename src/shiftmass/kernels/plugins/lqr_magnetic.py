@@ -1,6 +1,8 @@
 """Controller: gain-scheduled LQR on the attitude and rate errors relative to the orbit frame, allocated to
 shifting masses (the torque perpendicular to the estimated aerodynamic force, Eqs. 45–46) and magnetorquers
 (the rest, through the analogous law m = B × τ / |B|²) — the paper's 3U CubeSat ("Practical implementation").
+Steering and hand-over: ``kernels/steering.py`` (bounded least squares of the ⟂ F̂ torque error; the
+magnetorquers take the share along F̂ that they can deliver, and what the masses leave).
 
 State feedback ``τ = −K x`` with ``x = [2 q_v, ω_e]``: q_v the vector part of q_OB (scalar part ≥ 0, the
 shortest rotation; 2 q_v → the small rotation angles in rad) and the rate error ``ω_e = ω̄ − R_BI ω_O``
@@ -23,11 +25,12 @@ projected area of the box for that flow, ``F̂ = −½ ρ̂ Ĉ_D A_p(f) |v|² f`
 ``A_p = Σ_a A_a |f_a|`` (A_a: area of the faces normal to body axis a). Magnetometer: B_B = R_BI B (nav).
 
 Parameters ``p = (k_detumble (3, 6), k_nominal (3, 6), rate_on, rate_off, sin_half_angle_on, drag_scale,
-face_areas (3,), total_mass, allocation (N, 3), influence (3, N), s_min, s_max, max_dipole, inertia_inv
-(3, 3), masses (N,), home (N, 3), axis (N, 3), r_ib, r_ob, q_ob)``: rates in rad/s; sin_half_angle_on =
-sin(angle_on/2); drag_scale = ½ ρ̂ Ĉ_D (kg/m³); allocation the pseudo-inverse of influence = [m_n u_n]
-(kg); max_dipole the per-rod limit (A·m²); inertia_inv = I_c⁻¹ with the masses at home; the masses (kg),
-homes (m) and unit axes in B0; the last three are scratch. Command ``[s_ref (N, m), m (3, A·m²)]``.
+face_areas (3,), total_mass, travel (N,), influence (3, N), s_min, s_max, max_dipole, inertia_inv
+(3, 3), masses (N,), home (N, 3), axis (N, 3), r_ib, r_ob, q_ob, scratch (5, 3))``: rates in rad/s;
+sin_half_angle_on = sin(angle_on/2); drag_scale = ½ ρ̂ Ĉ_D (kg/m³); influence = [m_n u_n] (kg); max_dipole
+the per-rod limit (A·m²); inertia_inv = I_c⁻¹ with the masses at home; the masses (kg), homes (m) and unit
+axes in B0; travel, r_ib, r_ob, q_ob and scratch are scratch (scratch[4] stays zero). Command
+``[s_ref (N, m), m (3, A·m²)]``.
 """
 
 from __future__ import annotations
@@ -38,6 +41,7 @@ from numba import njit
 
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
+from shiftmass.kernels.steering import COMPLEMENT_PLANE, SHARE_FLOOR, steer
 
 DETUMBLING, ON_STATION = 0.0, 1.0
 """Values of the schedule state ``state[0]``."""
@@ -75,11 +79,11 @@ def _internal_rate(y, p):
 
 @njit(cache=True, error_model="numpy")
 def step(t, y, nav, p, state, command):
-    """One update: errors, schedule, τ = −K x, mass travels (Eq. 46), magnetorquer dipole."""
+    """One update: errors, schedule, τ = −K x, mass travels (Eqs. 45–46 generalised), magnetorquer dipole."""
     k_detumble, k_nominal, rate_on, rate_off, sin_half_angle_on, drag_scale, face_areas, total_mass = (
         p[0], p[1], p[2], p[3], p[4], p[5], p[6], p[7])
-    allocation, influence, s_min, s_max, max_dipole, r_ib, r_ob, q_ob = (
-        p[8], p[9], p[10], p[11], p[12], p[17], p[18], p[19])
+    travel, influence, s_min, s_max, max_dipole, r_ib, r_ob, q_ob, scratch = (
+        p[8], p[9], p[10], p[11], p[12], p[17], p[18], p[19], p[20])
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     ox, oy, oz = attitude_in_orbit_frame(y, nav, r_ib, r_ob)  # orbit-frame rate h/|r|², ECI
@@ -105,23 +109,19 @@ def step(t, y, nav, p, state, command):
     fx, fy, fz = quat_rotate_xyz(conj, vx / vn, vy / vn, vz / vn)
     drag = drag_scale * v2 * (face_areas[0] * abs(fx) + face_areas[1] * abs(fy) + face_areas[2] * abs(fz))
     fx, fy, fz = -drag * fx, -drag * fy, -drag * fz
-    # Eq. (46): first-moment change ΔS whose torque F̂ × ΔS / M_tot (Eq. 45) is the part of τ ⟂ F̂
-    scale = total_mass / (fx * fx + fy * fy + fz * fz)
-    sx, sy, sz = scale * (ty * fz - tz * fy), scale * (tz * fx - tx * fz), scale * (tx * fy - ty * fx)
-    dx = dy = dz = 0.0  # ΔS of the clipped travels
-    for n in range(n_masses):
-        travel = allocation[n, 0] * sx + allocation[n, 1] * sy + allocation[n, 2] * sz
-        travel = min(max(travel, s_min[n]), s_max[n])
-        command[n] = travel
-        dx += influence[0, n] * travel
-        dy += influence[1, n] * travel
-        dz += influence[2, n] * travel
-    # the magnetorquers take the rest: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit
-    inv_mass = 1.0 / total_mass
-    rx = tx - inv_mass * (fy * dz - fz * dy)
-    ry = ty - inv_mass * (fz * dx - fx * dz)
-    rz = tz - inv_mass * (fx * dy - fy * dx)
+    # Eqs. (45)–(46) generalised (kernels/steering.py): travels minimising the ⟂ F̂ torque error within
+    # the limits; the magnetorquers (torques ⟂ B) take the share that makes the rest achievable by the
+    # masses and everything the masses leave
+    tau, force, field, rest, zero = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    tau[0], tau[1], tau[2] = tx, ty, tz
+    force[0], force[1], force[2] = fx, fy, fz
     bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])
+    field[0], field[1], field[2] = bx, by, bz
+    steer(tau, force, total_mass, influence, zero, s_min, s_max, COMPLEMENT_PLANE, field, SHARE_FLOOR, travel, rest)
+    for n in range(n_masses):
+        command[n] = travel[n]
+    # the magnetorquers: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit
+    rx, ry, rz = rest[0], rest[1], rest[2]
     b2 = bx * bx + by * by + bz * bz
     mx, my, mz = (by * rz - bz * ry) / b2, (bz * rx - bx * rz) / b2, (bx * ry - by * rx) / b2
     largest = max(abs(mx), abs(my), abs(mz))

@@ -6,10 +6,14 @@ The controller sees the plant state (perfect attitude determination) and the nav
 paper's: flow along the inertial velocity, a mean density and the nominal C_D, folded into
 ``drag_scale = ½ ρ̂ Ĉ_D A_ref`` so that ``F̂_I = −drag_scale |v| v``.
 
-Parameters ``p = (inertia, kp, kd, centre, drag_scale, total_mass, allocation, home_moment, s_min, s_max,
-roll_limit, r_ib, r_ob, q_err)``: ``allocation`` (N, 3) maps a desired first moment of mass change to
-travels (pseudo-inverse of [m_n u_n]); ``home_moment`` = Σ m_n home_n; ``roll_limit`` the ideal roll
-actuator's torque limit (0 disables it); the last three are scratch. Command ``[s_ref (N), τ_act (3)]``.
+Steering (``kernels/steering.py``): the travels minimise the error of the torque perpendicular to F̂
+within the travel limits (bounded least squares); the ideal roll actuator takes everything about roll the
+masses do not deliver, including the roll torque they create themselves.
+
+Parameters ``p = (inertia, kp, kd, centre, drag_scale, total_mass, influence, home_moment, s_min, s_max,
+roll_limit, r_ib, r_ob, q_err, scratch)``: ``influence`` (3, N) = [m_n u_n] (kg); ``home_moment`` =
+Σ m_n home_n; ``roll_limit`` the ideal roll actuator's torque limit (0 disables it); ``r_ib``, ``r_ob``,
+``q_err`` and ``scratch`` (5, max(N, 3)) are scratch. Command ``[s_ref (N), τ_act (3)]``.
 """
 
 from __future__ import annotations
@@ -20,14 +24,15 @@ from numba import njit
 
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
+from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, SHARE_FLOOR, steer
 
 
 @njit(cache=True, error_model="numpy")
 def step(t, y, nav, p, state, command):
-    """One controller update: requested torque (Eq. 43), roll share, mass travels (Eq. 46)."""
+    """One controller update: requested torque (Eq. 43), mass travels (Eqs. 45–46 generalised), roll."""
     inertia, kp, kd, centre, drag_scale, total_mass = p[0], p[1], p[2], p[3], p[4], p[5]
-    allocation, home_moment, s_min, s_max, roll_limit, r_ib, r_ob, q_err = (
-        p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13])
+    influence, home_moment, s_min, s_max, roll_limit, r_ib, r_ob, q_err, scratch = (
+        p[6], p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14])
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     w0, w1, w2 = y[4], y[5], y[6]
@@ -49,20 +54,19 @@ def step(t, y, nav, p, state, command):
     gx = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
     gy = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
     gz = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
-    tx = -(inertia[0, 0] * px + inertia[0, 1] * py + inertia[0, 2] * pz) + (w1 * gz - w2 * gy) - ax
-    ty = -(inertia[1, 0] * px + inertia[1, 1] * py + inertia[1, 2] * pz) + (w2 * gx - w0 * gz) - ay
-    tz = -(inertia[2, 0] * px + inertia[2, 1] * py + inertia[2, 2] * pz) + (w0 * gy - w1 * gx) - az
-    # the ideal roll actuator takes the roll component; the masses the rest
-    roll = min(max(tx, -roll_limit), roll_limit)
-    tx -= roll
-    # Eq. (46): first moment of mass that makes F̂/M_tot × S produce the torque perpendicular to F̂
-    scale = total_mass / (fx * fx + fy * fy + fz * fz)
-    sx = scale * (ty * fz - tz * fy) - home_moment[0]
-    sy = scale * (tz * fx - tx * fz) - home_moment[1]
-    sz = scale * (tx * fy - ty * fx) - home_moment[2]
+    tau, force, axis, rest, travel = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    tau[0] = -(inertia[0, 0] * px + inertia[0, 1] * py + inertia[0, 2] * pz) + (w1 * gz - w2 * gy) - ax
+    tau[1] = -(inertia[1, 0] * px + inertia[1, 1] * py + inertia[1, 2] * pz) + (w2 * gx - w0 * gz) - ay
+    tau[2] = -(inertia[2, 0] * px + inertia[2, 1] * py + inertia[2, 2] * pz) + (w0 * gy - w1 * gx) - az
+    force[0], force[1], force[2] = fx, fy, fz
+    axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
+    # Eqs. (45)–(46) generalised: travels minimising the ⟂ F̂ torque error within the limits; the roll
+    # actuator takes the roll share that makes the rest achievable plus what the masses leave (rest)
+    complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
+    steer(tau, force, total_mass, influence, home_moment, s_min, s_max, complement, axis, SHARE_FLOOR,
+          travel[:n_masses], rest)
     for n in range(n_masses):
-        travel = allocation[n, 0] * sx + allocation[n, 1] * sy + allocation[n, 2] * sz
-        command[n] = min(max(travel, s_min[n]), s_max[n])
-    command[n_masses] = roll
+        command[n] = travel[n]
+    command[n_masses] = min(max(rest[0], -roll_limit), roll_limit)
     command[n_masses + 1] = 0.0
     command[n_masses + 2] = 0.0

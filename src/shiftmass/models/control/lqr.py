@@ -161,10 +161,11 @@ class MagneticLqr:
         inertia_inv = np.linalg.inv(self.system.inertia_about_com(np.zeros(len(masses))))
         return (np.ascontiguousarray(self.k_detumble), np.ascontiguousarray(self.k_nominal), float(self.rate_on),
                 float(self.rate_off), math.sin(0.5 * self.angle_on), float(self.drag_scale), self.face_areas.copy(),
-                float(self.system.total_mass), np.ascontiguousarray(np.linalg.pinv(influence)), influence,
+                float(self.system.total_mass), np.zeros(len(masses)), influence,
                 np.array([mass.s_min for mass in masses], dtype=float),
                 np.array([mass.s_max for mass in masses], dtype=float), float(self.max_dipole),
-                np.ascontiguousarray(inertia_inv), m, home, axis, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4))
+                np.ascontiguousarray(inertia_inv), m, home, axis, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
+                np.zeros((5, 3)))
 
     def state(self) -> np.ndarray:
         """The schedule state: starts detumbling."""

@@ -54,14 +54,14 @@ class QuaternionFeedback:
         masses = self.system.masses
         home = np.zeros(len(masses))
         inertia = self.system.inertia_about_com(home)
-        influence = np.array([mass.mass * mass.axis for mass in masses]).T.reshape(3, len(masses))
-        allocation = np.ascontiguousarray(np.linalg.pinv(influence))
+        influence = np.ascontiguousarray(np.array([mass.mass * mass.axis for mass in masses]).T.reshape(3, len(masses)))
         home_moment = self.system.first_moment(home)
         s_min = np.array([mass.s_min for mass in masses], dtype=float)
         s_max = np.array([mass.s_max for mass in masses], dtype=float)
         return (np.ascontiguousarray(inertia), float(self.kp), float(self.kd), self.centre.copy(),
-                float(self.drag_scale), float(self.system.total_mass), allocation, home_moment, s_min, s_max,
-                float(self.roll_limit), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4))
+                float(self.drag_scale), float(self.system.total_mass), influence, home_moment, s_min, s_max,
+                float(self.roll_limit), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
+                np.zeros((5, max(len(masses), 3))))
 
     def state(self) -> np.ndarray:
         return np.zeros(0)
