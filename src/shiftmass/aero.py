@@ -16,7 +16,7 @@ from shiftmass.kernels import sentman
 from shiftmass.models.aero import gas
 from shiftmass.models.aero.validation import require_nonnegative, require_positive
 
-__all__ = ["sentman_sphere_cd", "sphere_cd"]
+__all__ = ["load_mesh", "mesh_force_torque", "sentman_sphere_cd", "sphere_cd"]
 
 
 def sentman_sphere_cd(speed_ratio, vr_over_vinf):
@@ -61,3 +61,67 @@ def sphere_cd(speed, temperature, number_densities, accommodation, wall_temperat
     interaction = gas.SurfaceInteraction(accommodation=accommodation, wall_temperature=wall_temperature,
                                          law=law, mixture=mixture)
     return gas.sphere_drag_coefficient(gas.flow_terms(speed, temperature, number_densities, interaction))
+
+
+def load_mesh(path, unit: str = "m", materials=None, watertight: bool = True, resolution: int | None = None):
+    """Read and check a spacecraft mesh (STL binary/ASCII or OBJ, via trimesh) in ``unit`` (m, mm, cm, km,
+    in, ft), converted to metres; returns a ``shiftmass.models.aero.mesh.MeshBody``.
+
+    ``materials``: side table ``{group: {"accommodation": a, "wall_temperature_k": T}}`` (groups: OBJ
+    ``o``/``g`` names, else ``body0``, ``body1``, ... the connected bodies; ``"*"`` = all others).
+    ``watertight=False`` admits open sheets. ``resolution``: shadow rasterisation pixels across the mesh
+    (default ``mesh.DEFAULT_RESOLUTION``). Raises FileNotFoundError or ``MeshError`` (a ValueError) whose
+    message names the file and the first bad facet.
+    """
+    from shiftmass.models.aero import mesh
+
+    return mesh.load_mesh(path, unit, materials, watertight,
+                          mesh.DEFAULT_RESOLUTION if resolution is None else int(resolution))
+
+
+def mesh_force_torque(mesh, flow_direction_body, speed_m_s, density_kg_m3, temperature_k, accommodation=0.9,
+                      point=(0.0, 0.0, 0.0), *, number_densities=None, wall_temperature=300.0,
+                      law: str = "koppenwallner", shadowing: bool | None = None):
+    """Sentman force (N) and torque about ``point`` (N m) on a mesh, body axes, with self-shadowing.
+
+    Parameters
+    ----------
+    mesh : a ``MeshBody`` from :func:`load_mesh`.
+    flow_direction_body : the direction the gas moves along, relative to the body, in body axes (the
+        opposite of the spacecraft's velocity relative to the air); normalised here.
+    speed_m_s, density_kg_m3, temperature_k : relative bulk speed (m/s), mass density (kg/m^3, sets the
+        dynamic pressure) and gas temperature (K).
+    accommodation : energy accommodation of facet groups without their own tag; ``wall_temperature`` (K)
+        likewise.
+    point : point (m, body axes) the torque is taken about.
+    number_densities : optional species number densities (m^-3, 9 values in the order of
+        ``shiftmass.environment.atmosphere``) giving the mixture's mass fractions; default pure atomic oxygen.
+    law : re-emission law ("koppenwallner" or "reflected_temperature").
+    shadowing : None (default) tests occlusion unless the mesh is convex; True/False force it.
+
+    Returns ``(force, torque)``, two arrays of shape (3,).
+    """
+    from shiftmass.models.aero.validation import require_vector
+
+    interaction = gas.SurfaceInteraction(accommodation=accommodation, wall_temperature=wall_temperature, law=law)
+    require_positive("speed_m_s", speed_m_s, "m/s")
+    require_nonnegative("density_kg_m3", density_kg_m3, "kg/m^3")
+    require_positive("temperature_k", temperature_k, "K")
+    direction = require_vector("flow_direction_body", flow_direction_body, "(unit vector)")
+    norm = float(np.linalg.norm(direction))
+    require_positive("|flow_direction_body|", norm, "(unit vector)")
+    point = require_vector("point", point, "m")
+    if number_densities is None:
+        densities = np.zeros(len(gas.SPECIES))
+        densities[list(gas.SPECIES).index("O")] = 1.0
+    else:
+        densities = np.asarray(number_densities, dtype=float)
+    terms = gas.flow_terms(float(speed_m_s), float(temperature_k), densities, interaction)
+    weights = np.atleast_1d(terms.weights).astype(float)
+    keep = weights > 0.0
+    gas_constants = gas.MOLAR_GAS_CONSTANT / gas.MOLAR_MASSES[keep]  # mass-weighted mixture terms
+    vr = mesh.vr_table(float(speed_m_s), gas_constants, float(accommodation), float(wall_temperature),
+                       interaction.law.code)
+    q = 0.5 * float(density_kg_m3) * float(speed_m_s) ** 2
+    return mesh.force_torque_groups(-direction / norm, q, np.atleast_1d(terms.speed_ratios)[keep], vr,
+                                    weights[keep], point, shadowing)
