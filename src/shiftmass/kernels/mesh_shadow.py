@@ -57,28 +57,19 @@ def plane_basis(ix, iy, iz):
 
 
 @njit(cache=True, inline="always")
-def _covers(vertices, faces, g, centre, e1x, e1y, e1z, e2x, e2y, e2z, ix, iy, iz, u, w, height):
+def _covers(faces, g, pu, pw, ph, u, w, height):
     """True when facet g's projection holds the plane point (u, w) at an upstream height above ``height``."""
-    us = np.empty(3)
-    ws = np.empty(3)
-    hs = np.empty(3)
-    for k in range(3):
-        v = faces[g, k]
-        x = vertices[v, 0] - centre[0]
-        y = vertices[v, 1] - centre[1]
-        z = vertices[v, 2] - centre[2]
-        us[k] = x * e1x + y * e1y + z * e1z
-        ws[k] = x * e2x + y * e2y + z * e2z
-        hs[k] = x * ix + y * iy + z * iz
-    det = (us[1] - us[0]) * (ws[2] - ws[0]) - (us[2] - us[0]) * (ws[1] - ws[0])
+    v0, v1, v2 = faces[g, 0], faces[g, 1], faces[g, 2]
+    u0, w0 = pu[v0], pw[v0]
+    det = (pu[v1] - u0) * (pw[v2] - w0) - (pu[v2] - u0) * (pw[v1] - w0)
     if det == 0.0:
         return False
-    b1 = ((u - us[0]) * (ws[2] - ws[0]) - (us[2] - us[0]) * (w - ws[0])) / det
-    b2 = ((us[1] - us[0]) * (w - ws[0]) - (u - us[0]) * (ws[1] - ws[0])) / det
+    b1 = ((u - u0) * (pw[v2] - w0) - (pu[v2] - u0) * (w - w0)) / det
+    b2 = ((pu[v1] - u0) * (w - w0) - (u - u0) * (pw[v1] - w0)) / det
     b0 = 1.0 - b1 - b2
     if b0 < 0.0 or b1 < 0.0 or b2 < 0.0:
         return False
-    return b0 * hs[0] + b1 * hs[1] + b2 * hs[2] > height
+    return b0 * ph[v0] + b1 * ph[v1] + b2 * ph[v2] > height
 
 
 @njit(cache=True)
@@ -90,13 +81,22 @@ def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occlu
     e1x, e1y, e1z, e2x, e2y, e2z = plane_basis(ix, iy, iz)
     n_px = resolution
     dx = 2.0 * radius / n_px
+    inv_dx = 1.0 / dx
     for k in range(n_px * n_px):
         zbuf[k] = -np.inf
         winner[k] = -1
+    n_vertices = vertices.shape[0]
+    pu = np.empty(n_vertices)
+    pw = np.empty(n_vertices)
+    ph = np.empty(n_vertices)
+    for v in range(n_vertices):
+        x = vertices[v, 0] - centre[0]
+        y = vertices[v, 1] - centre[1]
+        z = vertices[v, 2] - centre[2]
+        pu[v] = x * e1x + y * e1y + z * e1z
+        pw[v] = x * e2x + y * e2y + z * e2z
+        ph[v] = x * ix + y * iy + z * iz
     n_faces = faces.shape[0]
-    us = np.empty(3)
-    ws = np.empty(3)
-    hs = np.empty(3)
     for p in range(2):
         for f in range(n_faces):
             gamma = ix * normals[f, 0] + iy * normals[f, 1] + iz * normals[f, 2]
@@ -109,35 +109,36 @@ def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occlu
                 lit_centroid[f, 2] = centroids[f, 2]
                 if not gamma > 0.0:
                     continue
-            for k in range(3):
-                v = faces[f, k]
-                x = vertices[v, 0] - centre[0]
-                y = vertices[v, 1] - centre[1]
-                z = vertices[v, 2] - centre[2]
-                us[k] = x * e1x + y * e1y + z * e1z
-                ws[k] = x * e2x + y * e2y + z * e2z
-                hs[k] = x * ix + y * iy + z * iz
-            det = (us[1] - us[0]) * (ws[2] - ws[0]) - (us[2] - us[0]) * (ws[1] - ws[0])
-            a_lo = max(0, int(math.ceil((min(us[0], min(us[1], us[2])) + radius) / dx - 0.5)))
-            a_hi = min(n_px - 1, int(math.floor((max(us[0], max(us[1], us[2])) + radius) / dx - 0.5)))
-            b_lo = max(0, int(math.ceil((min(ws[0], min(ws[1], ws[2])) + radius) / dx - 0.5)))
-            b_hi = min(n_px - 1, int(math.floor((max(ws[0], max(ws[1], ws[2])) + radius) / dx - 0.5)))
+            v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
+            u0, u1, u2 = pu[v0], pu[v1], pu[v2]
+            w0, w1, w2 = pw[v0], pw[v1], pw[v2]
+            h0, h1, h2 = ph[v0], ph[v1], ph[v2]
+            det = (u1 - u0) * (w2 - w0) - (u2 - u0) * (w1 - w0)
             n_cover = 0
             n_visible = 0
             s1 = 0.0
             s2 = 0.0
             if det != 0.0:
                 inv = 1.0 / det
+                a_lo = max(0, int(math.ceil((min(u0, min(u1, u2)) + radius) * inv_dx - 0.5)))
+                a_hi = min(n_px - 1, int(math.floor((max(u0, max(u1, u2)) + radius) * inv_dx - 0.5)))
+                b_lo = max(0, int(math.ceil((min(w0, min(w1, w2)) + radius) * inv_dx - 0.5)))
+                b_hi = min(n_px - 1, int(math.floor((max(w0, max(w1, w2)) + radius) * inv_dx - 0.5)))
+                # barycentrics are affine in the pixel centre: b = c + du * a + dw * b
+                c1u, c1w = (w2 - w0) * inv, -(u2 - u0) * inv
+                c2u, c2w = -(w1 - w0) * inv, (u1 - u0) * inv
                 for a in range(a_lo, a_hi + 1):
-                    u = -radius + (a + 0.5) * dx
+                    du = -radius + (a + 0.5) * dx - u0
+                    row1 = du * c1u
+                    row2 = du * c2u
                     for b in range(b_lo, b_hi + 1):
-                        w = -radius + (b + 0.5) * dx
-                        b1 = ((u - us[0]) * (ws[2] - ws[0]) - (us[2] - us[0]) * (w - ws[0])) * inv
-                        b2 = ((us[1] - us[0]) * (w - ws[0]) - (u - us[0]) * (ws[1] - ws[0])) * inv
+                        dw = -radius + (b + 0.5) * dx - w0
+                        b1 = row1 + dw * c1w
+                        b2 = row2 + dw * c2w
                         b0 = 1.0 - b1 - b2
                         if b0 < 0.0 or b1 < 0.0 or b2 < 0.0:
                             continue
-                        h = b0 * hs[0] + b1 * hs[1] + b2 * hs[2]
+                        h = b0 * h0 + b1 * h1 + b2 * h2
                         k = a * n_px + b
                         if p == 0:
                             if h > zbuf[k]:
@@ -153,16 +154,13 @@ def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occlu
                 continue
             if n_cover == 0:
                 # sub-pixel facet: point test of its centroid against the facet that won the centroid's pixel
-                x = centroids[f, 0] - centre[0]
-                y = centroids[f, 1] - centre[1]
-                z = centroids[f, 2] - centre[2]
-                uc = x * e1x + y * e1y + z * e1z
-                wc = x * e2x + y * e2y + z * e2z
-                a = min(n_px - 1, max(0, int(math.floor((uc + radius) / dx))))
-                b = min(n_px - 1, max(0, int(math.floor((wc + radius) / dx))))
+                uc = (u0 + u1 + u2) / 3.0
+                wc = (w0 + w1 + w2) / 3.0
+                a = min(n_px - 1, max(0, int(math.floor((uc + radius) * inv_dx))))
+                b = min(n_px - 1, max(0, int(math.floor((wc + radius) * inv_dx))))
                 g = winner[a * n_px + b]
-                if g >= 0 and g != f and _covers(vertices, faces, g, centre, e1x, e1y, e1z, e2x, e2y, e2z, ix, iy,
-                                                 iz, uc, wc, x * ix + y * iy + z * iz + depth_tolerance):
+                if g >= 0 and g != f and _covers(faces, g, pu, pw, ph, uc, wc,
+                                                 (h0 + h1 + h2) / 3.0 + depth_tolerance):
                     fraction[f] = 0.0
             elif n_visible < n_cover:
                 fraction[f] = n_visible / n_cover
@@ -171,8 +169,7 @@ def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occlu
                     m2 = s2 / n_visible
                     m0 = 1.0 - m1 - m2
                     for c in range(3):
-                        lit_centroid[f, c] = (m0 * vertices[faces[f, 0], c] + m1 * vertices[faces[f, 1], c]
-                                              + m2 * vertices[faces[f, 2], c])
+                        lit_centroid[f, c] = m0 * vertices[v0, c] + m1 * vertices[v1, c] + m2 * vertices[v2, c]
 
 
 @njit(cache=True)

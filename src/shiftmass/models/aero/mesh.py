@@ -35,7 +35,7 @@ MIN_SIZE_M = 0.01
 """Smallest plausible spacecraft extent (m)."""
 ZERO_AREA = 1e-12
 """Facet area below ``ZERO_AREA * extent^2`` counts as zero (degenerate)."""
-DEFAULT_RESOLUTION = 512
+DEFAULT_RESOLUTION = 256
 """Default rasterisation resolution (pixels across the mesh's bounding diameter)."""
 CONVEXITY_TOLERANCE = 1e-9
 """Allowed protrusion of a vertex beyond a facet plane, relative to the extent, for the convex path."""

@@ -1,0 +1,56 @@
+"""Mesh aerodynamics benchmarks: shadowed panel sum (direct), database build, closed loop of a mesh host.
+
+Meshes are the 6U bus with two swept panels of ``models/aero/mesh_examples.py`` at ~5,000+ facets
+(cells_per_metre = 75: 6,080 facets) and the default shadow resolution.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit
+
+from shiftmass.kernels import mesh_shadow
+from shiftmass.models.aero.mesh_examples import six_u_with_panels
+
+CELLS_PER_METRE = 75.0
+"""6,080 facets."""
+
+
+@njit(cache=True)
+def _direct_sweep(flows, v, f, n, a, c, groups, centre, radius, resolution, closed, tolerance, s, vr, w):
+    force = np.empty(3)
+    torque = np.empty(3)
+    total = 0.0
+    about = np.zeros(3)
+    for d in range(flows.shape[0]):
+        mesh_shadow.shadowed_force_torque(flows[d], v, f, n, a, c, groups, centre, radius, resolution, True,
+                                          not closed, tolerance, about, 1.0, s, vr, w, force, torque)
+        total += force[0] + torque[2]
+    return total
+
+
+def mesh_direct():
+    """Shadowed Sentman force + torque (occlusion test on every call, atomic oxygen), one core, for 400
+    random flow directions: facets x directions per second."""
+    mesh = six_u_with_panels(cells_per_metre=CELLS_PER_METRE)
+    rng = np.random.default_rng(5)
+    flows = rng.normal(size=(400, 3))
+    flows /= np.linalg.norm(flows, axis=1)[:, None]
+    s = np.array([7.9])
+    vr = np.full((len(mesh.materials), 1), 0.234)
+    args = (flows, mesh.vertices, mesh.faces, mesh.normals, mesh.areas, mesh.centroids, mesh.group_start,
+            mesh.centre, mesh.radius, mesh.resolution, mesh.closed, mesh.depth_tolerance, s, vr, np.ones(1))
+    _direct_sweep(*args)
+    best = min(_timed(lambda: _direct_sweep(*args)) for _ in range(3))
+    return mesh.faces.shape[0] * flows.shape[0] / best, "facets*directions/s"
+
+
+def _timed(function) -> float:
+    start = time.perf_counter()
+    function()
+    return time.perf_counter() - start
+
+
+BENCHMARKS = {"aero.mesh_direct": mesh_direct}
