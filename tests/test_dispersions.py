@@ -77,7 +77,7 @@ def test_sample_seed_rejects_bad_index(bad):
 
 
 def test_layout_covers_every_slot():
-    assert DRAW_SLOTS == sum(count for _, count, _ in DRAW_ORDER) == 11
+    assert DRAW_SLOTS == sum(count for _, count, _ in DRAW_ORDER) == 40
 
 
 def test_draws_depend_only_on_seed_and_index():

@@ -36,7 +36,7 @@ from shiftmass.models.control.mass_driver import MassDriver
 from shiftmass.models.environment.constants import MU_EARTH
 from shiftmass.models.environment.track import EnvironmentSamples
 from shiftmass.models.mass import MassSystem, RigidHost, ShiftingMass
-from shiftmass.simulation.plants import SpherePlant
+from shiftmass.simulation.plants import NO_DISTURBANCES, Disturbances, SpherePlant
 from shiftmass.simulation.tracks import SplineTrack, relative_flow_eci, spline_track
 
 CUBESAT_3U_SIZE = (0.34, 0.1, 0.1)
@@ -58,13 +58,15 @@ DEFAULT_INTERACTION = SurfaceInteraction(accommodation=0.9, wall_temperature=300
 @dataclass(frozen=True)
 class BoxPlant:
     """Box host (edge ``size`` m along i, j, k, centred at ``system.host.reference_point`` in B0) with sliding
-    masses, Sentman panel aerodynamics, gravity gradient (``mu`` m³/s², 0 turns it off) and magnetorquers
-    (input dipole, A·m²). ``omega_max`` (rad/s) bounds the valid envelope."""
+    masses, Sentman panel aerodynamics, gravity gradient (``mu`` m³/s², 0 turns it off), magnetorquers
+    (input dipole, A·m²) and the residual dipole and solar pressure of ``disturbances`` (whose gravity
+    gradient switch the engine passes as ``mu``). ``omega_max`` (rad/s) bounds the valid envelope."""
 
     system: MassSystem
     size: tuple[float, float, float]
     omega_max: float = 1.0
     mu: float = MU_EARTH
+    disturbances: Disturbances = NO_DISTURBANCES
 
     derivative = staticmethod(box_plant.derivative)
     post_step = staticmethod(box_plant.post_step)
@@ -113,7 +115,7 @@ class BoxPlant:
                 np.array([mass.s_max for mass in masses], dtype=float), float(self.omega_max),
                 np.zeros((3, n, 3)), np.zeros((2, n, 3)), np.zeros(3), np.zeros(3), np.zeros((3, 3)),
                 np.zeros((3, 3)), np.ascontiguousarray(body.normals), np.ascontiguousarray(body.areas),
-                np.ascontiguousarray(body.centroids))
+                np.ascontiguousarray(body.centroids), np.array(self.disturbances.residual_dipole), self.centre.copy())
 
     def initial_state(self, q_ib: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """State with the masses at rest at their home positions."""
@@ -125,7 +127,7 @@ class BoxPlant:
 
     def truth_values(self, samples: EnvironmentSamples, interaction: SurfaceInteraction = DEFAULT_INTERACTION,
                      drag_coefficient=None) -> np.ndarray:
-        """Truth channels (n, 10 + 3K) on the grid, layout of ``kernels/plugins/box_plant.py``.
+        """Truth channels (n, 14 + 3K) on the grid, layout of ``kernels/plugins/box_plant.py``.
 
         Sentman inputs from the true atmosphere and the ``interaction`` (Eqs. 23–28); mixture terms whose
         mass fraction is zero all along the grid are left out. With ``drag_coefficient`` (scalar or one
@@ -142,7 +144,8 @@ class BoxPlant:
         if drag_coefficient is not None:
             target = np.broadcast_to(np.asarray(drag_coefficient, dtype=float), speed.shape)
             pressure = pressure * target / self.end_on_drag_coefficient(FlowTerms(ratios, vr, weights))
-        return np.hstack([v_rel, pressure[:, None], samples.r_eci, samples.b_eci, ratios, vr, weights])
+        solar = self.disturbances.channels_eci(samples)[:, 6:]  # p☉ (zero when solar pressure is off), margin
+        return np.hstack([v_rel, pressure[:, None], samples.r_eci, samples.b_eci, solar, ratios, vr, weights])
 
     def truth_track(self, samples: EnvironmentSamples, interaction: SurfaceInteraction = DEFAULT_INTERACTION,
                     drag_coefficient=None) -> SplineTrack:

@@ -9,6 +9,7 @@ when running many samples of one scenario in a process.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -25,11 +26,13 @@ from shiftmass.models.control.quaternion_feedback import (
     aerodynamic_natural_frequency,
     gains_from_bandwidth,
 )
-from shiftmass.models.environment.track import EnvironmentTrack, environment_track
+from shiftmass.models.environment.flow import flow_angles, relative_velocity_orbit
+from shiftmass.models.environment.track import EnvironmentSamples, EnvironmentTrack, environment_track
+from shiftmass.models.mass import MassSystem, RigidHost
 from shiftmass.simulation.closed_loop import Schedule, result_dataset, simulate
 from shiftmass.simulation.dispersions import SampleDraw, draw_sample
 from shiftmass.simulation.cubesat import BoxPlant
-from shiftmass.simulation.plants import SpherePlant, YawPlant
+from shiftmass.simulation.plants import Disturbances, SpherePlant, YawPlant
 from shiftmass.simulation.scenario import (
     LqrSpec,
     PidYawSpec,
@@ -63,7 +66,7 @@ class EngineContext:
 
 
 def _environment_key(draw: SampleDraw) -> tuple:
-    return (draw.epoch_offset_s, draw.argument_of_latitude_rad, draw.f107, draw.f107a, draw.ap)
+    return (draw.epoch_offset_s, draw.argument_of_latitude_rad, draw.f107, draw.f107a, draw.ap, draw.atmosphere)
 
 
 def _track(scenario: Scenario, draw: SampleDraw) -> EnvironmentTrack:
@@ -71,7 +74,52 @@ def _track(scenario: Scenario, draw: SampleDraw) -> EnvironmentTrack:
     orbit = build_orbit(scenario, draw.epoch_offset_s, draw.argument_of_latitude_rad)
     step = scenario.environment.track_step
     return environment_track(orbit, scenario.orbit.duration + 2.0 * step, step, draw.activity,
-                             scenario.environment.wind, scenario.environment.atmosphere)
+                             scenario.environment.wind, draw.atmosphere or scenario.environment.atmosphere)
+
+
+def _scaled(samples: EnvironmentSamples, draw: SampleDraw) -> EnvironmentSamples:
+    """The truth samples with the drawn density factor (mass and species densities) and HWM14 wind factor
+    (co-rotation kept; the relative flow and its angles follow)."""
+    if draw.density_scale == 1.0 and draw.wind_scale == 1.0:
+        return samples
+    wind = samples.wind_eci * draw.wind_scale
+    air = samples.air_velocity_eci + (draw.wind_scale - 1.0) * samples.wind_eci
+    v_rel = relative_velocity_orbit(samples.r_eci, samples.v_eci, air)
+    speed, theta, psi = flow_angles(v_rel)
+    return dataclasses.replace(samples, density=samples.density * draw.density_scale,
+                               number_density=samples.number_density * draw.density_scale, wind_eci=wind,
+                               air_velocity_eci=air, v_rel_orbit=v_rel, speed=speed, theta_flow=theta, psi_flow=psi)
+
+
+def _tilted(axis: np.ndarray, tilt: float, azimuth: float) -> np.ndarray:
+    """``axis`` turned by ``tilt`` (rad) towards the perpendicular direction at ``azimuth`` (rad)."""
+    helper = np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    e1 = np.cross(axis, helper)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(axis, e1)
+    tilted = math.cos(tilt) * axis + math.sin(tilt) * (math.cos(azimuth) * e1 + math.sin(azimuth) * e2)
+    return tilted / np.linalg.norm(tilted)
+
+
+def truth_system(scenario: Scenario, draw: SampleDraw) -> MassSystem:
+    """The mass model the plant flies: the nominal one (what the controller assumes) with the drawn host CoM
+    offset δ (the CoM moves by δ in the structure, so in B0 the body and the rails move by −δ), host inertia
+    error I = S I S (S = diag(√(1 + e))) and rail misalignments."""
+    system = build_mass_system(scenario)
+    offset = np.asarray(draw.com_offset_m, dtype=float)
+    if not (offset.any() or any(draw.inertia_error) or draw.axis_misalignment):
+        return system
+    host = system.host
+    scale = np.sqrt(1.0 + np.asarray(draw.inertia_error, dtype=float))
+    rigid = RigidHost(host.mass, scale[:, None] * host.inertia * scale[None, :],
+                      np.asarray(host.reference_point, dtype=float) - offset)
+    masses = []
+    for n, mass in enumerate(system.masses):
+        axis = mass.axis
+        if n < len(draw.axis_misalignment):
+            axis = _tilted(axis, *draw.axis_misalignment[n])
+        masses.append(dataclasses.replace(mass, axis=axis, home=mass.home - offset))
+    return MassSystem(rigid, tuple(masses))
 
 
 def prepare(scenario: Scenario) -> EngineContext:
@@ -81,15 +129,21 @@ def prepare(scenario: Scenario) -> EngineContext:
                          scenario_hash(scenario))
 
 
-def _plant(scenario: Scenario):
-    """The plant plugin for the scenario's host and controller (the scenario checks they fit together)."""
+def _plant(scenario: Scenario, draw: SampleDraw | None = None):
+    """The plant plugin for the scenario's host and controller (the scenario checks they fit together): the
+    truth of sample ``draw`` (mass model and residual dipole), or the nominal plant the controller assumes."""
     host = scenario.host
-    system = build_mass_system(scenario)
+    system = build_mass_system(scenario) if draw is None else truth_system(scenario, draw)
+    spec = scenario.disturbances
+    dipole = tuple(spec.residual_dipole)
+    if draw is not None:
+        dipole = tuple(a + b for a, b in zip(dipole, draw.residual_dipole_am2))
+    disturbances = Disturbances(spec.gravity_gradient, dipole, spec.solar_pressure, spec.reflectivity)
     if not isinstance(host, SphereHostSpec):
-        return BoxPlant(system, host.size)
+        return BoxPlant(system, host.size, mu=disturbances.mu, disturbances=disturbances)
     if isinstance(scenario.controller, PidYawSpec):
-        return YawPlant(system, host.radius)
-    return SpherePlant(system, host.radius)
+        return YawPlant(system, host.radius, disturbances=disturbances)
+    return SpherePlant(system, host.radius, disturbances=disturbances)
 
 
 def _truth_track(scenario: Scenario, plant, draw: SampleDraw, track: EnvironmentTrack):
@@ -175,15 +229,15 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
         context = prepare(scenario)
     draw = draw_sample(scenario, index) if draw is None else draw
     track = context.nominal_track if _environment_key(draw) == context.nominal_key else _track(scenario, draw)
-    plant = _plant(scenario)
+    plant = _plant(scenario, draw)
     samples = track.samples
     r0, v0 = samples.r_eci[0], samples.v_eci[0]
     spec = scenario.driver
     return SampleRun(
         plant=plant,
-        controller=_controller(scenario, plant, context.density_estimate, r0, v0),
+        controller=_controller(scenario, _plant(scenario), context.density_estimate, r0, v0),
         driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed),
-        truth=_truth_track(scenario, plant, draw, track),
+        truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=_scaled(samples, draw))),
         navigation=navigation_track(samples),
         initial_state=_initial_state(plant, draw, r0, v0),
         schedule=Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
@@ -199,9 +253,13 @@ def simulate_sample(scenario: Scenario, index: int, context: EngineContext | Non
     data = result_dataset(run.plant, run.simulate())
     data.attrs["index"] = int(index)
     draw = run.draw
-    for name in ("cd", "accommodation", "epoch_offset_s", "argument_of_latitude_rad", "f107", "f107a", "ap"):
+    for name in ("cd", "accommodation", "epoch_offset_s", "argument_of_latitude_rad", "f107", "f107a", "ap",
+                 "density_scale", "wind_scale"):
         value = getattr(draw, name)
         data.attrs[f"draw_{name}"] = np.nan if value is None else float(value)
+    data.attrs["draw_atmosphere_msis21"] = float((draw.atmosphere or scenario.environment.atmosphere) == "nrlmsis2.1")
+    for name in ("com_offset_m", "inertia_error", "residual_dipole_am2"):
+        data.attrs[f"draw_{name}"] = np.asarray(getattr(draw, name), dtype=float)
     data.attrs["draw_q_OB"] = np.asarray(draw.q_OB, dtype=float)
     data.attrs["draw_initial_rate_rad_s"] = np.asarray(draw.initial_rate_rad_s, dtype=float)
     return data

@@ -47,6 +47,7 @@ from shiftmass.simulation.scenario_sections import (
     CampaignSpec,
     ControllerSpec,
     DispersionsSpec,
+    DisturbancesSpec,
     DriverSpec,
     EnvironmentSpec,
     EstimateSpec,
@@ -81,7 +82,7 @@ __all__ = [
     "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
     "SphereHostSpec", "BoxHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
     "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "LqrSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
-    "CampaignSpec", "DispersionsSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
+    "CampaignSpec", "DispersionsSpec", "DisturbancesSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
 ]
 
 PERIOD_TOLERANCE = 1e-9
@@ -100,6 +101,7 @@ CROSS_KEY_RULES: tuple[str, ...] = (
     "`masses[i].home_m` and every position home + s·axis, s in the travel range, inside the body: within "
     "`radius_m` of the sphere centre (at −d_p **i** in B0), or within the half-sizes of the box around its "
     "geometric centre (at −`com_offset_m`). The message gives the travel this home and axis allow.",
+    "`dispersions.axis_misalignment_deg` only with at most 3 masses (its variate slots).",
     "`orbit.duration_*` ≥ max(`outputs.interval_s`, 3 × `environment.track_step_s`).",
     "`driver.rate_hz` ≥ `controller.rate_hz`; `driver.natural_frequency_hz` < `driver.rate_hz`/2 (Nyquist).",
     f"`integrator.dt_s` divides 1/`controller.rate_hz` and 1/`driver.rate_hz` (relative tolerance "
@@ -165,6 +167,10 @@ class _Checks:
             if name in names[:i]:
                 self.add(f"masses[{i}].name", f"duplicate name (also masses[{names.index(name)}].name); names must "
                          "be unique", name)
+        if "axis_misalignment_deg" in doc["dispersions"] and len(masses) > 3:
+            self.add("dispersions.axis_misalignment_deg", f"rail misalignment is drawn for up to 3 masses; this "
+                     f"scenario has {len(masses)} (remove the key or the extra masses)",
+                     doc["dispersions"]["axis_misalignment_deg"])
         controller = self.controller(doc["controller"], host, masses)
         driver = self.driver(doc["driver"], controller)
         integrator = self.integrator(doc["integrator"], controller, driver)
@@ -179,7 +185,8 @@ class _Checks:
             orbit=orbit, environment=environment, aerodynamics=self.aerodynamics(doc["aerodynamics"]),
             estimate=self.estimate(doc["estimate"]), controller=controller, driver=driver, integrator=integrator,
             outputs=outputs, campaign=CampaignSpec(**doc["campaign"]),
-            dispersions=self.dispersions(doc["dispersions"]), source=source, resolved_json=_compact_json(doc),
+            dispersions=self.dispersions(doc["dispersions"]), disturbances=self.disturbances(doc["disturbances"]),
+            source=source, resolved_json=_compact_json(doc),
             given=_plain(given))
 
     def host(self, table: dict) -> HostSpec:
@@ -297,6 +304,11 @@ class _Checks:
         return IntegratorSpec(dt)
 
     @staticmethod
+    def disturbances(table: dict) -> DisturbancesSpec:
+        return DisturbancesSpec(table["gravity_gradient"], tuple(table["residual_dipole_am2"]),
+                                table["solar_pressure"], table["reflectivity"])
+
+    @staticmethod
     def dispersions(table: dict) -> DispersionsSpec:
         def optional(name: str, support: Number, factor: float = 1.0):
             return distribution_from_file(table[name], support, factor) if name in table else None
@@ -308,7 +320,15 @@ class _Checks:
             orbit_phase=optional("orbit_phase_deg", anywhere, math.pi / 180.0),
             f107=optional("f107", ACTIVITY_RANGES["f107"]), ap=optional("ap", ACTIVITY_RANGES["ap"]),
             initial_attitude=table["initial_attitude"],
-            initial_rate=distribution_from_file(table["initial_rate_deg_s"], anywhere, math.pi / 180.0))
+            initial_rate=distribution_from_file(table["initial_rate_deg_s"], anywhere, math.pi / 180.0),
+            density_scale=optional("density_scale", Number(0.0, 10.0, low_open=True)),
+            alternative_atmosphere_fraction=table["alternative_atmosphere_fraction"],
+            f107a=optional("f107a", ACTIVITY_RANGES["f107a"]),
+            f107_ratio=optional("f107_ratio", Number(0.0, 5.0, low_open=True)),
+            wind_scale=optional("wind_scale", Number(0.0, 10.0)), com_offset=optional("com_offset_m", anywhere),
+            inertia_error=optional("inertia_error", Number(-0.5, 0.5)),
+            axis_misalignment=optional("axis_misalignment_deg", Number(0.0, 10.0), math.pi / 180.0),
+            residual_dipole=optional("residual_dipole_am2", anywhere))
 
 
 def _body_text(host: HostSpec) -> str:

@@ -26,6 +26,7 @@ from shiftmass.simulation.scenario_values import (
     DensityEstimate,
     Distribution,
     Epoch,
+    Flag,
     Inertia,
     Integer,
     Interval,
@@ -280,6 +281,44 @@ SCHEMA: tuple[Section, ...] = (
         Key("initial_rate_deg_s", Distribution(), "Initial angular velocity of B0 relative to the orbit frame: "
             "signed magnitude, direction uniform on the sphere (so uniform(−a, a) ≡ uniform(0, a)).", "deg/s",
             0.0),
+        Key("density_scale", Distribution(Number(0.0, 10.0, low_open=True)), "Truth density factor: the plant "
+            "flies ρ (and the species densities) times this; the controller keeps its estimate. Default 1.", "",
+            UNSET),
+        Key("alternative_atmosphere_fraction", FRACTION, "Fraction of the samples whose truth atmosphere is the "
+            "other MSIS model (NRLMSIS 2.1 when environment.atmosphere is NRLMSISE-00, and the reverse); the "
+            "controller's estimate stays NRLMSISE-00.", "", 0.0),
+        Key("f107a", Distribution(ACTIVITY_RANGES["f107a"]), "81-day mean F10.7a. Default: from "
+            "environment.activity.", "sfu", UNSET),
+        Key("f107_ratio", Distribution(Number(0.0, 5.0, low_open=True)), "Daily F10.7 as a ratio to the sample's "
+            "F10.7a (F10.7 and F10.7a drawn jointly); instead of f107.", "", UNSET),
+        Key("wind_scale", Distribution(Number(0.0, 10.0)), "Truth HWM14 wind factor (the co-rotation is kept). "
+            "Default 1.", "", UNSET),
+        Key("com_offset_m", Distribution(), "Truth host CoM offset from where the controller assumes it, each "
+            "B0 axis drawn independently (the body and the mass rails move by −offset in B0). Default 0.", "m",
+            UNSET),
+        Key("inertia_error", Distribution(Number(-0.5, 0.5)), "Relative error of the truth host inertia, one "
+            "draw per B0 axis: I = S I_nominal S with S = diag(√(1 + e)). Default 0.", "", UNSET),
+        Key("axis_misalignment_deg", Distribution(Number(0.0, 10.0)), "Tilt of each mass rail from its nominal "
+            "axis (azimuth uniform around it), up to 3 masses. Default 0.", "deg", UNSET),
+        Key("residual_dipole_am2", Distribution(), "Residual magnetic dipole, each B0 axis drawn independently, "
+            "added to disturbances.residual_dipole_am2. Default 0.", "A·m²", UNSET),
+    ), groups=(OneOf(("f107", "f107_ratio"), required=False),)),
+)
+
+SCHEMA = SCHEMA + (
+    Section("disturbances", "Disturbance torques besides aerodynamics, each switchable (physics in "
+            "kernels/disturbances.py; paper, Introduction: the masses can partly compensate them).", (
+        Key("gravity_gradient", Flag(), "Gravity-gradient torque 3μ/r⁵ r × (I r) with the inertia of host and "
+            "masses about the system CoM.", "", Derived(
+                "true for a box host (the CubeSat plant always had it), false for a sphere host (the paper's "
+                "studies)", lambda document, table: document.get("host", {}).get("kind") == "box"
+                if "kind" in document.get("host", {}) else None, ("host",))),
+        Key("residual_dipole_am2", Vector(), "Residual magnetic dipole of the spacecraft in B0 (torque m × B in the "
+            "IGRF field of the track); zero is off.", "A·m²", [0.0, 0.0, 0.0]),
+        Key("solar_pressure", Flag(), "Cannon-ball solar radiation pressure (cross-section: πR² for a sphere, the "
+            "lit projected area for a box) through the body centre, off inside the cylindrical shadow.", "", False),
+        Key("reflectivity", Number(1.0, 2.0), "Radiation-pressure coefficient C_R (1 absorbing, 2 mirror); "
+            "used when solar_pressure = true.", "", 1.3),
     )),
 )
 

@@ -68,7 +68,26 @@ class Normal:
         return min(max(x, self.low), self.high)
 
 
-Distribution = Fixed | Uniform | Normal
+@dataclass(frozen=True)
+class LogNormal:
+    """ln x ~ Normal(ln median, sigma), truncated to [low, high], by inverse CDF (one variate per draw)."""
+
+    median: float
+    sigma: float
+    low: float = 0.0
+    high: float = math.inf
+
+    def quantile(self, u: float) -> float:
+        """Inverse CDF of the truncated log-normal at ``u`` in [0, 1)."""
+        log_low = (math.log(self.low) - math.log(self.median)) / self.sigma if self.low > 0.0 else -math.inf
+        log_high = (math.log(self.high) - math.log(self.median)) / self.sigma if self.high < math.inf else math.inf
+        lower, upper = ndtr(log_low), ndtr(log_high)
+        probability = min(max(lower + u * (upper - lower), _SMALLEST_PROBABILITY), 1.0 - _SMALLEST_PROBABILITY)
+        x = self.median * math.exp(self.sigma * float(ndtri(probability)))
+        return min(max(x, self.low), self.high)
+
+
+Distribution = Fixed | Uniform | Normal | LogNormal
 
 
 def distribution_from_file(value, support: Number, factor: float = 1.0) -> Distribution:
@@ -77,6 +96,9 @@ def distribution_from_file(value, support: Number, factor: float = 1.0) -> Distr
         return Fixed(value * factor)
     if value["distribution"] == "uniform":
         return Uniform(value["low"] * factor, value["high"] * factor)
+    if value["distribution"] == "lognormal":
+        return LogNormal(value["median"] * factor, value["sigma"], max(support.low, 0.0) * factor,
+                         support.high * factor)
     return Normal(value["mean"] * factor, value["std"] * factor, support.low * factor, support.high * factor)
 
 
@@ -286,7 +308,11 @@ class CampaignSpec:
 class DispersionsSpec:
     """Per-sample distributions in SI (None = nominal value): truth ``cd`` or ``accommodation``,
     ``epoch_offset`` (s), ``orbit_phase`` (rad), ``f107`` (sfu), ``ap``, ``initial_attitude`` ("aligned" |
-    "uniform_so3") and ``initial_rate`` (signed magnitude, rad/s)."""
+    "uniform_so3"), ``initial_rate`` (signed magnitude, rad/s); truth ``density_scale`` and ``wind_scale``
+    factors, the fraction of samples flying the other MSIS model, ``f107a`` (sfu) and the daily
+    ``f107_ratio`` F10.7/F10.7a, and per axis (iid) the host ``com_offset`` (m), relative ``inertia_error``,
+    ``residual_dipole`` (A·m², added to the disturbances' value) and per mass the rail ``axis_misalignment``
+    tilt (rad, azimuth uniform)."""
 
     cd: Distribution | None
     accommodation: Distribution | None
@@ -296,6 +322,26 @@ class DispersionsSpec:
     ap: Distribution | None
     initial_attitude: str
     initial_rate: Distribution
+    density_scale: Distribution | None = None
+    alternative_atmosphere_fraction: float = 0.0
+    f107a: Distribution | None = None
+    f107_ratio: Distribution | None = None
+    wind_scale: Distribution | None = None
+    com_offset: Distribution | None = None
+    inertia_error: Distribution | None = None
+    axis_misalignment: Distribution | None = None
+    residual_dipole: Distribution | None = None
+
+
+@dataclass(frozen=True)
+class DisturbancesSpec:
+    """Disturbance torques: ``gravity_gradient`` and ``solar_pressure`` switches, the ``residual_dipole``
+    (A·m², B0) and the solar ``reflectivity`` C_R."""
+
+    gravity_gradient: bool = False
+    residual_dipole: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    solar_pressure: bool = False
+    reflectivity: float = 1.3
 
 
 @dataclass(frozen=True)
@@ -318,6 +364,7 @@ class Scenario:
     outputs: OutputsSpec
     campaign: CampaignSpec
     dispersions: DispersionsSpec
+    disturbances: DisturbancesSpec = DisturbancesSpec()
     source: str = field(default="<string>", compare=False)
     resolved_json: str = field(default="{}", repr=False, compare=False)
     given: Mapping = field(default_factory=dict, repr=False, compare=False)

@@ -148,6 +148,23 @@ class Integer:
 
 
 @dataclass(frozen=True)
+class Flag:
+    """A TOML boolean (``true`` / ``false``)."""
+
+    @property
+    def type_name(self) -> str:
+        return "boolean"
+
+    def allowed(self) -> str:
+        return "true | false"
+
+    def check(self, value) -> bool:
+        if not isinstance(value, bool):
+            raise Invalid("expected true or false")
+        return value
+
+
+@dataclass(frozen=True)
 class Text:
     """A non-empty string (or any string when ``empty`` is allowed)."""
 
@@ -330,14 +347,15 @@ class Activity:
         return check_table(value, ACTIVITY_RANGES, tuple(ACTIVITY_RANGES))
 
 
-DISTRIBUTION_PARAMETERS = {"normal": ("mean", "std"), "uniform": ("low", "high")}
+DISTRIBUTION_PARAMETERS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognormal": ("median", "sigma")}
 
 
 @dataclass(frozen=True)
 class Distribution:
     """A dispersed quantity: a fixed number, ``{distribution = "normal", mean, std}`` (std > 0, mean in the
-    physical range ``support``; draws are truncated to it) or ``{distribution = "uniform", low, high}``
-    (low < high, both in ``support``)."""
+    physical range ``support``; draws are truncated to it), ``{distribution = "uniform", low, high}``
+    (low < high, both in ``support``) or ``{distribution = "lognormal", median, sigma}`` (ln x normal with
+    mean ln median and std sigma > 0, median > 0 in ``support``; a heavy upper tail, truncated to it)."""
 
     support: Number = Number()
 
@@ -355,7 +373,7 @@ class Distribution:
             return self.support.check(value)
         if not isinstance(value, dict):
             raise Invalid('expected a number or a table {distribution = "normal", mean, std} | '
-                          '{distribution = "uniform", low, high}')
+                          '{distribution = "uniform", low, high} | {distribution = "lognormal", median, sigma}')
         kind = value.get("distribution")
         if kind not in DISTRIBUTION_PARAMETERS:
             hint = suggestion(kind, DISTRIBUTION_PARAMETERS) if isinstance(kind, str) else ""
@@ -371,6 +389,12 @@ class Distribution:
                 raise Invalid("must be > 0 (use a plain number for a fixed value)", ".std", value["std"], True)
             if not self.support.contains(resolved["mean"]):
                 raise Invalid(f"the mean must lie in {self.support.allowed()}", ".mean", value["mean"], True)
+        elif kind == "lognormal":
+            if resolved["sigma"] <= 0.0:
+                raise Invalid("must be > 0 (use a plain number for a fixed value)", ".sigma", value["sigma"], True)
+            if not (resolved["median"] > 0.0 and self.support.contains(resolved["median"])):
+                raise Invalid(f"the median must be > 0 and lie in {self.support.allowed()}", ".median",
+                              value["median"], True)
         elif not resolved["low"] < resolved["high"]:
             raise Invalid("need low < high (use a plain number for a fixed value)", ".high", value["high"], True)
         return {"distribution": kind, **resolved}

@@ -14,25 +14,30 @@ index      channel                meaning
 3          q                      dynamic pressure ½ ρ |v_rel|² (Pa)
 4:7        r                      geocentric position, ECI (m)
 7:10       B                      geomagnetic field, ECI (T)
-10 + k     s_k                    Sentman speed ratio of mixture term k (K terms)
-10 + K + k (v_r/v_∞)_k            re-emission speed ratio of term k (Eq. 28)
-10 + 2K +k w_k                    mass fraction of term k (Σ w_k = 1)
+10:13      p☉                     solar pressure vector P☉ (1 AU/d)² C_R ŝ, ECI (N/m²; 0 when off)
+13         shadow margin          signed distance from the shadow cylinder (m, < 0 in eclipse)
+14 + k     s_k                    Sentman speed ratio of mixture term k (K terms)
+14 + K + k (v_r/v_∞)_k            re-emission speed ratio of term k (Eq. 28)
+14 + 2K +k w_k                    mass fraction of term k (Σ w_k = 1)
 =========  =====================  ====================================================================
 
-K = (len(env) − 10)/3: the species present in the atmosphere (mass-weighted mixture) or one term (mean
+K = (len(env) − 14)/3: the species present in the atmosphere (mass-weighted mixture) or one term (mean
 molar mass). Per derivative the flow direction i_F = R_BI v_rel/|v_rel| is formed in body axes and every
 face gets the Sentman load of its incidence γ = i_F·n at its centroid (the load of
 ``kernels.sentman.panel_loads``, reading the mixture terms straight from the channels),
 so force and torque about the host CoM follow the attitude. Gravity gradient: 3μ/|r|⁵ r_B × (I_c r_B) with
 I_c the inertia of the whole system about the system CoM at the current travels; to first order in
 size/|r| the net tidal force vanishes, so this torque holds about the host CoM too and no force is added.
-Magnetorquers: τ = m × B_B (a couple).
+Magnetorquers: τ = m × B_B (a couple); a residual dipole adds m_res × B_B. Solar radiation: cannon-ball
+force −p☉ A_p with the lit projected area A_p, acting at the box centre (for an absorbing box, C_R = 1, the
+torque of the per-face loads about the centre vanishes exactly, since every face has A_f L_f = volume).
+The disturbance physics is ``kernels/disturbances.py``.
 
 Parameters ``p = (I0, M0, m, axis, home, In, mu, s_min, s_max, omega_max, rva, spin, tau, force, r_ib,
-r_ob, normals, areas, centroids)``: entries 0–5 and 7–15 have the layout of ``sphere_plant`` (so its
+r_ob, normals, areas, centroids, dipole, centre)``: entries 0–5 and 7–15 have the layout of ``sphere_plant`` (so its
 ``post_step`` is reused); ``mu`` the gravitational parameter (m³/s², 0 disables the gravity gradient);
-``normals`` (F, 3), ``areas`` (F,), ``centroids`` (F, 3, m from the host CoM) the faces in B0; rva … r_ob
-are scratch.
+``normals`` (F, 3), ``areas`` (F,), ``centroids`` (F, 3, m from the host CoM) the faces in B0; ``dipole``
+the residual dipole (A·m², B0); ``centre`` the box centre (m, B0); rva … r_ob are scratch.
 """
 
 from __future__ import annotations
@@ -41,13 +46,15 @@ import math
 
 from numba import njit
 
+from shiftmass.kernels import disturbances
+from shiftmass.kernels.disturbances import system_inertia_about_com
 from shiftmass.kernels.multibody import slider_derivative
 from shiftmass.kernels.plugins import sphere_plant
 from shiftmass.kernels.plugins.sphere_plant import record_state
 from shiftmass.kernels.rotations import quat_rotate_xyz
 from shiftmass.kernels.sentman import panel_loads
 
-V_REL, DYNAMIC_PRESSURE, POSITION, FIELD, TERMS = 0, 3, 4, 7, 10
+V_REL, DYNAMIC_PRESSURE, POSITION, FIELD, SOLAR, SHADOW, TERMS = 0, 3, 4, 7, 10, 13, 14
 """First index of each truth channel (see the table above)."""
 
 post_step = sphere_plant.post_step
@@ -71,44 +78,34 @@ def aero_load(y, env, p):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def gravity_gradient(y, env, p):
-    """Gravity-gradient torque 3μ/|r|⁵ r_B × (I_c r_B) (N·m, B0) with I_c about the system CoM; 3-tuple."""
-    I0, M0, m, axis, home, In, mu = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
-    n_masses = m.shape[0]
+    """Gravity-gradient torque 3μ/|r|⁵ r_B × (I_c r_B) (N·m, B0) with I_c about the system CoM; 3-tuple
+    (``kernels/disturbances.py``)."""
     rx, ry, rz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[POSITION], env[POSITION + 1], env[POSITION + 2])
-    a00, a01, a02 = I0[0, 0], I0[0, 1], I0[0, 2]
-    a11, a12, a22 = I0[1, 1], I0[1, 2], I0[2, 2]
-    total = M0
-    s0 = s1 = s2 = 0.0
-    for n in range(n_masses):
-        mn = m[n]
-        s = y[7 + n]
-        x = home[n, 0] + s * axis[n, 0]
-        yy = home[n, 1] + s * axis[n, 1]
-        z = home[n, 2] + s * axis[n, 2]
-        a00 += mn * (yy * yy + z * z) + In[n, 0, 0]
-        a11 += mn * (x * x + z * z) + In[n, 1, 1]
-        a22 += mn * (x * x + yy * yy) + In[n, 2, 2]
-        a01 += In[n, 0, 1] - mn * x * yy
-        a02 += In[n, 0, 2] - mn * x * z
-        a12 += In[n, 1, 2] - mn * yy * z
-        total += mn
-        s0 += mn * x
-        s1 += mn * yy
-        s2 += mn * z
-    # parallel-axis transfer to the system CoM c = S / M_tot: − M_tot [c×]ᵀ[c×] = −[S×]ᵀ[S×] / M_tot
-    inv = 1.0 / total
-    a00 -= inv * (s1 * s1 + s2 * s2)
-    a11 -= inv * (s0 * s0 + s2 * s2)
-    a22 -= inv * (s0 * s0 + s1 * s1)
-    a01 += inv * s0 * s1
-    a02 += inv * s0 * s2
-    a12 += inv * s1 * s2
-    jx = a00 * rx + a01 * ry + a02 * rz
-    jy = a01 * rx + a11 * ry + a12 * rz
-    jz = a02 * rx + a12 * ry + a22 * rz
-    r2 = rx * rx + ry * ry + rz * rz
-    scale = 3.0 * mu / (r2 * r2 * math.sqrt(r2))
-    return scale * (ry * jz - rz * jy), scale * (rz * jx - rx * jz), scale * (rx * jy - ry * jx)
+    a00, a01, a02, a11, a12, a22 = system_inertia_about_com(p[0], p[1], p[2], p[3], p[4], p[5], y, 7)
+    return disturbances.gravity_gradient(rx, ry, rz, a00, a01, a02, a11, a12, a22, p[6])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def environment_torque(y, env, p):
+    """Residual dipole m_res × B_B and the torque of the cannon-ball solar force −p☉ A_p through the box
+    centre (A_p the lit projected area Σ A_f max(0, n_f·ŝ)); (torque 3-tuple, force 3-tuple), B0."""
+    normals, areas, dipole, centre = p[16], p[17], p[19], p[20]
+    conj = (y[0], -y[1], -y[2], -y[3])
+    bx, by, bz = quat_rotate_xyz(conj, env[FIELD], env[FIELD + 1], env[FIELD + 2])
+    tx, ty, tz = disturbances.dipole_torque(dipole[0], dipole[1], dipole[2], bx, by, bz)
+    px, py, pz = quat_rotate_xyz(conj, env[SOLAR], env[SOLAR + 1], env[SOLAR + 2])
+    norm = math.sqrt(px * px + py * py + pz * pz)
+    area = 0.0
+    if norm > 0.0:
+        for f in range(areas.shape[0]):
+            cos = (normals[f, 0] * px + normals[f, 1] * py + normals[f, 2] * pz) / norm
+            if cos > 0.0:
+                area += areas[f] * cos
+    sx, sy, sz = disturbances.solar_pressure_force(px, py, pz, area, env[SHADOW])
+    tx += centre[1] * sz - centre[2] * sy
+    ty += centre[2] * sx - centre[0] * sz
+    tz += centre[0] * sy - centre[1] * sx
+    return tx, ty, tz, sx, sy, sz
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -128,9 +125,13 @@ def derivative(t, y, u, env, p, dy):
     aero_load(y, env, p)
     gx, gy, gz = gravity_gradient(y, env, p)
     mx, my, mz = magnetic_torque(y, u, env, p)
-    tau[0] += gx + mx
-    tau[1] += gy + my
-    tau[2] += gz + mz
+    ex, ey, ez, sx, sy, sz = environment_torque(y, env, p)
+    tau[0] += gx + mx + ex
+    tau[1] += gy + my + ey
+    tau[2] += gz + mz + ez
+    force[0] += sx
+    force[1] += sy
+    force[2] += sz
     slider_derivative(y, u, tau, force, I0, M0, m, axis, home, In, rva, spin, dy)
 
 

@@ -8,17 +8,32 @@ drag coefficient. The force acts through the centre of pressure; for a sphere an
 through the sphere centre gives the same torque (Eq. 32), so the torque about the host CoM is
 ``centre × F_B``. Navigation channels ``nav = [r (3), v (3)]`` (ECI, m and m/s).
 
+With disturbances (``simulation/plants.py`` adds the channels only when one is switched on) ``env = [F (3),
+r (3), B (3), p☉ (3), shadow margin]``: position (m), IGRF field (T), solar pressure vector
+P☉ (1 AU/d)² C_R ŝ (N/m², zero when solar pressure is off) in ECI and the signed distance from the shadow
+cylinder (m, < 0 in eclipse). Then the torque adds the gravity gradient 3μ/|r|⁵ r_B × (I_c r_B) (I_c about
+the system CoM at the current travels; to first order the net tidal force vanishes, so it holds about the
+host CoM too), the residual dipole m × B_B and the cannon-ball solar force −p☉ A through the sphere centre
+(force and torque ``centre × F``), all from ``kernels/disturbances.py``.
+
 Parameters ``p = (I0, M0, m, axis, home, In, centre, s_min, s_max, omega_max, rva, spin, tau, force, r_ib,
-r_ob)`` — built by ``simulation/plants.py``; the last six are scratch arrays.
+r_ob, mu, dipole, srp_area)`` — built by ``simulation/plants.py``; rva … r_ob are scratch arrays; ``mu``
+(m³/s², 0: no gravity gradient), ``dipole`` the residual dipole (A·m², B0), ``srp_area`` the cross-section
+(m²) seen by the Sun.
 """
 
 from __future__ import annotations
 
 from numba import njit
 
+from shiftmass.kernels.disturbances import dipole_torque, gravity_gradient, solar_pressure_force, \
+    system_inertia_about_com
 from shiftmass.kernels.multibody import normalize_quaternion, slider_derivative
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_rotate_xyz
+
+POSITION, FIELD, SOLAR, SHADOW = 3, 6, 9, 12
+"""First index of each disturbance channel (present when ``env`` has more than 3 channels)."""
 
 TRAVEL_TOLERANCE = 0.01
 """Allowed overshoot of a travel limit, as a fraction of the travel range, before the sample is flagged."""
@@ -30,17 +45,38 @@ def _body_force(y, env):
     return quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[0], env[1], env[2])
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def disturbance_load(y, env, p, first):
+    """Gravity gradient + residual dipole torque (N·m, B0) and the solar force (N, B0, through the sphere
+    centre) for the state ``y`` (travels from ``y[first]``) and the disturbance channels; 6-tuple."""
+    I0, M0, m, axis, home, In, mu, dipole, area = p[0], p[1], p[2], p[3], p[4], p[5], p[16], p[17], p[18]
+    conj = (y[0], -y[1], -y[2], -y[3])
+    rx, ry, rz = quat_rotate_xyz(conj, env[POSITION], env[POSITION + 1], env[POSITION + 2])
+    a00, a01, a02, a11, a12, a22 = system_inertia_about_com(I0, M0, m, axis, home, In, y, first)
+    gx, gy, gz = gravity_gradient(rx, ry, rz, a00, a01, a02, a11, a12, a22, mu)
+    bx, by, bz = quat_rotate_xyz(conj, env[FIELD], env[FIELD + 1], env[FIELD + 2])
+    mx, my, mz = dipole_torque(dipole[0], dipole[1], dipole[2], bx, by, bz)
+    px, py, pz = quat_rotate_xyz(conj, env[SOLAR], env[SOLAR + 1], env[SOLAR + 2])
+    sx, sy, sz = solar_pressure_force(px, py, pz, area, env[SHADOW])
+    return gx + mx, gy + my, gz + mz, sx, sy, sz
+
+
 @njit(cache=True, error_model="numpy")
 def derivative(t, y, u, env, p, dy):
-    """ẏ with the aerodynamic force and torque about the host CoM plus the ideal actuator torque."""
+    """ẏ with the aerodynamic force and torque about the host CoM, the disturbances (when their channels are
+    present) and the ideal actuator torque."""
     I0, M0, m, axis, home, In, centre = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
     rva, spin, tau, force = p[10], p[11], p[12], p[13]
     n_masses = m.shape[0]
     fx, fy, fz = _body_force(y, env)
+    dx = dy_ = dz = 0.0
+    if env.shape[0] > POSITION:
+        dx, dy_, dz, sx, sy, sz = disturbance_load(y, env, p, 7)
+        fx, fy, fz = fx + sx, fy + sy, fz + sz  # the solar force also acts through the sphere centre
     force[0], force[1], force[2] = fx, fy, fz
-    tau[0] = centre[1] * fz - centre[2] * fy + u[n_masses]  # Eq. (32) + actuator
-    tau[1] = centre[2] * fx - centre[0] * fz + u[n_masses + 1]
-    tau[2] = centre[0] * fy - centre[1] * fx + u[n_masses + 2]
+    tau[0] = centre[1] * fz - centre[2] * fy + u[n_masses] + dx  # Eq. (32) + actuator + disturbances
+    tau[1] = centre[2] * fx - centre[0] * fz + u[n_masses + 1] + dy_
+    tau[2] = centre[0] * fy - centre[1] * fx + u[n_masses + 2] + dz
     slider_derivative(y, u, tau, force, I0, M0, m, axis, home, In, rva, spin, dy)
 
 
