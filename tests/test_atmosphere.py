@@ -216,7 +216,7 @@ def test_bad_input_is_rejected_before_computing(monkeypatch, kwargs, message):
     def must_not_run(*args, **kw):
         raise AssertionError("the model ran on invalid input")
 
-    monkeypatch.setattr(atmosphere_module.pymsis, "calculate", must_not_run)
+    monkeypatch.setattr(pymsis, "calculate", must_not_run)  # the wrapper imports pymsis on first use
     arguments = {"time_utc": "2024-06-21T00:00", "alt_km": 300.0, "glat_deg": 0.0, "glon_deg": 0.0,
                  "f107": 140.0, "f107a": 140.0, "ap": 15.0} | kwargs
     with pytest.raises(ValueError, match=message):

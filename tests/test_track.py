@@ -102,7 +102,10 @@ def test_bad_track_input(orbit, arguments, message):
 
 
 def test_missing_hwm14_files_stop_the_wind_track_only(orbit, tmp_path, monkeypatch):
-    """Without the coefficient files an HWM14 track stops with install instructions; co-rotation still works."""
+    """An incomplete copy of the coefficient files (one file only) stops an HWM14 track with install
+    instructions; co-rotation still works."""
+    (tmp_path / "hwm14").mkdir()
+    (tmp_path / "hwm14" / "gd2qd.dat").write_bytes(b"\0" * 16)
     monkeypatch.setenv("SHIFTMASS_DATA_DIR", str(tmp_path))
     with pytest.raises(FileNotFoundError, match="shiftmass data install hwm14"):
         environment_track(orbit, 600.0, wind="hwm14")

@@ -80,6 +80,8 @@ class LogNormal:
 
     def quantile(self, u: float) -> float:
         """Inverse CDF of the truncated log-normal at ``u`` in [0, 1)."""
+        from scipy.special import ndtr, ndtri  # imported when a log-normal dispersion is drawn, not by the engine
+
         log_low = (math.log(self.low) - math.log(self.median)) / self.sigma if self.low > 0.0 else -math.inf
         log_high = (math.log(self.high) - math.log(self.median)) / self.sigma if self.high < math.inf else math.inf
         lower, upper = ndtr(log_low), ndtr(log_high)
