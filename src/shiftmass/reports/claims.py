@@ -253,27 +253,29 @@ def fig6(folder: Path) -> list[Claim]:
 def fig7(folder: Path) -> list[Claim]:
     data = _open(folder, "fig7_stabilisation")
     altitudes = data.altitude.values
-    times = data.stabilisation_time.values  # NaN: not settled within the run (censored) or failed
-    n_total = times.shape[1]
-    settled = np.sum(np.isfinite(times), axis=1)
-    hours = float(data.attrs.get("orbits_per_run", np.nan))
-    medians = []
-    for row in times:
-        finite = np.sort(row[np.isfinite(row)])
-        # the median of all samples, censored ones counted above the run length
-        medians.append(finite[(n_total - 1) // 2] / 3600.0 if finite.size > (n_total - 1) // 2 else math.inf)
+    n_total = data.n_total.values
+    settled = np.rint(data.fraction_settled.values * n_total).astype(int)
+    orbits = data.orbits_per_run.values
+    hours = data.run_length.values / 3600.0
+
+    def quantile(name: str, k: int) -> str:
+        value = float(data[name].values[k])
+        return f"> {hours[k]:.3g} h" if not math.isfinite(value) else f"{value / 3600.0:.2g} h"
+
     everywhere = bool(np.all(settled == n_total))
     return [Claim(
         "fig7", "Two shifting masses with an ideal roll actuator stabilise the 25 cm sphere from a random attitude "
                 "and up to 0.5°/s (25-sample Monte Carlo per altitude).",
-        "settled within the run at " + ", ".join(f"{a:g} km: {s}/{n_total}" for a, s in zip(altitudes, settled))
-        + "; median stabilisation time " + ", ".join("> run" if not math.isfinite(m) else f"{m:.2g} h" for m in medians)
-        + f" ({hours:g}-orbit runs; a sample that has not settled counts as longer than the run)",
+        "settled by the end of the run: " + ", ".join(
+            f"{a:g} km {s}/{n} ({o:g}-orbit runs)" for a, s, n, o in zip(altitudes, settled, n_total, orbits))
+        + "; Kaplan–Meier median " + ", ".join(quantile("km_median", k) for k in range(len(altitudes)))
+        + "; 90 % quantile " + ", ".join(quantile("km_q90", k) for k in range(len(altitudes)))
+        + f"; failed samples {int(np.sum(data.n_failed.values))}, censored {int(np.sum(data.n_censored.values))}",
         "reproduced" if everywhere else "partly",
         "every sample settles at every altitude" if everywhere else
-        "some samples do not settle within the run at the higher altitudes, where the aerodynamic authority is "
-        "weakest; the paper's mean and 3σ cannot be formed without them, so none are reported from the settled "
-        "subset")]
+        "not every sample settles within the run where the aerodynamic authority is weakest (the runs there were "
+        "lengthened up to the stated orbits); they are right-censored, so the paper's mean and 3σ of the "
+        "stabilisation time cannot be formed and none are reported from the settled subset")]
 
 
 # ------------------------------------------------------------------------------------------ Figs. 8 and 9
