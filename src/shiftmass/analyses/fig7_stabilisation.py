@@ -29,7 +29,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, write_figure
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, plural, write_figure
 from shiftmass.simulation.engine import prepare, simulate_sample
 from shiftmass.simulation.scenario import parse_scenario
 from shiftmass.simulation.statistics import CONFIDENCE, stabilisation_time, time_to_event_summary
@@ -130,7 +130,19 @@ def compute(quick: bool = False) -> xr.Dataset:
                "threshold_deg": THRESHOLD_DEG, "samples": samples, "confidence": CONFIDENCE,
                "settled_target": SETTLED_TARGET, "max_orbits": longest,
                "statistics": "right-censored at the run length; Kaplan-Meier (scipy.stats.ecdf); failed samples "
-                             "counted and censored; no settled-only mean"},
+                             "counted and censored; no settled-only mean",
+               "caption": (
+                   "What was run: the 25 cm sphere (ρ_S = 500 kg/m³, κ = 0.1, CoM 3 % of R ahead of the CoP) with two "
+                   "3 % masses along pitch and yaw (travel ±R/2) and an ideal roll actuator, quaternion feedback with "
+                   "Eq. (44) gains (ω_cl = 2 ω_n, ξ = 0.7); " + ", ".join(f"{a:g}" for a in altitudes) + " km, "
+                   f"{plural(samples, 'sample')} per altitude from a random attitude (uniform on SO(3)) and a rate "
+                   "uniform in [0, 0.5]°/s about a random axis; truth C_D normal 2.2 ± 0.22; NRLMSISE-00 moderate, "
+                   "co-rotation + HWM14, 10:30 LTAN SSO, epoch 2024-06-21; dt = 1 s, control at 1 Hz.\n"
+                   f"Settling threshold: max |Euler| stays below {THRESHOLD_DEG:g}° from then on. Runs of "
+                   + ", ".join(f"{r[3]:g}" for r in results) + " orbits (lengthened ×2 where < "
+                   f"{100 * SETTLED_TARGET:g} % settle, up to {longest:g}); runs not settled by the end are "
+                   "right-censored (Kaplan–Meier), failed runs never settle; no mean or 3σ of the settled runs "
+                   "is formed.\nOpen choices: the altitudes, run length, threshold, orbit and epoch.")},
     )
 
 

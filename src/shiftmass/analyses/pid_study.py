@@ -21,11 +21,13 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, sample_statistics
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, plural, sample_statistics
 from shiftmass.simulation.engine import prepare, simulate_sample
 from shiftmass.simulation.scenario import parse_scenario
 
 RADIUS = 0.1
+MARKERS = ("o", "s", "^", "D", "v")
+LINESTYLES = ("-", "--", ":", "-.", (0, (5, 1, 1, 1)))
 SAMPLES = 100
 TRAVEL_OVER_RADIUS = 0.9  # travel limits ±0.9 R
 
@@ -111,28 +113,58 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
     return xr.Dataset(data, coords={parameter: np.asarray(values, dtype=float),
                                     "altitude": ("altitude", np.array(altitudes), {"units": "km"}),
                                     "sample": np.arange(samples), "bound": ["low", "high"]},
-                      attrs={"samples": samples, "orbits_per_run": orbits, **{f"fixed_{k}": v for k, v in fixed.items()}})
+                      attrs={"samples": samples, "orbits_per_run": orbits, **{f"fixed_{k}": v for k, v in fixed.items()},
+                             "caption": _caption(parameter, values, fixed, altitudes, samples, orbits)})
+
+
+def _caption(parameter: str, values, fixed: dict, altitudes, samples: int, orbits: float) -> str:
+    """What a design-point sweep ran, for the figure's caption block."""
+    shown = {"mass_fraction": ("m/M", 100.0, " %"), "d_p_over_radius": ("d_p", 100.0, " % of R"),
+             "radius": ("R", 100.0, " cm")}
+    def describe(name, value):
+        label, scale, unit = shown[name]
+        return f"{label} = {scale * value:g}{unit}"
+    settings = "; ".join([f"{shown[parameter][0]} ∈ {{{', '.join(f'{shown[parameter][1] * v:g}' for v in values)}}}"
+                          f"{shown[parameter][2]}"] + [describe(k, v) for k, v in fixed.items() if k in shown])
+    radius = fixed.get("radius", RADIUS) if parameter != "radius" else None
+    size = f"{100 * radius:g} cm sphere" if radius else "spheres"
+    return (f"What was run: the 1-DOF yaw study (one mass along j, yaw PID with crossover 4 ω_n and phase margin 30°, "
+            f"Eqs. 38–42) on a {size}, {settings}; {', '.join(f'{a:g}' for a in altitudes)} km, "
+            f"{plural(samples, 'sample')} × {plural(orbits, 'orbit')} per point from ψ = 0, ψ̇ = 0; truth C_D "
+            "normal 2.2 ± 0.22 (Table 1); NRLMSISE-00 moderate activity, co-rotation + HWM14 winds, 10:30 LTAN SSO, "
+            f"epoch {str(EPOCH)[:10]}; dt = 1 s, controller and driver at 1 Hz.\n"
+            "Statistics: 3σ = mean + 3 std over all samples (the paper's; +inf when a sample failed), error bars "
+            "95 % seeded bootstrap; the data also hold the 99 % order-statistic quantile and the Wilks 99 %/95 % "
+            "tolerance bound.\nOpen choices: travel limits ±0.9 R (so the requirement is measured, not clipped), "
+            "the orbit, epoch and activity.")
 
 
 def plot(data: xr.Dataset, parameter: str, label, title: str, path: Path) -> None:
     """(a) 3σ shifting range (% of R) and (b) 3σ attitude error (deg) versus altitude, one curve per value."""
     figure = Figure(figsize=(11.0, 4.6), layout="constrained")
     panels = figure.subplots(1, 2)
+    values = data[parameter].values
+    dodge = 2.0 * (np.arange(len(values)) - 0.5 * (len(values) - 1))  # km: curves that coincide stay visible
     for panel, name, ylabel in ((panels[0], "shifting_range", "shifting range, 3σ (% of R)"),
                                 (panels[1], "attitude_error", "attitude error |ψ|, 3σ (deg)")):
-        for value in data[parameter].values:
+        for index, value in enumerate(values):
             point = data.sel({parameter: value})
             y = point[f"{name}_3sigma"].values
             bounds = point[f"{name}_3sigma_ci"].values
             shown = np.isfinite(y)  # +inf: a failed sample, annotated instead of dropped
-            line = panel.errorbar(point.altitude.values[shown], y[shown],
-                                  yerr=[y[shown] - bounds[shown, 0], bounds[shown, 1] - y[shown]], marker="o",
+            line = panel.errorbar(point.altitude.values[shown] + dodge[index], y[shown],
+                                  yerr=[y[shown] - bounds[shown, 0], bounds[shown, 1] - y[shown]],
+                                  marker=MARKERS[index % len(MARKERS)], linestyle=LINESTYLES[index % len(LINESTYLES)],
                                   capsize=3, label=label(value))
             for x, count in zip(point.altitude.values, point["failed"].values):
                 if count:
                     panel.annotate(f"{int(count)} failed: 3σ undefined", (x, np.nanmax(np.where(shown, y, np.nan),
                                                                                        initial=0.0)),
                                    fontsize=7, color=line[0].get_color(), ha="center")
+        three = data[f"{name}_3sigma"].values
+        if len(values) > 1 and np.all(np.isfinite(three)) and np.all(np.ptp(three, axis=0) < 0.02 * np.mean(three, axis=0)):
+            panel.text(0.02, 0.97, f"the {len(values)} curves coincide (within 2 %);\nshifted by ±{np.max(dodge):g} km to "
+                                   "stay visible", transform=panel.transAxes, va="top", fontsize=8)
         bound = data[name].attrs["physical_bound"]
         if bool(data[f"{name}_3sigma_exceeds_bound"].any()):
             panel.axhline(bound, color="red", lw=0.8, ls="--", label=f"physical bound {bound:g} (3σ beyond it)")
@@ -141,6 +173,6 @@ def plot(data: xr.Dataset, parameter: str, label, title: str, path: Path) -> Non
         panel.legend()
     panels[0].set_title("(a) shifting range")
     panels[1].set_title("(b) attitude error")
-    figure.suptitle(f"{title}: {int(data.attrs['samples'])} samples × {data.attrs['orbits_per_run']:g} orbits per "
-                    "point, error bars 95 % bootstrap CI")
+    figure.suptitle(f"{title}: {plural(int(data.attrs['samples']), 'sample')} × "
+                    f"{plural(float(data.attrs['orbits_per_run']), 'orbit')} per point, error bars 95 % bootstrap CI")
     figure.savefig(path, dpi=150)

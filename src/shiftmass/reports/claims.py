@@ -196,7 +196,7 @@ def fig5(folder: Path) -> list[Claim]:
               f"{error_label} attitude error across mass fractions: relative spread up to {100 * error_spread:.2g} % "
               f"(at {_km(altitudes)}: " + "; ".join(_fmt(error[:, k], '°') for k in range(len(altitudes))) + ")",
               "reproduced" if error_spread < 0.05 else "partly",
-              "the curves coincide" if error_spread < 0.05 else
+              "the curves coincide (drawn with distinct styles, shifted by ±1 km so each stays visible)" if error_spread < 0.05 else
               "the curves differ by more than 5 %"),
     ]
     if len(altitudes) > 1:
