@@ -138,3 +138,32 @@ def test_kernel_reproduces_cubics_and_log_channels():
         assert out[1] == pytest.approx(1e-11 * np.exp(-query / 3e3), rel=1e-12)
     with pytest.raises(ValueError, match="at least 4 samples"):
         cubic_spline_coefficients(values[:3], step)
+
+
+@pytest.mark.parametrize("altitude, activity", [(250e3, "moderate"), (300e3, "high")])
+def test_model_grid_track_is_within_the_documented_tolerance_on_every_channel(altitude, activity):
+    """The air models on the MODEL_STEP_S grid, splined onto the 10 s track, against their direct evaluation
+    at every track time (2 orbits, HWM14 with its disturbance winds): every channel within
+    MODEL_GRID_TOLERANCE; the channels that do not come from the air models are the same bits."""
+    from shiftmass.models.environment.track import MODEL_GRID_TOLERANCE, MODEL_STEP_S
+
+    orbit = sun_synchronous_orbit(altitude, 10.5, EPOCH)
+    fast = environment_track(orbit, 2.0 * orbit.period, 10.0, activity, "hwm14").samples
+    direct = environment_track(orbit, 2.0 * orbit.period, 10.0, activity, "hwm14", model_step_s=None).samples
+    assert MODEL_STEP_S >= 30.0
+    tolerance = MODEL_GRID_TOLERANCE
+    assert np.max(np.abs(fast.density / direct.density - 1.0)) < tolerance["density"]
+    present = np.all(direct.number_density > 0.0, axis=0)  # NO is not modelled by NRLMSISE-00 (NaN)
+    assert present.sum() == 8
+    np.testing.assert_array_equal(np.isnan(fast.number_density), np.isnan(direct.number_density))
+    species_error = np.abs(fast.number_density[:, present] / direct.number_density[:, present] - 1.0)
+    assert np.max(species_error) < tolerance["number_density"]
+    assert np.max(np.abs(fast.temperature - direct.temperature)) < tolerance["temperature_K"]
+    for name in ("wind_eci", "air_velocity_eci", "v_rel_orbit"):
+        assert np.max(np.abs(getattr(fast, name) - getattr(direct, name))) < tolerance["wind_m_s"], name
+    assert np.max(np.abs(fast.speed - direct.speed)) < tolerance["speed_m_s"]
+    for name in ("theta_flow", "psi_flow"):
+        assert np.max(np.abs(getattr(fast, name) - getattr(direct, name))) < tolerance["flow_angle_rad"], name
+    assert np.max(np.abs(direct.wind_eci)) > 50.0  # the winds are really there
+    for name in ("t_s", "r_eci", "v_eci", "latitude", "longitude", "altitude", "b_eci", "sun_eci", "shadow_margin"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(direct, name), err_msg=name)

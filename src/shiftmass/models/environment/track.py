@@ -29,7 +29,7 @@ from shiftmass.models.environment.geomagnetic import igrf_eci
 from shiftmass.models.environment.orbit import CircularOrbit, NumericalOrbit, sun_synchronous_orbit
 from shiftmass.models.environment.sun import shadow_margin, sun_position_eci
 from shiftmass.models.environment.time import after
-from shiftmass.models.environment.winds import WIND_MODELS, atmosphere_velocity_eci
+from shiftmass.models.environment.winds import WIND_MODELS, atmosphere_velocity_eci, corotation_velocity_eci
 
 OPTIONAL_CHANNELS = ("magnetic_field",)
 """Channels evaluated only when asked for (``channels=`` of :func:`evaluate_environment`): the IGRF field
@@ -37,6 +37,20 @@ OPTIONAL_CHANNELS = ("magnetic_field",)
 for is NaN, so a model reading it by mistake fails loudly (non-finite state) instead of using a made-up
 value."""
 ALL_CHANNELS = frozenset(OPTIONAL_CHANNELS)
+
+MODEL_STEP_S = 30.0
+"""Grid spacing (s) on which :func:`environment_track` evaluates the costly air models (NRLMSISE-00 /
+NRLMSIS 2.1 and HWM14) before splining them (densities in log) onto the track grid; positions, frames,
+co-rotation, the Sun and the IGRF field stay exact on the track grid. The coarsest spacing that keeps the
+flow angles within 0.001° (the accuracy stated for the track splines, :data:`MAX_STEP_S`) with margin:
+HWM14's disturbance winds at high latitude give 0.02 m/s at 30 s, 0.4 m/s at 60 s, 9 m/s at 120 s
+(SSO 250-400 km, 4 orbits, low to high activity). Tolerances: :data:`MODEL_GRID_TOLERANCE`."""
+MODEL_GRID_TOLERANCE = {"density": 5e-4, "number_density": 2e-3, "temperature_K": 0.05, "wind_m_s": 0.05,
+                        "speed_m_s": 0.05, "flow_angle_rad": 1e-5}
+"""Largest difference between a track on the :data:`MODEL_STEP_S` grid and a direct evaluation at every
+track time (tests/test_track.py, every air channel): relative for the total and species number densities
+(the largest, ≈ 1e-3, in minor hydrogen), absolute (K, m/s, rad) for the rest; far below the models' own
+uncertainty (≈ 15 % in density, tens of m/s in wind)."""
 
 MAX_STEP_S = 10.0
 """Largest grid spacing (s) for which the cubic interpolation meets 0.1 % in density and 0.001° in flow angles."""
@@ -103,12 +117,51 @@ class EnvironmentSamples:
         return after(self.epoch, self.t_s)
 
 
-def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str = "hwm14",
-                         atmosphere_model: str = "nrlmsise00", channels=ALL_CHANNELS) -> EnvironmentSamples:
-    """Evaluate every model directly at ``t_s`` (s after the orbit epoch), vectorised over the times.
+def _spline_onto(t_coarse: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Not-a-knot cubic spline of ``values`` (m, k) on the uniform ``t_coarse``, evaluated at ``t`` (n,)."""
+    step = float(t_coarse[1] - t_coarse[0])
+    coefficients = cubic_spline_coefficients(np.ascontiguousarray(values.reshape(len(t_coarse), -1)), step)
+    x = (t - t_coarse[0]) / step
+    i = np.clip(np.floor(x).astype(np.int64), 0, coefficients.shape[0] - 1)
+    tau = (t - (t_coarse[0] + i * step))[:, None]
+    c = coefficients[i]
+    return (c[..., 0] + tau * (c[..., 1] + tau * (c[..., 2] + tau * c[..., 3]))).reshape((len(t),) + values.shape[1:])
 
-    ``channels``: the :data:`OPTIONAL_CHANNELS` to evaluate (default all); the others are NaN. The IGRF
-    coefficients are taken at the middle of the time span (see ``geomagnetic.py``).
+
+def _air_on_model_grid(orbit: Orbit, t: np.ndarray, model_step: float, activity: SolarActivity, wind: str,
+                       atmosphere_model: str):
+    """(density, temperature, number densities, wind ECI) at ``t``: the air models evaluated on the uniform
+    grid from t[0] to t[-1] with the fewest intervals no longer than ``model_step`` s (at least 3) and
+    splined, densities in log."""
+    count = max(4, int(np.ceil((t[-1] - t[0]) / model_step - 1e-9)) + 1)
+    t_c = np.linspace(t[0], t[-1], count)
+    times = orbit.times(t_c)
+    r, _ = orbit.state_eci(t_c)
+    ecef_from_eci = ecef_from_eci_matrix(times)
+    lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
+    air = atmosphere_si(times, alt, lat, lon, activity, atmosphere_model)
+    _, wind_eci = atmosphere_velocity_eci(wind, times, r, earth_angular_velocity_eci(times), lat, lon, alt,
+                                          ecef_from_eci, activity.ap)
+    species = air.number_density
+    positive = np.all(species > 0.0, axis=0)  # log-interpolate what is positive; zeros and NaN stay so
+    logs = np.where(positive, np.log(np.where(positive, species, 1.0)), species)
+    packed = np.hstack([np.log(air.mass_density)[:, None], air.temperature[:, None], logs, wind_eci])
+    fine = _spline_onto(t_c, packed, t)
+    k = species.shape[1]
+    number_density = np.where(positive, np.exp(fine[:, 2:2 + k]), fine[:, 2:2 + k])
+    return np.exp(fine[:, 0]), fine[:, 1], number_density, fine[:, 2 + k:]
+
+
+def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str = "hwm14",
+                         atmosphere_model: str = "nrlmsise00", channels=ALL_CHANNELS,
+                         model_step_s: float | None = None) -> EnvironmentSamples:
+    """Evaluate every model at ``t_s`` (s after the orbit epoch), vectorised over the times.
+
+    ``channels``: the :data:`OPTIONAL_CHANNELS` to evaluate (default all); the others are NaN.
+    ``model_step_s``: evaluate the air models (atmosphere, HWM14 wind) every ``model_step_s`` s and spline
+    them onto the uniform ``t_s`` (:data:`MODEL_STEP_S`); ``None`` (default) evaluates every model
+    directly at every time. The IGRF coefficients are taken at the middle of the time span (see
+    ``geomagnetic.py``).
     """
     unknown = sorted(set(channels) - ALL_CHANNELS)
     if unknown:
@@ -120,16 +173,24 @@ def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str =
     r, v = orbit.state_eci(t)
     ecef_from_eci = ecef_from_eci_matrix(times)
     lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
-    air = atmosphere_si(times, alt, lat, lon, activity, atmosphere_model)
-    air_velocity, wind_eci = atmosphere_velocity_eci(wind, times, r, earth_angular_velocity_eci(times), lat, lon,
-                                                     alt, ecef_from_eci, activity.ap)
+    omega = earth_angular_velocity_eci(times)
+    if model_step_s is not None and t.size >= 4 and model_step_s > (t[1] - t[0]) * (1.0 + 1e-9):
+        array_in_range("model_step_s", model_step_s, 1e-3, 600.0, "s")
+        density, temperature, number_density, wind_eci = _air_on_model_grid(orbit, t, float(model_step_s), activity,
+                                                                            wind, atmosphere_model)
+        air_velocity = corotation_velocity_eci(r, omega) + wind_eci
+    else:
+        air = atmosphere_si(times, alt, lat, lon, activity, atmosphere_model)
+        density, temperature, number_density = air.mass_density, air.temperature, air.number_density
+        air_velocity, wind_eci = atmosphere_velocity_eci(wind, times, r, omega, lat, lon, alt, ecef_from_eci,
+                                                         activity.ap)
     v_rel = relative_velocity_orbit(r, v, air_velocity)
     speed, theta, psi = flow_angles(v_rel)
     middle = times.min() + (times.max() - times.min()) / 2
     sun = sun_position_eci(times)
     return EnvironmentSamples(
         epoch=orbit.epoch, t_s=t, r_eci=r, v_eci=v, latitude=lat, longitude=lon, altitude=alt,
-        density=air.mass_density, temperature=air.temperature, number_density=air.number_density,
+        density=density, temperature=temperature, number_density=number_density,
         wind_eci=wind_eci, air_velocity_eci=air_velocity, v_rel_orbit=v_rel, speed=speed, theta_flow=theta,
         psi_flow=psi, sun_eci=sun,
         b_eci=igrf_eci(r, ecef_from_eci, middle) if "magnetic_field" in channels else np.full_like(r, np.nan), shadow_margin=shadow_margin(r, sun),
@@ -228,12 +289,13 @@ class EnvironmentTrack:
 def environment_track(orbit: Orbit, duration_s: float, step_s: float = MAX_STEP_S,
                       activity: str | SolarActivity = "moderate", wind: str = "hwm14",
                       atmosphere_model: str = "nrlmsise00", start_s: float = 0.0,
-                      channels=ALL_CHANNELS) -> EnvironmentTrack:
+                      channels=ALL_CHANNELS, model_step_s: float | None = MODEL_STEP_S) -> EnvironmentTrack:
     """Evaluate the environment on the grid start_s, start_s + step_s, … covering ``duration_s`` (s).
 
     ``step_s`` in (0, 10] s; ``activity`` a preset name or ``SolarActivity``; ``wind`` "hwm14" or
     "corotation"; ``atmosphere_model`` "nrlmsise00" or "nrlmsis2.1"; ``channels`` the optional channels to
-    evaluate (:func:`evaluate_environment`).
+    evaluate; ``model_step_s`` the grid of the air models (:data:`MODEL_STEP_S`, ``None``: directly on the
+    track grid; see :func:`evaluate_environment`).
     """
     step = float(array_in_range("step_s", step_s, 1e-3, MAX_STEP_S, "s"))
     duration = float(array_in_range("duration_s", duration_s, 3.0 * step, np.inf, "s"))
@@ -241,7 +303,7 @@ def environment_track(orbit: Orbit, duration_s: float, step_s: float = MAX_STEP_
     level = solar_activity(activity)
     count = int(np.ceil(duration / step - 1e-9)) + 1
     t = start + step * np.arange(count)
-    samples = evaluate_environment(orbit, t, level, wind, atmosphere_model, channels)
+    samples = evaluate_environment(orbit, t, level, wind, atmosphere_model, channels, model_step_s)
     return EnvironmentTrack(samples, step, level, wind, atmosphere_model)
 
 
