@@ -50,15 +50,57 @@ def simulate_batch(scenario, start: int, stop: int,
 
     Pure: the result depends on the arguments only. The engine's per-scenario context is prepared once
     per process and reused by the following batches of the same scenario (each task brings its own
-    unpickled copy of the scenario; the context recognises equal copies by their hash).
+    unpickled copy of the scenario; the context recognises equal copies by their hash). The loop's output
+    arrays go straight into the batch (no dataset per sample); the batch is the one
+    :func:`assemble_batch` makes of the samples' datasets, to the bit.
     """
-    from shiftmass.simulation.engine import prepare, simulate_sample
+    from shiftmass.simulation.engine import draw_record, prepare, run_sample
 
     context = _prepared.get("context")
     if context is None or not context.serves(scenario):
         context = _prepared["context"] = prepare(scenario)
-    samples = [simulate_sample(scenario, index, context=context) for index in range(start, stop)]
-    return assemble_batch(samples, np.arange(start, stop), stabilisation_threshold)
+    runs = [run_sample(scenario, index, context=context) for index in range(start, stop)]
+    plant = runs[0][0].plant
+    first = runs[0][1]
+    for _, result in runs[1:]:
+        if not np.array_equal(result.times, first.times):
+            raise ValueError("samples of one scenario must share the output times")
+    rows = np.stack([result.rows for _, result in runs])
+    trajectories, column = {}, 0
+    for name, dim, width, attrs in plant.output_variables():
+        trajectories[name] = (("sample", "time", dim), rows[:, :, column:column + width], attrs)
+        column += width
+    per_sample = {"status": [r.status for _, r in runs], "reason": [r.reason for _, r in runs],
+                  "failure_time": [r.failure_time for _, r in runs]}
+    draws = [draw_record(scenario, run.draw) for run, _ in runs]
+    coords = _trajectory_coords(first.times, [mass.name for mass in plant.system.masses])
+    return _batch_dataset(trajectories, per_sample, {name: [d[name] for d in draws] for name in draws[0]},
+                          np.arange(start, stop), coords, stabilisation_threshold)
+
+
+def _trajectory_coords(times: np.ndarray, mass_names: list[str]) -> dict:
+    """Coordinates (values, attrs) of a run's output, as :func:`closed_loop.result_dataset` sets them."""
+    return {"time": (times, {"units": "s", "long_name": "time since the start of the run"}),
+            "axis": (np.array(["roll", "pitch", "yaw"]), {}), "mass": (np.array(mass_names), {})}
+
+
+def _batch_dataset(trajectories: dict, per_sample: dict, draws: dict, indices: np.ndarray, coords: dict,
+                   stabilisation_threshold: float) -> xr.Dataset:
+    """The batch: ``trajectories`` {name: (dims, stacked values, attrs)}, the per-sample attributes and draws
+    ({name: one value per sample}) as variables over ``sample``, coordinates {name: (values, attrs)}, and the
+    per-sample metrics."""
+    variables = dict(trajectories)
+    for name, dtype in PER_SAMPLE_ATTRS.items():
+        variables[name] = ("sample", np.array(per_sample[name], dtype=dtype))
+    for name in sorted(draws):
+        values = np.array([np.asarray(value, dtype=np.float64) for value in draws[name]])
+        variables[name] = (("sample",) + tuple(f"{name}_component" for _ in values.shape[1:2]), values)
+    coordinates = {"sample": np.asarray(indices, dtype=np.int64)}
+    coordinates.update({name: values for name, (values, _) in coords.items()})
+    batch = xr.Dataset(variables, coords=coordinates)
+    for name, (_, attrs) in coords.items():
+        batch[name].attrs.update(attrs)
+    return batch.merge(sample_metrics(batch, stabilisation_threshold))
 
 
 def simulate_batch_to_file(scenario, start: int, stop: int, stabilisation_threshold: float, root: str,
@@ -84,19 +126,12 @@ def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
     for sample in samples[1:]:
         if not np.array_equal(sample["time"].values, first["time"].values):
             raise ValueError("samples of one scenario must share the output times")
-    variables = {name: (("sample",) + first[name].dims, np.stack([s[name].values for s in samples]),
-                        first[name].attrs) for name in first.data_vars}
-    for name, dtype in PER_SAMPLE_ATTRS.items():
-        variables[name] = ("sample", np.array([s.attrs[name] for s in samples], dtype=dtype))
-    for name in sorted(a for a in first.attrs if a.startswith(DRAW_PREFIX)):
-        values = np.array([np.asarray(s.attrs[name], dtype=np.float64) for s in samples])
-        variables[name] = (("sample",) + tuple(f"{name}_component" for _ in values.shape[1:2]), values)
-    coords = {"sample": np.asarray(indices, dtype=np.int64)}
-    coords.update({name: first[name].values for name in first.coords})
-    batch = xr.Dataset(variables, coords=coords)
-    for name in first.coords:
-        batch[name].attrs.update(first[name].attrs)
-    return batch.merge(sample_metrics(batch, stabilisation_threshold))
+    trajectories = {name: (("sample",) + first[name].dims, np.stack([s[name].values for s in samples]),
+                           first[name].attrs) for name in first.data_vars}
+    per_sample = {name: [s.attrs[name] for s in samples] for name in PER_SAMPLE_ATTRS}
+    draws = {name: [s.attrs[name] for s in samples] for name in first.attrs if name.startswith(DRAW_PREFIX)}
+    coords = {name: (first[name].values, first[name].attrs) for name in first.coords}
+    return _batch_dataset(trajectories, per_sample, draws, indices, coords, stabilisation_threshold)
 
 
 def campaign_plan(scenario, stabilisation_threshold: float = DEFAULT_STABILISATION_THRESHOLD) -> CampaignPlan:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -45,6 +46,9 @@ from shiftmass.simulation.scenario import (
     scenario_hash,
 )
 from shiftmass.simulation.tracks import body_quaternion, navigation_track, relative_flow_eci
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 @dataclass(frozen=True)
@@ -269,20 +273,36 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
     )
 
 
+DRAW_SCALARS = ("cd", "accommodation", "epoch_offset_s", "argument_of_latitude_rad", "f107", "f107a", "ap",
+                "density_scale", "wind_scale")
+DRAW_VECTORS = ("com_offset_m", "inertia_error", "residual_dipole_am2", "q_OB", "initial_rate_rad_s")
+
+
+def draw_record(scenario: Scenario, draw: SampleDraw) -> dict:
+    """The sample's draws as ``{"draw_<name>": float or vector}`` (NaN for a draw that does not apply;
+    ``draw_atmosphere_msis21`` is 1 when the sample's truth atmosphere is NRLMSIS 2.1)."""
+    record = {}
+    for name in DRAW_SCALARS:
+        value = getattr(draw, name)
+        record[f"draw_{name}"] = np.nan if value is None else float(value)
+    record["draw_atmosphere_msis21"] = float((draw.atmosphere or scenario.environment.atmosphere) == "nrlmsis2.1")
+    for name in DRAW_VECTORS:
+        record[f"draw_{name}"] = np.asarray(getattr(draw, name), dtype=float)
+    return record
+
+
+def run_sample(scenario: Scenario, index: int, context: EngineContext | None = None):
+    """``(run, result)`` of sample ``index``: the :class:`SampleRun` and its ``closed_loop.RunResult`` (plain
+    arrays; what a batch is assembled from without a dataset per sample)."""
+    run = build_sample(scenario, index, context)
+    return run, run.simulate()
+
+
 def simulate_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> xr.Dataset:
     """Simulate sample ``index`` of ``scenario``; dims time × (axis | mass), attrs status, reason,
     failure_time, index and the draws (``draw_*``)."""
-    run = build_sample(scenario, index, context)
-    data = result_dataset(run.plant, run.simulate())
+    run, result = run_sample(scenario, index, context)
+    data = result_dataset(run.plant, result)
     data.attrs["index"] = int(index)
-    draw = run.draw
-    for name in ("cd", "accommodation", "epoch_offset_s", "argument_of_latitude_rad", "f107", "f107a", "ap",
-                 "density_scale", "wind_scale"):
-        value = getattr(draw, name)
-        data.attrs[f"draw_{name}"] = np.nan if value is None else float(value)
-    data.attrs["draw_atmosphere_msis21"] = float((draw.atmosphere or scenario.environment.atmosphere) == "nrlmsis2.1")
-    for name in ("com_offset_m", "inertia_error", "residual_dipole_am2"):
-        data.attrs[f"draw_{name}"] = np.asarray(getattr(draw, name), dtype=float)
-    data.attrs["draw_q_OB"] = np.asarray(draw.q_OB, dtype=float)
-    data.attrs["draw_initial_rate_rad_s"] = np.asarray(draw.initial_rate_rad_s, dtype=float)
+    data.attrs.update(draw_record(scenario, run.draw))
     return data

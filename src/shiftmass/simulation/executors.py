@@ -24,6 +24,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 EXECUTORS = ("serial", "processes", "dask")
 DASK_TASK_RETRIES = 2  # re-runs of a task that raised (worker deaths are re-scheduled by Dask itself)
 IN_FLIGHT_PER_WORKER = 2
+FORKSERVER_PRELOAD = "shiftmass.simulation.worker_preload"  # imported once by the forkserver (see that module)
 ORPHAN_CHECK_PERIOD = 0.5  # s between checks by a local worker that the process that started it is alive
 SCHEDULER_TIMEOUT = 10.0  # s to connect to an existing Dask scheduler before giving up
 
@@ -123,7 +124,9 @@ class ProcessExecutor(SerialExecutor):
     """A pool of ``workers`` local processes (default: all cores) started by forkserver (spawn off Linux).
 
     Neither start method copies this process's threads or state, so it is safe under a running progress
-    display; each worker imports the package once and keeps its per-scenario set-up between tasks.
+    display. The pool starts on first use and stays warm until :meth:`close`; the forkserver imports and
+    warms the package once (:data:`FORKSERVER_PRELOAD`) and every worker forks from it, keeping its
+    per-scenario set-up between tasks.
     Workers ignore Ctrl-C (this process handles it) and exit by themselves if this process dies.
     """
 
@@ -131,17 +134,34 @@ class ProcessExecutor(SerialExecutor):
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = _worker_count(workers)
-        method = "forkserver" if sys.platform.startswith("linux") else "spawn"
-        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context(method),
-                                         initializer=_worker_setup, initargs=(os.getpid(),))
+        self._pool = None
+
+    @property
+    def pool(self) -> ProcessPoolExecutor:
+        """The worker pool, started on first use and kept (warm) until :meth:`close`."""
+        if self._pool is None:
+            method = "forkserver" if sys.platform.startswith("linux") else "spawn"
+            context = multiprocessing.get_context(method)
+            if method == "forkserver":  # workers fork from a server that imported and warmed the package once
+                context.set_forkserver_preload([FORKSERVER_PRELOAD])
+            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context,
+                                             initializer=_worker_setup, initargs=(os.getpid(),))
+        return self._pool
 
     def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
+        """As :class:`SerialExecutor`; a single task (a sized ``arguments`` of length 1) on a pool not started
+        yet runs in this process: starting workers (each imports the package) would cost more than the
+        task, and the result is the same bits."""
+        if self._pool is None and hasattr(arguments, "__len__") and len(arguments) == 1:
+            yield from SerialExecutor.imap_unordered(self, function, arguments)
+            return
+        pool = self.pool
         queued = enumerate(arguments)
         pending = {}
 
         def submit_next() -> None:
             for position, args in queued:
-                pending[self._pool.submit(function, *args)] = position
+                pending[pool.submit(function, *args)] = position
                 return
 
         for _ in range(IN_FLIGHT_PER_WORKER * self.workers):
@@ -159,7 +179,8 @@ class ProcessExecutor(SerialExecutor):
             wait(pending)
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
 
 
 class DaskExecutor(SerialExecutor):
