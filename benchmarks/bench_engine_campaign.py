@@ -4,12 +4,12 @@ and peak memory of a 10,000-sample campaign.
 Each measurement runs in a child process with the BLAS/OpenMP thread counts set to 1 (one core per process;
 threaded BLAS only adds scatter on a shared machine), on the shipped ``examples/quick_sphere.toml``:
 
-- ``engine.parallel_speedup``: wall(1 worker process) / wall(2 worker processes) of a 1,000-sample campaign
-  of the 1-orbit example (orbit phase and C_D dispersed, so every sample builds its own environment track:
-  ≈ 35 ms of compute per sample, which dominates). Each pool is warmed up first (package import and numba
-  cache load, ≈ 3 s per worker, a fixed cost of any campaign), so the ratio is the scaling of the batch
-  work itself; best of 2 interleaved runs of each (other load on a shared machine only lengthens a run).
-  Target ≥ 1.8.
+- ``engine.parallel_speedup``: wall(1 worker process) / wall(2 worker processes) of a realistic 100-sample
+  campaign: the 4-orbit sphere example (``examples/qf_detumble_sphere.toml``: HWM14, NRLMSISE-00, C_D,
+  attitude and rate dispersed) at dt = 1 s with the orbit phase and a 30-day epoch offset dispersed, so every
+  sample builds its own environment track, in batches of 10. Each pool is warmed up first (package import
+  and numba cache load, a fixed cost of any campaign), so the ratio is the scaling of the batch work itself;
+  best of 2 interleaved runs of each (other load on a shared machine only lengthens a run). Target ≥ 1.8.
 - ``engine.per_sample_overhead``: (campaign wall − Σ pure ``simulate_sample`` time) / n on the serial
   executor, 1,000 samples in the scenario's batches of 50; the orbit phase is fixed so all samples share
   the prepared environment track and the pure compute (≈ 5 ms per sample) adds little timing noise to
@@ -34,7 +34,11 @@ from pathlib import Path
 
 SINGLE_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "quick_sphere.toml"
-SPEEDUP_SAMPLES = 1_000
+REALISTIC = Path(__file__).resolve().parents[1] / "examples" / "qf_detumble_sphere.toml"
+REALISTIC_OVERRIDES = {"integrator.dt_s": 1.0, "driver.rate_hz": 1.0, "campaign.batch_size": 10,
+                       "dispersions.orbit_phase_deg": {"distribution": "uniform", "low": 0.0, "high": 360.0},
+                       "dispersions.epoch_offset_days": {"distribution": "uniform", "low": 0.0, "high": 30.0}}
+SPEEDUP_SAMPLES = 100
 SPEEDUP_REPETITIONS = 2
 OVERHEAD_SAMPLES = 1_000
 MEMORY_SAMPLES = 10_000
@@ -42,11 +46,11 @@ BATCH_SIZE = 50
 MEMORY_POLL_S = 0.02
 
 
-def _scenario(samples: int, **overrides):
+def _scenario(samples: int, example: Path = EXAMPLE, **overrides):
     from shiftmass.simulation.scenario import load_scenario, with_overrides
 
     settings = {"campaign.samples": samples, "campaign.batch_size": BATCH_SIZE, **overrides}
-    return with_overrides(load_scenario(EXAMPLE), settings)
+    return with_overrides(load_scenario(example), settings)
 
 
 def _timed_campaign(scenario, executor, folder: Path) -> float:
@@ -60,8 +64,8 @@ def _timed_campaign(scenario, executor, folder: Path) -> float:
 def _speedup() -> float:
     from shiftmass.simulation.executors import ProcessExecutor
 
-    scenario = _scenario(SPEEDUP_SAMPLES)
-    warm_up = _scenario(4, **{"campaign.batch_size": 1})
+    scenario = _scenario(SPEEDUP_SAMPLES, REALISTIC, **REALISTIC_OVERRIDES)
+    warm_up = _scenario(4, REALISTIC, **{**REALISTIC_OVERRIDES, "campaign.batch_size": 1})
     walls = {1: [], 2: []}
     with tempfile.TemporaryDirectory() as folder:
         pools = {workers: ProcessExecutor(workers) for workers in walls}
@@ -173,7 +177,7 @@ def _in_child(name: str) -> float:
 
 
 def parallel_speedup() -> tuple[float, str]:
-    """wall(1 process) / wall(2 processes), 1,000-sample campaign."""
+    """wall(1 process) / wall(2 processes), realistic 100-sample campaign."""
     return _in_child("speedup"), "x"
 
 

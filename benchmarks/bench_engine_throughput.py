@@ -83,7 +83,16 @@ def cold_single_run() -> tuple[float, str]:
 
 
 def track_4orbit_sphere() -> tuple[float, str]:
-    """Best of 5 in-process evaluations of one sample's environment track (s)."""
+    """Best of 5 evaluations of one sample's environment track (s), in a warm single-threaded child."""
+    result = subprocess.run([sys.executable, __file__, "track"], env={**os.environ, **SINGLE_THREAD},
+                            capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"track benchmark failed:\n{result.stderr}")
+    print(_load(), file=sys.stderr)
+    return float(result.stdout.strip().splitlines()[-1]), "s"
+
+
+def _track_in_process() -> float:
     from shiftmass.simulation.dispersions import draw_sample
     from shiftmass.simulation.engine import _track
     from shiftmass.simulation.scenario import load_scenario
@@ -96,8 +105,7 @@ def track_4orbit_sphere() -> tuple[float, str]:
         start = time.perf_counter()
         _track(scenario, draw)
         best = min(best, time.perf_counter() - start)
-    print(_load(), file=sys.stderr)
-    return best, "s"
+    return best
 
 
 def campaign_100() -> tuple[float, str]:
@@ -127,3 +135,7 @@ BENCHMARKS = {
     "engine.track_4orbit_sphere": track_4orbit_sphere,
     "engine.campaign_100": campaign_100,
 }
+
+
+if __name__ == "__main__":
+    print(_track_in_process())

@@ -20,11 +20,13 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 
 EXECUTORS = ("serial", "processes", "dask")
 DASK_TASK_RETRIES = 2  # re-runs of a task that raised (worker deaths are re-scheduled by Dask itself)
 IN_FLIGHT_PER_WORKER = 2
 FORKSERVER_PRELOAD = "shiftmass.simulation.worker_preload"  # imported once by the forkserver (see that module)
+THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 ORPHAN_CHECK_PERIOD = 0.5  # s between checks by a local worker that the process that started it is alive
 SCHEDULER_TIMEOUT = 10.0  # s to connect to an existing Dask scheduler before giving up
 
@@ -101,6 +103,24 @@ class SerialExecutor:
         self.close()
 
 
+@contextmanager
+def _single_threaded_libraries():
+    """Environment of worker processes started inside: one BLAS/OpenMP thread each (the pool already puts one
+    process on each core; threaded BLAS on top only oversubscribes them: the HWM14 evaluation of a track
+    takes 3× longer on a loaded 2-core machine). Settings the user made win; this process is unaffected."""
+    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
+    for name in THREAD_VARIABLES:
+        os.environ.setdefault(name, "1")
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
 def _worker_setup(owner_pid: int) -> None:
     """Worker initializer: leave Ctrl-C to the process that started the pool (it stops the campaign and
     shuts the pool down), and end this worker when that process is gone (killed with SIGKILL, say)
@@ -142,10 +162,14 @@ class ProcessExecutor(SerialExecutor):
         if self._pool is None:
             method = "forkserver" if sys.platform.startswith("linux") else "spawn"
             context = multiprocessing.get_context(method)
-            if method == "forkserver":  # workers fork from a server that imported and warmed the package once
-                context.set_forkserver_preload([FORKSERVER_PRELOAD])
-            self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context,
-                                             initializer=_worker_setup, initargs=(os.getpid(),))
+            with _single_threaded_libraries():  # inherited by the forkserver (or each spawned worker)
+                if method == "forkserver":  # workers fork from a server that imported and warmed the package once
+                    context.set_forkserver_preload([FORKSERVER_PRELOAD])
+                    from multiprocessing import forkserver
+
+                    forkserver.ensure_running()
+                self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context,
+                                                 initializer=_worker_setup, initargs=(os.getpid(),))
         return self._pool
 
     def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
