@@ -6,7 +6,10 @@ import numpy as np
 import xarray as xr
 from scipy import stats
 
+from shiftmass.analyses.pid_study import RADIUS, scenario_document
 from shiftmass.analyses.registry import run_figure
+from shiftmass.simulation.engine import prepare
+from shiftmass.simulation.scenario import parse_scenario
 
 
 def test_fig9_cubesat_detumbles_from_the_paper_initial_rate(tmp_path):
@@ -91,5 +94,12 @@ def test_fig6_unstable_configuration_needs_more_travel(tmp_path):
         assert np.all(travel.sel(d_p_over_radius=-0.03).values > travel.sel(d_p_over_radius=0.03).values)
         assert np.all(travel.sel(altitude=400.0).values > travel.sel(altitude=300.0).values)
         assert data.failed.values.sum() == 0
-        low, high = data.shifting_range_3sigma_ci.sel(d_p_over_radius=0.03, altitude=300.0).values
-        assert low <= travel.sel(d_p_over_radius=0.03, altitude=300.0) <= high
+        # independent: the quasi-static torque balance about yaw with ψ held at 0, F(y_c cos ψ_f − d_p sin ψ_f)
+        # = 0, needs the CoM shift y_c = d_p tan ψ_f, i.e. travel = d_p tan ψ_f (M + m)/m (Eq. 37), over the
+        # flow angle ψ_f of the same track (C_D and density cancel). The stable PID (d_p > 0, 300 km) tracks it
+        # within 2 % (the residual is its tracking lag); the unstable one overshoots at the start.
+        scenario = parse_scenario(scenario_document(300.0, 0.03, 0.03, 1, float(data.attrs["orbits_per_run"])))
+        psi_flow = prepare(scenario).nominal_track.samples.psi_flow
+        static = 100.0 * scenario.host.d_p * np.abs(np.tan(psi_flow)).max() * (1.0 + 0.03) / 0.03 / RADIUS
+        measured = data.shifting_range.sel(d_p_over_radius=0.03, altitude=300.0).values
+        np.testing.assert_allclose(measured, static, rtol=0.03)
