@@ -22,6 +22,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shiftmass.cli.sweep",
     "shiftmass.cli.summary",
     "shiftmass.cli.reproduce",
+    "shiftmass.cli.size",
 )
 
 EXIT_USAGE = 2

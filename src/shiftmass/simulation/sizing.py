@@ -1,0 +1,250 @@
+"""Sizing: the smallest shifting-mass design that meets requirements with a stated confidence.
+
+A requirement is "metric ≤ limit" on a per-sample campaign metric (``max_abs_euler[yaw]``,
+``max_abs_travel[y]``, ``stabilisation_time``, …; :mod:`shiftmass.simulation.statistics`), to hold for
+``coverage`` of the runs with ``confidence`` — a one-sided Wilks tolerance bound
+(:func:`statistics.requirement_met`), failed samples counting as violations.
+
+Two ways to an answer:
+
+- :func:`linear_estimate`: the static balance of Eq. (37) on the scenario's nominal environment track: a
+  mass moving along body j (k) must shift the CoM by d_p tan ψ_flow (d_p tan θ_flow) to cancel the
+  aerodynamic torque, so its travel is that shift × M_total/m; the smallest mass that keeps the travel within
+  its limit follows. Instant, no Monte Carlo, no dynamics (it ignores the transients and tracking lag).
+- :func:`monotone_search`: bisection over a grid of one design variable, each evaluated design a campaign
+  with the same seed (common random numbers), assuming feasibility is monotone in the variable — which is
+  checked on every evaluated point; a violation is reported and the search falls back to the full grid.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from shiftmass.simulation.statistics import CONFIDENCE, COVERAGE, RequirementCheck, requirement_met
+
+UNITS = {"": 1.0, "rad": 1.0, "deg": float(np.pi / 180.0), "m": 1.0, "cm": 1e-2, "mm": 1e-3, "s": 1.0,
+         "min": 60.0, "h": 3600.0, "N m s": 1.0}
+_REQUIREMENT = re.compile(r"^\s*([A-Za-z_]+)(?:\[([^\]]+)\])?\s*<=\s*([-+0-9.eE]+)\s*([A-Za-z ]*)\s*$")
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """``metric[component] ≤ limit`` (SI) for ``coverage`` of the runs with ``confidence``."""
+
+    metric: str
+    component: str | None
+    limit: float
+    text: str
+
+    @property
+    def label(self) -> str:
+        return self.metric if self.component is None else f"{self.metric}[{self.component}]"
+
+    def values(self, metrics: xr.Dataset) -> np.ndarray:
+        """Per-sample values of this requirement's metric component in ``metrics`` (dimension sample)."""
+        if self.metric not in metrics:
+            raise ValueError(f"requirement {self.text!r}: no metric {self.metric!r}; choose one of "
+                             f"{sorted(name for name in metrics.data_vars if name not in ('failed', 'reason'))}")
+        variable = metrics[self.metric]
+        components = [dim for dim in variable.dims if dim != "sample"]
+        if not components:
+            if self.component is not None:
+                raise ValueError(f"requirement {self.text!r}: {self.metric} has no components")
+            return np.asarray(variable.values, dtype=float)
+        names = [str(value) for value in variable[components[0]].values]
+        if self.component not in names:
+            raise ValueError(f"requirement {self.text!r}: choose {self.metric}[…] among {names}")
+        return np.asarray(variable.isel({components[0]: names.index(self.component)}).values, dtype=float)
+
+
+def parse_requirement(text: str) -> Requirement:
+    """``"max_abs_euler[yaw] <= 0.5 deg"`` → Requirement (units: rad, deg, m, cm, mm, s, min, h)."""
+    match = _REQUIREMENT.match(text)
+    if not match:
+        raise ValueError(f"requirement {text!r}: expected 'METRIC[COMPONENT] <= VALUE [UNIT]', e.g. "
+                         "'max_abs_euler[yaw] <= 0.5 deg'")
+    metric, component, value, unit = match.groups()
+    unit = unit.strip()
+    if unit not in UNITS:
+        raise ValueError(f"requirement {text!r}: unit {unit!r} unknown; use one of {sorted(u for u in UNITS if u)}")
+    return Requirement(metric, component, float(value) * UNITS[unit], text)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Linear (static-balance) estimate
+
+
+@dataclass(frozen=True)
+class LinearEstimate:
+    """Eq. (37) on the nominal track, per mass: the CoM shift needed (m), the travel it takes with the
+    scenario's masses (m), the travel limit (m) and the smallest mass fraction m/M_host that keeps the
+    travel within it (NaN if the CoM shift alone exceeds the limit)."""
+
+    mass: str
+    flow_angle: str
+    com_shift: float
+    travel: float
+    travel_limit: float
+    mass_fraction: float
+    min_mass_fraction: float
+
+
+def linear_estimate(scenario, context=None) -> list[LinearEstimate]:
+    """Static torque balance (Eq. 37) of each shifting mass over the scenario's nominal environment track.
+
+    With the attitude held at the orbit frame, a flow at sideslip ψ_f (pitch θ_f) gives a yaw (pitch) torque
+    F d_p sin ψ_f about the system CoM, cancelled when the CoM moves by d_p tan ψ_f across the flow: a mass m
+    on body j (k) moves it by m s / M_total, so |s| = |d_p| max|tan ψ_f| M_total / m. For a travel limit
+    s_max the mass needed is m = a (M_total − m)/(s_max − a), a = |d_p| max|tan ψ_f|."""
+    from shiftmass.simulation.engine import prepare
+    from shiftmass.simulation.scenario import SphereHostSpec
+
+    host = scenario.host
+    if not isinstance(host, SphereHostSpec):
+        raise ValueError("the linear estimate needs a sphere host (d_p along the flow); this scenario's host is "
+                         f"{type(host).__name__}")
+    context = prepare(scenario) if context is None else context
+    samples = context.nominal_track.samples
+    host_mass = host.mass
+    total = host_mass + sum(mass.mass for mass in scenario.masses)
+    results = []
+    for mass in scenario.masses:
+        axis = np.abs(np.asarray(mass.axis, dtype=float))
+        if axis[1] >= axis[2]:
+            name, angle = "psi_flow", samples.psi_flow  # across the flow in the yaw plane: yaw torque
+        else:
+            name, angle = "theta_flow", samples.theta_flow
+        shift = abs(host.d_p) * float(np.abs(np.tan(angle)).max())
+        limit = min(abs(mass.s_min), abs(mass.s_max))
+        others = total - mass.mass
+        needed = shift * others / (limit - shift) if limit > shift else float("nan")
+        results.append(LinearEstimate(mass=mass.name, flow_angle=name, com_shift=shift, travel=shift * total / mass.mass,
+                                      travel_limit=limit, mass_fraction=mass.mass / host_mass,
+                                      min_mass_fraction=needed / host_mass))
+    return results
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Monte Carlo evaluation of designs and the monotone search
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One evaluated design: the variable's ``value``, the per-requirement checks and whether all hold."""
+
+    value: float
+    checks: tuple[RequirementCheck, ...]
+    directory: str = ""
+
+    @property
+    def feasible(self) -> bool:
+        return all(check.met for check in self.checks)
+
+    @property
+    def worst_margin(self) -> float:
+        """Smallest limit − bound over the requirements (negative: violated; −∞ on a failed sample)."""
+        return min(check.margin if np.isfinite(check.bound) else -np.inf for check in self.checks)
+
+
+@dataclass
+class SearchResult:
+    """The smallest feasible grid value (``answer``; None if none), every evaluation, and what the search
+    found out about monotonicity (``monotone``, ``notes``)."""
+
+    answer: float | None
+    evaluations: list[Evaluation]
+    monotone: bool
+    used_grid: bool
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def best(self) -> Evaluation:
+        """The evaluation closest to feasibility (largest worst margin)."""
+        return max(self.evaluations, key=lambda e: e.worst_margin)
+
+
+def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluation]) -> SearchResult:
+    """Smallest value of the ascending ``grid`` whose design is feasible, assuming feasibility grows with the
+    value (more mass, more travel, …). Bisection over the grid indices (the top first: if it fails nothing
+    does); then the evaluated points are checked for a monotone pattern — infeasible below, feasible above,
+    and the worst margin non-decreasing — and on a violation every grid point is evaluated and the smallest
+    feasible one is the answer. Each value is evaluated once (``evaluate`` is called with grid values)."""
+    grid = [float(value) for value in grid]
+    if not grid or any(b <= a for a, b in zip(grid, grid[1:])):
+        raise ValueError(f"grid {grid}: needs at least one value, strictly increasing")
+    done: dict[int, Evaluation] = {}
+
+    def at(index: int) -> Evaluation:
+        if index not in done:
+            done[index] = evaluate(grid[index])
+        return done[index]
+
+    notes = []
+    top = len(grid) - 1
+    if at(top).feasible:
+        low, high = -1, top
+        if at(0).feasible:
+            high = 0
+        else:
+            low = 0
+        while high - low > 1:
+            middle = (low + high) // 2
+            if at(middle).feasible:
+                high = middle
+            else:
+                low = middle
+        answer_index = high
+    else:
+        answer_index = None
+    monotone = _is_monotone(done)
+    used_grid = False
+    if not monotone:
+        notes.append("non-monotone response: feasibility or margin does not grow with the variable at the evaluated "
+                     f"points {sorted(grid[i] for i in done)}; evaluated the whole grid")
+        for index in range(len(grid)):
+            at(index)
+        feasible = [index for index in range(len(grid)) if done[index].feasible]
+        answer_index = feasible[0] if feasible else None
+        used_grid = True
+    evaluations = [done[index] for index in sorted(done)]
+    if answer_index is None:
+        notes.append("no design within the range meets every requirement")
+    return SearchResult(answer=None if answer_index is None else grid[answer_index], evaluations=evaluations,
+                        monotone=monotone and _is_monotone(done), used_grid=used_grid, notes=notes)
+
+
+def _is_monotone(done: dict[int, Evaluation]) -> bool:
+    ordered = [done[index] for index in sorted(done)]
+    feasible = [evaluation.feasible for evaluation in ordered]
+    margins = [evaluation.worst_margin for evaluation in ordered]
+    pattern_ok = all(not a or b for a, b in zip(feasible, feasible[1:]))  # once feasible, stays feasible
+    margins_ok = all(b >= a or (np.isinf(a) and np.isinf(b)) for a, b in zip(margins, margins[1:]))
+    return pattern_ok and margins_ok
+
+
+def campaign_evaluator(scenario, key: str, requirements: Sequence[Requirement], out_dir: Path,
+                       executor="serial", coverage: float = COVERAGE, confidence: float = CONFIDENCE,
+                       workers: int | None = None) -> Callable[[float], Evaluation]:
+    """``evaluate(value)``: the campaign of ``scenario`` with ``key`` = value, run (or resumed) in a
+    sub-directory of ``out_dir`` with the scenario's seed and samples (common random numbers across
+    designs), and its requirement checks on the per-sample metrics."""
+    from shiftmass.simulation.campaign import SUMMARY_VARIABLES, design_point_name, load_campaign, run_campaign
+    from shiftmass.simulation.scenario import with_overrides
+
+    def evaluate(value: float) -> Evaluation:
+        point = with_overrides(scenario, {key: value})
+        directory = Path(out_dir) / design_point_name(0, {key: value})[4:]
+        run_campaign(point, directory, executor=executor, progress=False, workers=workers)
+        metrics = load_campaign(directory)[SUMMARY_VARIABLES].load()
+        failed = np.asarray(metrics["failed"].values, dtype=bool)
+        checks = tuple(requirement_met(requirement.values(metrics), requirement.limit, coverage, confidence, failed)
+                       for requirement in requirements)
+        return Evaluation(value=float(value), checks=checks, directory=str(directory))
+
+    return evaluate

@@ -1,0 +1,132 @@
+"""``shiftmass size``: the static-balance estimate (Eq. 37), the monotone search against a brute-force sweep
+with the same samples, monotonicity checks, infeasible requirements."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from shiftmass.analyses.pid_study import RADIUS, scenario_document
+from shiftmass.cli.main import main
+from shiftmass.simulation.campaign import SUMMARY_VARIABLES, load_campaign, read_sweep, run_sweep
+from shiftmass.simulation.engine import prepare
+from shiftmass.simulation.scenario import parse_scenario, with_overrides
+from shiftmass.simulation.sizing import (Evaluation, campaign_evaluator, linear_estimate, monotone_search,
+                                         parse_requirement)
+from shiftmass.simulation.statistics import RequirementCheck, requirement_met
+
+
+def paper_point(samples: int = 2, orbits: float = 4.0, altitude: float = 300.0):
+    return parse_scenario(scenario_document(altitude, 0.03, 0.03, samples, orbits), source="test_sizing")
+
+
+def test_linear_estimate_is_the_static_balance_of_the_paper_10cm_case():
+    """Issue 14's hand calculation: 7.7 % of R at 300 km, m/M = 3 %, d_p = 3 % R; and the smallest mass
+    fraction it returns puts the travel exactly at the limit."""
+    scenario = paper_point()
+    (estimate,) = linear_estimate(scenario)
+    assert estimate.flow_angle == "psi_flow" and estimate.mass_fraction == pytest.approx(0.03)
+    assert round(100.0 * estimate.travel / RADIUS, 1) == 7.7
+    psi = prepare(scenario).nominal_track.samples.psi_flow
+    shift = scenario.host.d_p * np.abs(np.tan(psi)).max()
+    assert estimate.com_shift == pytest.approx(shift, rel=1e-12)
+    assert estimate.travel == pytest.approx(shift * (1 + 0.03) / 0.03, rel=1e-12)  # M_total / m
+    resized = with_overrides(scenario, {"masses[0].mass_fraction": estimate.min_mass_fraction})
+    (again,) = linear_estimate(resized)
+    assert again.travel == pytest.approx(estimate.travel_limit, rel=1e-9)
+
+
+def synthetic(threshold: float, margins=None):
+    """evaluate(v): feasible iff v ≥ threshold (or per-value margins), counting the calls."""
+    calls = []
+
+    def evaluate(value: float) -> Evaluation:
+        calls.append(value)
+        margin = (value - threshold) if margins is None else margins[value]
+        check = RequirementCheck(met=margin >= 0, limit=1.0, bound=1.0 - margin, margin=margin, n=300, n_exceeding=0,
+                                 n_needed=299, coverage=0.99, confidence=0.95, confidence_achieved=0.95)
+        return Evaluation(value=value, checks=(check,))
+
+    return evaluate, calls
+
+
+@pytest.mark.parametrize("threshold", [0.0, 0.05, 0.31, 0.5, 0.95, 1.0])
+def test_bisection_finds_the_smallest_feasible_grid_value(threshold):
+    grid = np.round(np.linspace(0.0, 1.0, 21), 12)
+    evaluate, calls = synthetic(threshold)
+    result = monotone_search(grid, evaluate)
+    brute = min(v for v in grid if v >= threshold)
+    assert result.answer == brute and result.monotone and not result.used_grid
+    assert len(calls) == len(set(calls)) <= 2 + int(np.ceil(np.log2(len(grid))))  # bisection, not the grid
+
+
+def test_infeasible_everywhere_is_an_answer_with_the_best_reached():
+    grid = [0.1, 0.2, 0.4]
+    evaluate, calls = synthetic(10.0)
+    result = monotone_search(grid, evaluate)
+    assert result.answer is None and calls == [0.4]  # the largest design fails: nothing smaller can pass
+    assert result.best.value == 0.4 and "no design" in result.notes[0]
+
+
+def test_non_monotone_response_is_reported_and_the_grid_decides():
+    """The bisection sees 5 (margin 0.3), 1 (−1) and 3 (0.5 > 0.3: the margin shrinks as the design grows),
+    so it does not trust the pattern: the whole grid is evaluated and 4 (infeasible) confirms it."""
+    grid = [1.0, 2.0, 3.0, 4.0, 5.0]
+    margins = {1.0: -1.0, 2.0: -0.5, 3.0: 0.5, 4.0: -0.1, 5.0: 0.3}
+    evaluate, calls = synthetic(0.0, margins)
+    result = monotone_search(grid, evaluate)
+    assert calls[:3] == [5.0, 1.0, 3.0]
+    assert not result.monotone and result.used_grid and "non-monotone" in result.notes[0]
+    assert sorted(calls) == grid and result.answer == 3.0
+
+
+def test_search_equals_brute_force_sweep_with_common_random_numbers(tmp_path):
+    """A small real problem: the 1-DOF sphere, 4 samples of 0.1 orbit, "max |travel| ≤ L for half the runs
+    with 50 % confidence" over four mass fractions. The brute force is an ordinary sweep over the same
+    grid (same seed: the same C_D draws); the search must return its smallest feasible point, at two
+    altitudes."""
+    grid = [0.01, 0.02, 0.03, 0.04]
+    for altitude in (300.0, 400.0):
+        scenario = paper_point(samples=4, orbits=0.1, altitude=altitude)
+        sweep = run_sweep(scenario, {"masses[0].mass_fraction": grid}, tmp_path / f"sweep{altitude:g}",
+                          executor="serial", progress=False)
+        bounds = []
+        for entry in read_sweep(sweep)["points"]:
+            metrics = load_campaign(sweep / entry["directory"])[SUMMARY_VARIABLES].load()
+            bounds.append(metrics)
+        travel = [m["max_abs_travel"].sel(mass="y").values for m in bounds]
+        failed = [m["failed"].values for m in bounds]
+        limit = 0.5 * (np.median(travel[1]) + np.median(travel[2]))  # between the 2 % and 3 % designs
+        feasible = [requirement_met(t, limit, 0.5, 0.5, f).met for t, f in zip(travel, failed)]
+        brute = grid[feasible.index(True)]
+        requirement = parse_requirement(f"max_abs_travel[y] <= {float(1e3 * limit)!r} mm")
+        evaluate = campaign_evaluator(scenario, "masses[0].mass_fraction", [requirement], tmp_path / f"size{altitude:g}",
+                                      coverage=0.5, confidence=0.5)
+        result = monotone_search(grid, evaluate)
+        assert result.answer == brute == 0.03 and result.monotone
+        for evaluation in result.evaluations:  # same samples as the sweep point of the same value
+            index = grid.index(evaluation.value)
+            assert evaluation.feasible == feasible[index]
+            assert evaluation.checks[0].bound == requirement_met(travel[index], requirement.limit, 0.5, 0.5,
+                                                                 failed[index]).bound
+
+
+def test_cli_estimate_and_bad_requirements(tmp_path, capsys):
+    path = tmp_path / "paper.toml"
+    path.write_text(paper_point().to_toml())
+    assert main(["size", str(path), "--estimate", "--altitudes", "300,350", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert [row["altitude_km"] for row in rows] == [300.0, 350.0]
+    assert round(100.0 * rows[0]["travel_m"] / RADIUS, 1) == 7.7
+    for arguments, message in (
+            (["--require", "max_abs_euler[yaw] < 1 deg", "--vary", "masses[0].mass_fraction=0.01..0.05"], "<="),
+            (["--require", "max_abs_euler[yaw] <= 1 furlong", "--vary", "masses[0].mass_fraction=0.01..0.05"], "unit"),
+            (["--require", "max_abs_euler[yaw] <= 1 deg", "--vary", "masses[0].mass_fraction=0.05..0.01"], "LOW < HIGH"),
+            (["--require", "max_abs_euler[yaw] <= 1 deg"], "--vary"),
+            (["--require", "max_abs_euler[yaw] <= 1 deg", "--vary", "masses[0].mass_fractio=0.01..0.05"], "mass_fractio"),
+    ):
+        assert main(["size", str(path), *arguments, "--out", str(tmp_path / "out")]) == 2
+        assert message in capsys.readouterr().err, arguments
+    assert not (tmp_path / "out").exists()
