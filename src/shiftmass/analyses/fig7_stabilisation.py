@@ -122,12 +122,26 @@ def compute(quick: bool = False) -> xr.Dataset:
                                                         for r in results]),
                       {"units": "1", "long_name": "Kaplan-Meier P(settled by t)" + ("" if name == "km_cdf" else
                                                                                    f", {interval} bound")})
+    lengths = ", ".join(f"{a:g} km: {r[3]:g}" for a, r in zip(altitudes, results))
+    caption = (
+        f"What was run: {samples} samples per altitude of the 25 cm sphere (two 3 % masses, travel ±R/2, quaternion "
+        "feedback ω_cl = 2 ω_n, ξ = 0.7, ideal roll actuator) from a uniform random attitude and up to 0.5 deg/s; "
+        "truth C_D normal 2.2 ± 0.22; NRLMSISE-00 (moderate), co-rotation + HWM14; 10:30 LTAN SSO; dt = 1 s. "
+        f"Orbits per run — {lengths}.\n"
+        f"Statistics: stabilised = max |Euler| stays below {THRESHOLD_DEG:g}° from then on. Runs not settled by the end "
+        "are right-censored at the run length T, never dropped; failed runs never settle. Kaplan–Meier "
+        "(scipy.stats.ecdf) with a 95 % log-log band; the fraction settled with an exact binomial 95 % interval; a "
+        "quantile not reached within the run is shown as '> T'. No mean or mean + 3σ of the settled runs is formed."
+        + ("" if quick else f" Runs are lengthened ×2 while < {100 * SETTLED_TARGET:g} % settle, up to "
+                            f"{longest:g} orbits."))
     return xr.Dataset(
         data,
         coords={"altitude": ("altitude", np.array(altitudes), {"units": "km"}), "sample": np.arange(samples),
                 "bound": ["low", "high"], "km_time": ("km_time", curve_time, seconds)},
         attrs={"title": "Fig. 7: stabilisation time, quaternion feedback with two shifting masses",
                "threshold_deg": THRESHOLD_DEG, "samples": samples, "confidence": CONFIDENCE,
+               "orbits_per_run": orbits,  # of the first runs; the variable orbits_per_run has each altitude's
+               "caption": caption,
                "settled_target": SETTLED_TARGET, "max_orbits": longest,
                "statistics": "right-censored at the run length; Kaplan-Meier (scipy.stats.ecdf); failed samples "
                              "counted and censored; no settled-only mean"},
