@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import xarray as xr
 import pytest
 
 from shiftmass.analyses.pid_study import RADIUS, scenario_document
@@ -103,7 +104,7 @@ def test_search_equals_brute_force_sweep_with_common_random_numbers(tmp_path):
         brute = grid[feasible.index(True)]
         requirement = parse_requirement(f"max_abs_travel[y] <= {float(1e3 * limit)!r} mm")
         evaluate = campaign_evaluator(scenario, "masses[0].mass_fraction", [requirement], tmp_path / f"size{altitude:g}",
-                                      coverage=0.5, confidence=0.5)
+                                      coverage=0.5, confidence=0.5, max_samples=4)  # the sweep's 4 samples
         result = monotone_search(grid, evaluate)
         assert result.answer == brute == 0.03 and result.monotone
         for evaluation in result.evaluations:  # same samples as the sweep point of the same value
@@ -130,3 +131,42 @@ def test_cli_estimate_and_bad_requirements(tmp_path, capsys):
         assert main(["size", str(path), *arguments, "--out", str(tmp_path / "out")]) == 2
         assert message in capsys.readouterr().err, arguments
     assert not (tmp_path / "out").exists()
+
+
+def test_undecided_designs_get_more_samples_with_the_same_draws(tmp_path):
+    """A design whose bound fails only for want of samples (1 of 4 runs above the limit, within the 30 % the
+    requirement allows, but the 70 %/50 % bound of 4 runs is their largest) is run again with twice the
+    samples; the first 4 are the same runs (common random numbers)."""
+    scenario = paper_point(samples=4, orbits=0.1)
+    key = "masses[0].mass_fraction"
+    first = campaign_evaluator(scenario, key, [parse_requirement("max_abs_travel[y] <= 1 m")], tmp_path / "a",
+                               coverage=0.8, confidence=0.5, max_samples=4)(0.03)
+    assert first.feasible and first.checks[0].n == 4  # every run within 1 m: decided with 4
+    travel_4 = load_campaign(first.directory)["max_abs_travel"].sel(mass="y").values
+    limit = float(np.sort(travel_4)[-1]) * (1 - 1e-9)  # the largest of 4 just above the limit
+    evaluation = campaign_evaluator(scenario, key, [parse_requirement(f"max_abs_travel[y] <= {limit!r} m")],
+                                    tmp_path / "b", coverage=0.7, confidence=0.5, max_samples=16)(0.03)
+    # 1 of 4 above (25 % ≤ 30 %) is undecided at 4 samples: the count doubles until decided or 16
+    assert evaluation.checks[0].n in (8, 16) and evaluation.directory.endswith(f"samples={evaluation.checks[0].n}")
+    travel_n = load_campaign(evaluation.directory)["max_abs_travel"].sel(mass="y").values
+    np.testing.assert_array_equal(travel_n[:4], travel_4)
+
+
+def test_cli_search_writes_the_evaluated_designs_and_answers_infeasible_with_exit_0(tmp_path, capsys):
+    path = tmp_path / "paper.toml"
+    path.write_text(paper_point(samples=4, orbits=0.1).to_toml())
+    common = ["size", str(path), "--vary", "masses[0].mass_fraction=0.01..0.03", "--steps", "3", "--coverage", "0.5",
+              "--confidence", "0.5", "--max-samples", "4", "--executor", "serial", "--json"]
+    assert main([*common, "--require", "max_abs_travel[y] <= 1e-6 mm", "--out", str(tmp_path / "none")]) == 0
+    (row,) = json.loads(capsys.readouterr().out)["rows"]
+    assert row["answer"] is None and not row["feasible"] and "no design" in row["notes"][0]
+    assert [e["value"] for e in row["evaluated"]] == [0.03]  # the largest fails: nothing smaller is tried
+    assert main([*common, "--require", "max_abs_travel[y] <= 1 m", "--require", "max_abs_euler[yaw] <= 90 deg",
+                 "--out", str(tmp_path / "easy")]) == 0
+    (row,) = json.loads(capsys.readouterr().out)["rows"]
+    assert row["answer"] == 0.01 and row["monotone"] and len(row["requirements"]) == 2
+    with xr.open_dataset(tmp_path / "easy" / "size.nc", engine="h5netcdf") as data:
+        assert data.value.values.tolist() == [0.01, 0.03] and data.feasible.values.all()
+        assert data.requirement.values.tolist() == ["max_abs_travel[y]", "max_abs_euler[yaw]"]
+        assert float(data.answer.sel(altitude=300.0)) == 0.01
+    assert (tmp_path / "easy" / "size.png").stat().st_size > 10_000

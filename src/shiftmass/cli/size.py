@@ -30,7 +30,10 @@ def register(subparsers) -> None:
     parser.add_argument("--altitudes", metavar="KM,KM,…", help="altitudes (km) to size at (default: the scenario's)")
     parser.add_argument("--coverage", type=float, default=0.99, help="fraction of runs (default 0.99)")
     parser.add_argument("--confidence", type=float, default=0.95, help="confidence of the bound (default 0.95)")
-    parser.add_argument("--samples", type=positive_int, help="samples per design (overrides campaign.samples)")
+    parser.add_argument("--samples", type=positive_int, help="samples per design to start with (overrides "
+                        "campaign.samples; raised to what the bound needs)")
+    parser.add_argument("--max-samples", type=positive_int, help="most samples per design while the decision is "
+                        "not clear (default 4 × the start)")
     parser.add_argument("--estimate", action="store_true", help="linear static-balance answer only (Eq. 37)")
     parser.add_argument("--out", type=Path, help=f"campaigns of the evaluated designs (default "
                                                  f"{DEFAULT_ROOT}/<scenario name>-size)")
@@ -87,8 +90,10 @@ def _estimate(scenario, altitudes: list[float]) -> list[dict]:
 def _search(scenario, args, altitudes: list[float]) -> list[dict]:
     import numpy as np
 
+    from shiftmass.analyses.common import write_dataset
     from shiftmass.simulation.scenario import with_overrides
-    from shiftmass.simulation.sizing import campaign_evaluator, monotone_search, parse_requirement
+    from shiftmass.simulation.sizing import (campaign_evaluator, evaluations_dataset, linear_estimate, monotone_search,
+                                             parse_requirement, plot_design_space)
 
     if not args.require:
         raise ValueError("give at least one --require 'METRIC <= VALUE UNIT' (or --estimate)")
@@ -104,13 +109,19 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
     with_overrides(scenario, {key: low})  # a bad key or value fails here, before any run
     grid = np.linspace(low, high, args.steps)
     root = args.out if args.out is not None else DEFAULT_ROOT / f"{scenario.name}-size"
-    rows = []
+    rows, results, estimate = [], {}, {}
+    mass_index = _mass_fraction_index(key)
     for altitude in altitudes:
         point = _at_altitude(scenario, altitude)
+        if mass_index is not None and mass_index < len(point.masses):
+            try:
+                estimate[altitude] = linear_estimate(point)[mass_index].min_mass_fraction
+            except ValueError:  # not a sphere host: no static-balance line on the chart
+                pass
         evaluate = campaign_evaluator(point, key, requirements, root / f"altitude={altitude:g}km",
                                       executor=args.executor, coverage=args.coverage, confidence=args.confidence,
-                                      workers=args.workers)
-        result = monotone_search(grid, evaluate)
+                                      workers=args.workers, max_samples=args.max_samples)
+        result = results[altitude] = monotone_search(grid, evaluate)
         chosen = next((e for e in result.evaluations if e.value == result.answer), result.best)
         rows.append({
             "altitude_km": altitude, "variable": key, "answer": result.answer, "feasible": result.answer is not None,
@@ -122,9 +133,22 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
                              for r, c in zip(requirements, chosen.checks)],
             "evaluated": [{"value": e.value, "feasible": e.feasible,
                            "worst_margin": e.worst_margin if math.isfinite(e.worst_margin) else None,
-                           "directory": e.directory} for e in result.evaluations],
+                           "samples": e.checks[0].n, "directory": e.directory} for e in result.evaluations],
         })
+    data = evaluations_dataset(results, key, requirements, args.coverage, args.confidence)
+    netcdf = write_dataset(data, root / "size.nc")
+    plot_design_space(data, root / "size.png", estimate)
+    for row in rows:
+        row["files"] = [str(netcdf), str(root / "size.png")]
     return rows
+
+
+def _mass_fraction_index(key: str) -> int | None:
+    """The mass index of a ``masses[i].mass_fraction`` key (the static-balance estimate applies), else None."""
+    import re
+
+    match = re.fullmatch(r"masses\[(\d+)\]\.mass_fraction", key)
+    return int(match.group(1)) if match else None
 
 
 def _handle(args: argparse.Namespace) -> int:
@@ -169,4 +193,5 @@ def _handle(args: argparse.Namespace) -> int:
         table.add_row(f"{row['altitude_km']:g}", answer, margin, f"{100 * reached:.3g} %", str(len(row["evaluated"])),
                       "; ".join(row["notes"]) or "monotone")
     console.print(table)
+    console.print(f"evaluated designs: {rows[0]['files'][0]}; chart: {rows[0]['files'][1]}")
     return 0

@@ -230,21 +230,97 @@ def _is_monotone(done: dict[int, Evaluation]) -> bool:
 
 def campaign_evaluator(scenario, key: str, requirements: Sequence[Requirement], out_dir: Path,
                        executor="serial", coverage: float = COVERAGE, confidence: float = CONFIDENCE,
-                       workers: int | None = None) -> Callable[[float], Evaluation]:
+                       workers: int | None = None, max_samples: int | None = None) -> Callable[[float], Evaluation]:
     """``evaluate(value)``: the campaign of ``scenario`` with ``key`` = value, run (or resumed) in a
-    sub-directory of ``out_dir`` with the scenario's seed and samples (common random numbers across
-    designs), and its requirement checks on the per-sample metrics."""
+    sub-directory of ``out_dir`` with the scenario's seed (common random numbers across designs: sample i has
+    the same draws in every design), and its requirement checks on the per-sample metrics.
+
+    Samples are spent where the decision needs them: a design starts with the scenario's sample count, raised
+    to the :func:`statistics.samples_needed` of the bound; while a requirement fails only because the sample
+    is too small — its observed exceedance fraction is within 1 − coverage, so more samples could let the
+    bound pass — the count is doubled, up to ``max_samples`` (default 4 × the start). A design that exceeds
+    the limits in more than 1 − coverage of its runs is rejected at once."""
     from shiftmass.simulation.campaign import SUMMARY_VARIABLES, design_point_name, load_campaign, run_campaign
     from shiftmass.simulation.scenario import with_overrides
+    from shiftmass.simulation.statistics import samples_needed
+
+    start = max(scenario.campaign.samples, samples_needed(coverage, confidence))
+    ceiling = 4 * start if max_samples is None else max(int(max_samples), start)
+
+    def checks_of(directory: Path):
+        metrics = load_campaign(directory)[SUMMARY_VARIABLES].load()
+        failed = np.asarray(metrics["failed"].values, dtype=bool)
+        return tuple(requirement_met(requirement.values(metrics), requirement.limit, coverage, confidence, failed)
+                     for requirement in requirements)
 
     def evaluate(value: float) -> Evaluation:
         point = with_overrides(scenario, {key: value})
-        directory = Path(out_dir) / design_point_name(0, {key: value})[4:]
-        run_campaign(point, directory, executor=executor, progress=False, workers=workers)
-        metrics = load_campaign(directory)[SUMMARY_VARIABLES].load()
-        failed = np.asarray(metrics["failed"].values, dtype=bool)
-        checks = tuple(requirement_met(requirement.values(metrics), requirement.limit, coverage, confidence, failed)
-                       for requirement in requirements)
-        return Evaluation(value=float(value), checks=checks, directory=str(directory))
+        samples = start
+        while True:
+            directory = Path(out_dir) / design_point_name(0, {key: value})[4:] / f"samples={samples}"
+            run_campaign(point, directory, executor=executor, samples=samples, progress=False, workers=workers)
+            checks = checks_of(directory)
+            undecided = [c for c in checks if not c.met and c.n_exceeding <= (1.0 - coverage) * c.n]
+            if not undecided or 2 * samples > ceiling:
+                return Evaluation(value=float(value), checks=checks, directory=str(directory))
+            samples *= 2
 
     return evaluate
+
+
+def evaluations_dataset(results: dict[float, SearchResult], key: str, requirements: Sequence[Requirement],
+                        coverage: float, confidence: float) -> xr.Dataset:
+    """Every evaluated design of a search per altitude (km → result) as one dataset, dimension ``point``."""
+    rows = [(altitude, evaluation) for altitude, result in results.items() for evaluation in result.evaluations]
+    labels = [requirement.label for requirement in requirements]
+
+    def per_requirement(attribute: str) -> np.ndarray:
+        return np.array([[getattr(check, attribute) for check in evaluation.checks] for _, evaluation in rows],
+                        dtype=float).reshape(len(rows), len(labels))
+
+    answers = [np.nan if result.answer is None else result.answer for result in results.values()]
+    return xr.Dataset(
+        {
+            "altitude_km": ("point", np.array([altitude for altitude, _ in rows], dtype=float), {"units": "km"}),
+            "value": ("point", np.array([evaluation.value for _, evaluation in rows]), {"long_name": key}),
+            "feasible": ("point", np.array([evaluation.feasible for _, evaluation in rows])),
+            "samples": ("point", np.array([evaluation.checks[0].n for _, evaluation in rows])),
+            "bound": (("point", "requirement"), per_requirement("bound"),
+                      {"long_name": f"one-sided tolerance bound ({100 * coverage:g} % of runs, {100 * confidence:g} % "
+                                    "confidence; +inf: on a failed sample), SI"}),
+            "limit": ("requirement", np.array([requirement.limit for requirement in requirements]), {"units": "SI"}),
+            "confidence_achieved": (("point", "requirement"), per_requirement("confidence_achieved")),
+            "answer": ("altitude", np.array(answers, dtype=float),
+                       {"long_name": f"smallest feasible {key} (NaN: none within the range)"}),
+            "monotone": ("altitude", np.array([result.monotone for result in results.values()])),
+        },
+        coords={"requirement": labels, "altitude": ("altitude", np.array(list(results), dtype=float), {"units": "km"})},
+        attrs={"variable": key, "coverage": coverage, "confidence": confidence,
+               "requirements": "; ".join(requirement.text for requirement in requirements)},
+    )
+
+
+def plot_design_space(data: xr.Dataset, path: Path, estimate: dict[float, float] | None = None) -> None:
+    """Design variable vs altitude: evaluated designs (feasible ●, infeasible ×), the answer per altitude and,
+    when given, the static-balance estimate."""
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(7.5, 4.8), layout="constrained")
+    axes = figure.subplots()
+    feasible = data.feasible.values
+    axes.scatter(data.altitude_km.values[feasible], data.value.values[feasible], marker="o", color="tab:green",
+                 label="meets every requirement")
+    axes.scatter(data.altitude_km.values[~feasible], data.value.values[~feasible], marker="x", color="tab:red",
+                 label="violates a requirement")
+    axes.plot(data.altitude.values, data.answer.values, color="k", lw=1.2, marker="s", mfc="none",
+              label="smallest feasible (search)")
+    if estimate:
+        altitudes = sorted(estimate)
+        axes.plot(altitudes, [estimate[a] for a in altitudes], color="tab:blue", ls="--",
+                  label="static balance (Eq. 37), travel limit only")
+    axes.set(xlabel="altitude (km)", ylabel=str(data.attrs["variable"]),
+             title=f"{data.attrs['requirements']}\n{100 * data.attrs['coverage']:g} % of runs, "
+                   f"{100 * data.attrs['confidence']:g} % confidence (Wilks); failed samples count as violations")
+    axes.grid(alpha=0.3)
+    axes.legend(fontsize=8)
+    figure.savefig(path, dpi=150)
