@@ -103,3 +103,31 @@ def test_fig6_unstable_configuration_needs_more_travel(tmp_path):
         static = 100.0 * scenario.host.d_p * np.abs(np.tan(psi_flow)).max() * (1.0 + 0.03) / 0.03 / RADIUS
         measured = data.shifting_range.sel(d_p_over_radius=0.03, altitude=300.0).values
         np.testing.assert_allclose(measured, static, rtol=0.03)
+
+
+def test_fig7_lengthens_only_the_unsettled_runs_and_censors_each_at_its_own_end(monkeypatch):
+    """With known settling times (orbit period 1 s, runs of n orbits), one doubling 30 → 60: the samples that
+    settled in 30 keep their time, the others are run again for 60, and the result equals a 60-orbit run of
+    every sample; the Kaplan–Meier quantiles are those of scipy on the per-sample censoring."""
+    from shiftmass.analyses import fig7_stabilisation as fig7
+
+    settle = np.array([5.0, 12.0, 29.0, 31.0, 45.0, 59.0, 75.0, 200.0, 20.0, 50.0])
+    calls = []
+
+    def fake_run(altitude, samples, orbits, indices=None):
+        indices = np.arange(samples) if indices is None else np.asarray(indices)
+        calls.append((orbits, indices.tolist()))
+        times = np.where(settle[indices] <= orbits, settle[indices], np.nan)
+        return times, np.zeros(indices.size, bool), float(orbits)
+
+    monkeypatch.setattr(fig7, "run_altitude", fake_run)
+    times, failed, censoring, length, summary = fig7.settle_altitude(450.0, 10, 30.0, 60.0)
+    assert calls == [(30.0, list(range(10))), (60.0, [3, 4, 5, 6, 7, 9])] and length == 60.0
+    np.testing.assert_array_equal(times, np.where(settle <= 60.0, settle, np.nan))
+    assert censoring.tolist() == [30.0, 30.0, 30.0, 60.0, 60.0, 60.0, 60.0, 60.0, 30.0, 60.0]
+    assert (summary.n_total, summary.n_censored, summary.fraction_settled) == (10, 2, 0.8)
+    observed = np.isfinite(times)
+    reference = stats.ecdf(stats.CensoredData(uncensored=times[observed], right=censoring[~observed])).cdf
+    grid = np.sort(np.concatenate([times[observed], censoring[~observed]]))
+    assert summary.quantiles["km_median"][0] == grid[np.argmax(reference.evaluate(grid) >= 0.5)] == 31.0
+    assert summary.quantiles["km_q90"][0] == np.inf  # 8/10 settle by 60: "> T"

@@ -14,9 +14,9 @@ below 5° from then on.
 Statistics (``simulation.statistics.time_to_event_summary``): per altitude the fraction settled by the end
 (exact binomial 95 % interval) and the Kaplan–Meier estimate of P(settled by t) (``scipy.stats.ecdf``) with
 its median and 90 % quantile and 95 % intervals; a quantile not reached within the run is "> T". Failed
-samples never settle (censored at the run length) and are counted. Where fewer than 90 % settle, the runs
-of that altitude are repeated twice as long, up to :data:`MAX_ORBITS`; what is still unsettled then is shown
-as "> T". No mean or mean + 3σ of the settled runs is computed (it would describe only the runs that were
+samples never settle (censored at the run length) and are counted. Where fewer than 90 % settle, the
+unsettled samples of that altitude are run again twice as long, up to :data:`MAX_ORBITS` (each sample censored
+at the end of its own last run); what is still unsettled then is shown as "> T". No mean or mean + 3σ of the settled runs is computed (it would describe only the runs that were
 fast enough to finish).
 Quick: 300 and 450 km, 4 samples, 10-orbit runs, not lengthened.
 """
@@ -37,7 +37,7 @@ from shiftmass.simulation.statistics import CONFIDENCE, stabilisation_time, time
 THRESHOLD_DEG = 5.0
 SAMPLES = 25
 ORBITS = 30.0
-MAX_ORBITS = 120.0  # longest run when lengthening (×2 steps from ORBITS)
+MAX_ORBITS = 60.0  # longest run when lengthening (one doubling of ORBITS, unsettled samples only)
 SETTLED_TARGET = 0.9  # lengthen an altitude's runs while fewer than this fraction settle
 CURVE_POINTS = 400
 
@@ -64,33 +64,44 @@ def scenario_document(altitude_km: float, samples: int, orbits: float) -> dict:
     }
 
 
-def run_altitude(altitude_km: float, samples: int, orbits: float) -> tuple[np.ndarray, np.ndarray, float]:
-    """Stabilisation time of every sample (NaN: not settled by the end, or failed), the failed flags, and the
-    run length (s, the last output time: where unsettled samples are censored)."""
+def run_altitude(altitude_km: float, samples: int, orbits: float,
+                 indices=None) -> tuple[np.ndarray, np.ndarray, float]:
+    """Stabilisation time of samples ``indices`` (default all; NaN: not settled by the end, or failed), their
+    failed flags, and the run length (s, the last output time: where unsettled samples are censored)."""
     scenario = parse_scenario(scenario_document(altitude_km, samples, orbits), source="fig7_stabilisation")
     context = prepare(scenario)
-    runs = [simulate_sample(scenario, i, context) for i in range(samples)]
-    failed = np.array([run.attrs["status"] != 0 for run in runs])
+    indices = range(samples) if indices is None else indices
+    runs = [simulate_sample(scenario, int(i), context) for i in indices]
+    failed = np.array([run.attrs["status"] != 0 for run in runs], dtype=bool)
     euler = xr.concat([run.euler for run in runs], dim="sample")
     times = stabilisation_time(euler, np.radians(THRESHOLD_DEG)).values
     return np.where(failed, np.nan, times), failed, float(euler["time"].values[-1])
+
+
+def settle_altitude(altitude_km: float, samples: int, orbits: float, longest: float):
+    """Run every sample for ``orbits``; while fewer than :data:`SETTLED_TARGET` have settled and a doubled run
+    fits within ``longest`` orbits, run the samples that have not settled (and did not fail) again, twice as
+    long. A sample's draws do not depend on the run length, so a settled run is the same run whatever the
+    length; each sample is censored at the end of its own last run (Kaplan–Meier takes per-sample
+    censoring). Returns (times, failed, censoring times, longest run in orbits, summary)."""
+    times, failed, run_length = run_altitude(altitude_km, samples, orbits)
+    censoring = np.full(samples, run_length)
+    length = orbits
+    summary = time_to_event_summary(times, censoring, failed)
+    while summary.fraction_settled < SETTLED_TARGET and 2.0 * length <= longest:
+        length *= 2.0
+        pending = np.flatnonzero(~np.isfinite(times) & ~failed)
+        times[pending], failed[pending], censoring[pending] = run_altitude(altitude_km, samples, length, pending)
+        summary = time_to_event_summary(times, censoring, failed)
+    return times, failed, censoring, length, summary
 
 
 def compute(quick: bool = False) -> xr.Dataset:
     """Stabilisation time of every sample at every altitude and its censored-data statistics."""
     altitudes = (300.0, 450.0) if quick else ALTITUDES_KM
     samples, orbits, longest = (4, 10.0, 10.0) if quick else (SAMPLES, ORBITS, MAX_ORBITS)
-    results = []
-    for altitude in altitudes:
-        length = orbits
-        while True:
-            times, failed, run_length = run_altitude(altitude, samples, length)
-            summary = time_to_event_summary(times, run_length, failed)
-            if summary.fraction_settled >= SETTLED_TARGET or 2.0 * length > longest:
-                break
-            length *= 2.0
-        results.append((times, failed, run_length, length, summary))
-    curve_time = np.linspace(0.0, max(result[2] for result in results), CURVE_POINTS)
+    results = [settle_altitude(altitude, samples, orbits, longest) for altitude in altitudes]
+    curve_time = np.linspace(0.0, max(float(result[2].max()) for result in results), CURVE_POINTS)
     quantile_names = ("km_median", "km_q90")
     seconds = {"units": "s"}
     interval = f"{100 * CONFIDENCE:g} % interval"
@@ -100,8 +111,12 @@ def compute(quick: bool = False) -> xr.Dataset:
                                                         "deg; NaN: not settled within the run (censored) or failed"}),
         "failed_sample": (("altitude", "sample"), np.array([r[1] for r in results]),
                           {"long_name": "sample flagged by the engine (never settles; censored at the run length)"}),
-        "run_length": ("altitude", np.array([r[2] for r in results]), {**seconds, "long_name": "censoring time"}),
-        "orbits_per_run": ("altitude", np.array([r[3] for r in results]), {"units": "orbits"}),
+        "censoring_time": (("altitude", "sample"), np.array([r[2] for r in results]),
+                           {**seconds, "long_name": "end of the sample's (last) run, where it is censored if unsettled"}),
+        "run_length": ("altitude", np.array([r[2].max() for r in results]),
+                       {**seconds, "long_name": "longest run (T): quantiles not reached by it are > T"}),
+        "orbits_per_run": ("altitude", np.array([r[3] for r in results]),
+                           {"units": "orbits", "long_name": "length of the longest run"}),
         "n_total": ("altitude", np.array([r[4].n_total for r in results]), {"units": "1"}),
         "n_failed": ("altitude", np.array([r[4].n_failed for r in results]), {"units": "1"}),
         "n_censored": ("altitude", np.array([r[4].n_censored for r in results]),
@@ -118,7 +133,8 @@ def compute(quick: bool = False) -> xr.Dataset:
         data[f"{name}_ci"] = (("altitude", "bound"), table[:, 1:],
                               {**seconds, "long_name": f"{interval} (log-log band of the Kaplan-Meier estimate)"})
     for name, field in (("km_cdf", "curve_cdf"), ("km_cdf_low", "curve_low"), ("km_cdf_high", "curve_high")):
-        data[name] = (("altitude", "km_time"), np.array([_step(r[4].curve_time, getattr(r[4], field), curve_time, r[2])
+        data[name] = (("altitude", "km_time"), np.array([_step(r[4].curve_time, getattr(r[4], field), curve_time,
+                                                              float(r[2].max()))
                                                         for r in results]),
                       {"units": "1", "long_name": "Kaplan-Meier P(settled by t)" + ("" if name == "km_cdf" else
                                                                                    f", {interval} bound")})
@@ -132,8 +148,8 @@ def compute(quick: bool = False) -> xr.Dataset:
         "are right-censored at the run length T, never dropped; failed runs never settle. Kaplan–Meier "
         "(scipy.stats.ecdf) with a 95 % log-log band; the fraction settled with an exact binomial 95 % interval; a "
         "quantile not reached within the run is shown as '> T'. No mean or mean + 3σ of the settled runs is formed."
-        + ("" if quick else f" Runs are lengthened ×2 while < {100 * SETTLED_TARGET:g} % settle, up to "
-                            f"{longest:g} orbits."))
+        + ("" if quick else f" Unsettled runs are repeated ×2 longer while < {100 * SETTLED_TARGET:g} % settle, "
+                            f"up to {longest:g} orbits."))
     return xr.Dataset(
         data,
         coords={"altitude": ("altitude", np.array(altitudes), {"units": "km"}), "sample": np.arange(samples),
@@ -213,7 +229,7 @@ def _plot(data: xr.Dataset, path: Path) -> None:
     figure.suptitle(f"25 cm sphere, 2 × 3 % masses, quaternion feedback (ω_cl = 2 ω_n): {int(data.attrs['samples'])} "
                     f"samples per altitude, stabilised = max |Euler| stays below {data.attrs['threshold_deg']:g}°\n"
                     "unsettled runs are censored at the run length T (never dropped; failed runs never settle); "
-                    f"runs lengthened ×2 while < 90 % settle, up to {data.attrs['max_orbits']:g} orbits")
+                    f"unsettled runs repeated ×2 longer while < 90 % settle, up to {data.attrs['max_orbits']:g} orbits")
     figure.savefig(path, dpi=150)
 
 
