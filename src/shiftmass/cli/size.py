@@ -107,7 +107,7 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
     if args.samples is not None:
         scenario = with_overrides(scenario, {"campaign.samples": args.samples})
     with_overrides(scenario, {key: low})  # a bad key or value fails here, before any run
-    grid = np.linspace(low, high, args.steps)
+    grid = [float(f"{value:.12g}") for value in np.linspace(low, high, args.steps)]  # 0.01, not 0.010000000000000002
     root = args.out if args.out is not None else DEFAULT_ROOT / f"{scenario.name}-size"
     rows, results, estimate = [], {}, {}
     mass_index = _mass_fraction_index(key)
