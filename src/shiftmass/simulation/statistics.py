@@ -31,7 +31,6 @@ from functools import lru_cache
 
 import numpy as np
 import xarray as xr
-from scipy import stats as _stats
 
 DEFAULT_STABILISATION_THRESHOLD = float(np.deg2rad(5.0))  # rad, on max over axes of |euler|
 BOOTSTRAP_SEED = 20_240_621  # seed of the bootstrap Generator (fixed: summaries are reproducible)
@@ -166,6 +165,13 @@ def _rms(values: np.ndarray, time: np.ndarray) -> np.ndarray:
         return np.where(duration > 0.0, np.sqrt(area.sum(axis=-1) / duration), np.nan)
 
 
+def _scipy_stats():
+    """``scipy.stats``, imported on first use (≈ 1 s: only summaries and sizing need it)."""
+    from scipy import stats
+
+    return stats
+
+
 # ---------------------------------------------------------------------------------------------------------
 # Distribution-free order statistics (bounded quantities; reusable by sizing)
 
@@ -238,7 +244,7 @@ def tolerance_order(n: int, coverage: float = COVERAGE, confidence: float = CONF
     if n < 1:
         return 0
     k = np.arange(1, n + 1)
-    reached = _stats.binom.cdf(k - 1, n, coverage) >= confidence
+    reached = _scipy_stats().binom.cdf(k - 1, n, coverage) >= confidence
     return int(k[np.argmax(reached)]) if reached.any() else 0
 
 
@@ -252,7 +258,7 @@ def samples_needed(coverage: float = COVERAGE, confidence: float = CONFIDENCE, e
     n = exceedances + 1
     while True:
         candidates = np.arange(n, 2 * n + 64)
-        reached = _stats.binom.cdf(candidates - exceedances - 1, candidates, coverage) >= confidence
+        reached = _scipy_stats().binom.cdf(candidates - exceedances - 1, candidates, coverage) >= confidence
         if reached.any():
             return int(candidates[np.argmax(reached)])
         n = int(candidates[-1]) + 1
@@ -276,7 +282,7 @@ def requirement_met(values, limit: float, coverage: float = COVERAGE, confidence
     values = exceeding_values(values, failed)
     bound = tolerance_bound(values, coverage, confidence)
     n_exceeding = int(np.count_nonzero(values > limit))
-    achieved = float(_stats.binom.cdf(values.size - n_exceeding - 1, values.size, coverage)) if values.size else 0.0
+    achieved = float(_scipy_stats().binom.cdf(values.size - n_exceeding - 1, values.size, coverage)) if values.size else 0.0
     met = bool(bound.available and bound.value <= limit)
     return RequirementCheck(met=met, limit=float(limit), bound=bound.value, margin=float(limit - bound.value),
                             n=bound.n, n_exceeding=n_exceeding, n_needed=bound.n_needed, coverage=bound.coverage,
@@ -303,7 +309,7 @@ def quantile_interval(values, probability: float, confidence: float = CONFIDENCE
     if n == 0:
         return float("nan"), float("nan")
     tail = 0.5 * (1.0 - confidence)
-    cdf = _stats.binom.cdf(np.arange(n), n, probability)  # P(B ≤ k − 1) for k = 1 … n
+    cdf = _scipy_stats().binom.cdf(np.arange(n), n, probability)  # P(B ≤ k − 1) for k = 1 … n
     lower = np.flatnonzero(cdf <= tail)
     upper = np.flatnonzero(cdf >= 1.0 - tail)
     low = float(ordered[lower[-1]]) if lower.size else float("nan")
@@ -348,7 +354,7 @@ def censored_data(times, censoring_time, failed=None):
     observed = np.isfinite(times) & ~failed
     if np.any(times[observed] > censor[observed]):
         raise ValueError("an event time exceeds its censoring time (run length)")
-    return _stats.CensoredData(uncensored=times[observed], right=censor[~observed]), observed, failed
+    return _scipy_stats().CensoredData(uncensored=times[observed], right=censor[~observed]), observed, failed
 
 
 def time_to_event_summary(times, censoring_time, failed=None, confidence: float = CONFIDENCE,
@@ -369,8 +375,8 @@ def time_to_event_summary(times, censoring_time, failed=None, confidence: float 
         empty = np.array([])
         return TimeToEvent(0, 0, 0, run_length, nan, (nan, nan), {name: (nan, nan, nan) for name in quantiles},
                            confidence, empty, empty, empty, empty)
-    interval = _stats.binomtest(n_events, n).proportion_ci(confidence, method="exact")
-    result = _stats.ecdf(data).cdf
+    interval = _scipy_stats().binomtest(n_events, n).proportion_ci(confidence, method="exact")
+    result = _scipy_stats().ecdf(data).cdf
     curve_time, curve_cdf = np.asarray(result.quantiles, float), np.asarray(result.probabilities, float)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # the band is undefined where F = 0 or 1
