@@ -22,11 +22,14 @@ import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 
 from shiftmass.simulation.statistics import CONFIDENCE, COVERAGE, RequirementCheck, requirement_met
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 UNITS = {"": 1.0, "rad": 1.0, "deg": float(np.pi / 180.0), "m": 1.0, "cm": 1e-2, "mm": 1e-3, "s": 1.0,
          "min": 60.0, "h": 3600.0, "N m s": 1.0}
@@ -271,6 +274,8 @@ def campaign_evaluator(scenario, key: str, requirements: Sequence[Requirement], 
 def evaluations_dataset(results: dict[float, SearchResult], key: str, requirements: Sequence[Requirement],
                         coverage: float, confidence: float) -> xr.Dataset:
     """Every evaluated design of a search per altitude (km → result) as one dataset, dimension ``point``."""
+    import xarray as xr
+
     rows = [(altitude, evaluation) for altitude, result in results.items() for evaluation in result.evaluations]
     labels = [requirement.label for requirement in requirements]
 
