@@ -12,7 +12,7 @@ from pathlib import Path
 
 DEFAULT_ROOT = Path("campaigns")
 DEFAULT_STABILISATION_DEG = 5.0
-EXIT_INTERRUPTED = 130  # as a shell reports SIGINT
+EXIT_INTERRUPTED = 130  # as a shell reports SIGINT (SIGTERM 143, SIGHUP 129)
 
 
 def positive_int(text: str) -> int:
@@ -77,6 +77,7 @@ def _handle(args: argparse.Namespace) -> int:
 
     scenario = load_scenario(args.scenario)
     out = output_folder(args, scenario.name)
+    announce_estimate(args, scenario, out)
     return run_resumable("run", out, args, lambda: run_campaign(scenario, out, **campaign_options(args)))
 
 
@@ -92,15 +93,102 @@ def output_folder(args: argparse.Namespace, name: str) -> Path:
     return out
 
 
-def run_resumable(command: str, out: Path, args: argparse.Namespace, work) -> int:
-    """Run ``work()`` (which returns the result directory) and print that directory unless ``--quiet``;
-    Ctrl-C keeps the completed batches and exits 130 with a hint to resume."""
+def announce_estimate(args: argparse.Namespace, scenario, out: Path, points: int = 1) -> None:
+    """Refuse a campaign that cannot fit (ResourceError: the estimate and the key to change); print the
+    estimate of a large one on stderr (unless ``--quiet``)."""
+    from shiftmass.simulation.resources import check_fits, is_large
+    from shiftmass.simulation.scenario import with_overrides
+    from shiftmass.simulation.storage import BATCH_DIR
+
+    if args.samples is not None:
+        scenario = with_overrides(scenario, {"campaign.samples": args.samples})
+    batches = Path(out) / BATCH_DIR
+    written = sum(path.stat().st_size for path in batches.rglob("*") if path.is_file()) if batches.is_dir() else 0
+    found = check_fits(scenario, out, args.workers, points, written)
+    if is_large(found) and not args.quiet:
+        print("shiftmass: a large campaign; estimate:\n" + "\n".join(f"  {line}" for line in found.lines()),
+              file=sys.stderr)
+
+
+class Interrupted(KeyboardInterrupt):
+    """A stop signal (SIGINT, SIGTERM, SIGHUP) received during a campaign."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
+STOP_SIGNALS = ("SIGINT", "SIGTERM", "SIGHUP")
+
+
+class _StopSignals:
+    """While active, SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` in the main thread (the campaign
+    then stops its workers and keeps what is committed); a second signal during that clean-up stops the
+    workers and exits at once (128 + the first signal's number), so Ctrl-C twice never hangs."""
+
+    def __init__(self):
+        self.received: int | None = None
+        self._previous = {}
+
+    def _handle(self, signum, frame):
+        import os
+
+        if self.received is not None:
+            from shiftmass.simulation.executors import terminate_all
+
+            terminate_all()
+            os.write(2, b"shiftmass: interrupted again; stopped at once (the committed batches are kept)\n")
+            os._exit(128 + self.received)
+        self.received = signum
+        raise Interrupted(signum)
+
+    def __enter__(self):
+        import signal
+
+        for name in STOP_SIGNALS:
+            number = getattr(signal, name, None)
+            if number is not None:
+                self._previous[number] = signal.signal(number, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        import signal
+
+        for number, previous in self._previous.items():
+            signal.signal(number, previous)
+
+
+def _kept_text(out: Path) -> str:
+    """What an interrupted campaign keeps, e.g. ``9 of 96 samples``."""
+    from shiftmass.simulation.storage import CampaignStore
+
     try:
-        path = work()
-    except KeyboardInterrupt:
-        print(f"shiftmass {command}: interrupted; the completed batches are kept in {out}; run the same command "
-              "again to resume", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        store = CampaignStore(out)
+        identity = store.read_manifest()["identity"]
+        size, total = identity["batch_size"], identity["samples"]
+        kept = sum(min(size, total - number * size) for number in store.completed_batches())
+        return f"{kept} of {total} samples are kept in {out}"
+    except (OSError, ValueError, KeyError):
+        return f"the completed batches are kept in {out}"
+
+
+def run_resumable(command: str, out: Path, args: argparse.Namespace, work) -> int:
+    """Run ``work()`` (which returns the result directory) and print that directory unless ``--quiet``.
+    SIGINT, SIGTERM and SIGHUP stop the workers, keep the committed batches and exit 130, 143 or 129 (as a
+    shell reports the signal) with a hint to resume."""
+    import signal
+
+    with _StopSignals() as signals:
+        try:
+            path = work()
+        except BaseException as exc:
+            if signals.received is None and not isinstance(exc, KeyboardInterrupt):
+                raise
+            number = signals.received or signal.SIGINT
+            name = signal.Signals(number).name
+            print(f"shiftmass {command}: interrupted ({name}); {_kept_text(out)}; run the same command again to "
+                  "resume", file=sys.stderr)
+            return 128 + number
     if not args.quiet:
         print(path)
     return 0

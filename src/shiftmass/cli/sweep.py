@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import argparse
 
-from shiftmass.cli.run import add_campaign_arguments, campaign_options, output_folder, run_resumable
+from shiftmass.cli.run import add_campaign_arguments, announce_estimate, campaign_options, output_folder, run_resumable
 
 
 def register(subparsers) -> None:
@@ -40,4 +40,8 @@ def _handle(args: argparse.Namespace) -> int:
     grid = parse_grid(args.settings)
     scenario = load_scenario(args.scenario)
     out = output_folder(args, f"{scenario.name}-sweep")
+    points = 1
+    for values in grid.values():
+        points *= len(values)
+    announce_estimate(args, scenario, out, points)
     return run_resumable("sweep", out, args, lambda: run_sweep(scenario, grid, out, **campaign_options(args)))

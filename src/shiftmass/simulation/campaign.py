@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import re
+import sys
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -30,8 +31,8 @@ from rich.text import Text
 from shiftmass.simulation.executors import make_executor
 from shiftmass.simulation.statistics import (DEFAULT_STABILISATION_THRESHOLD, METRIC_UNITS, sample_metrics,
                                              summarize_metrics)
-from shiftmass.simulation.storage import (CampaignMismatchError, CampaignPlan, CampaignStore, check_directory,
-                                          json_ready, load_batches, mark_completed, open_store,
+from shiftmass.simulation.storage import (CampaignMismatchError, CampaignPlan, CampaignStore, batch_checksum,
+                                          check_directory, json_ready, load_batches, mark_completed, open_store,
                                           write_text_atomically)
 
 SWEEP_FILE = "sweep.json"
@@ -62,16 +63,17 @@ def simulate_batch(scenario, start: int, stop: int,
 
 
 def simulate_batch_to_file(scenario, start: int, stop: int, stabilisation_threshold: float, root: str,
-                           number: int) -> int:
+                           number: int) -> tuple[int, dict]:
     """:func:`simulate_batch`, written by the worker itself as batch ``number`` of the campaign directory
     ``root`` (atomically, so a retried task just replaces the file by the same bytes, and only while the
-    directory holds this scenario's campaign); returns the number of samples. Used when the workers see
-    the campaign directory: the results then never travel back."""
+    directory holds this scenario's campaign); returns the number of samples and the file's checksum (the
+    caller commits it in the manifest). Used when the workers see the campaign directory: the results then
+    never travel back."""
     from shiftmass.simulation.scenario import scenario_hash
 
     batch = simulate_batch(scenario, start, stop, stabilisation_threshold)
-    CampaignStore(Path(root)).write_batch(number, batch, scenario_hash(scenario))
-    return batch.sizes["sample"]
+    path = CampaignStore(Path(root)).write_batch(number, batch, scenario_hash(scenario))
+    return batch.sizes["sample"], batch_checksum(path)
 
 
 def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
@@ -158,6 +160,9 @@ def run_campaign(scenario, out_dir: Path, executor="processes", samples: int | N
 def _run_plan(scenario, plan: CampaignPlan, out_dir: Path, executor: _ExecutorHandle, progress: bool,
               overwrite: bool) -> Path:
     with open_store(out_dir, plan, scenario.to_toml(), overwrite) as store:
+        repaired = store.repair(plan)
+        if repaired and progress:
+            print(f"{store.root}: recomputing {len(repaired)} batch(es): " + "; ".join(repaired), file=sys.stderr)
         missing = store.missing_batches(plan)
         if missing:
             ranges = [plan.batch_range(number) for number in missing]
@@ -168,14 +173,16 @@ def _run_plan(scenario, plan: CampaignPlan, out_dir: Path, executor: _ExecutorHa
                     root = str(store.root.resolve())
                     tasks = [(scenario, start, stop, plan.stabilisation_threshold, root, number)
                              for (start, stop), number in zip(ranges, missing)]
-                    for _, count in runner.imap_unordered(simulate_batch_to_file, tasks):
+                    for position, (count, checksum) in runner.imap_unordered(simulate_batch_to_file, tasks):
+                        store.record_batch(missing[position], checksum)
                         advance(count)
                 else:
                     tasks = [(scenario, start, stop, plan.stabilisation_threshold) for start, stop in ranges]
                     for position, batch in runner.imap_unordered(simulate_batch, tasks):
-                        store.write_batch(missing[position], batch)
+                        path = store.write_batch(missing[position], batch)
+                        store.record_batch(missing[position], batch_checksum(path))
                         advance(batch.sizes["sample"])
-        if store.read_manifest().get("completed") is None:
+        if missing or store.read_manifest().get("completed") is None:
             mark_completed(store)
         return store.root
 
@@ -197,7 +204,7 @@ def summarize(out_dir: Path) -> xr.Dataset:
     """
     store = CampaignStore(Path(out_dir))
     manifest = store.read_manifest()
-    numbers = store.completed_batches()
+    numbers = store.verified_batches()
     if not numbers:
         raise ValueError(f"campaign {store.root} holds no completed batch yet")
     metrics = xr.concat([store.read_batch(n, SUMMARY_VARIABLES) for n in numbers], dim="sample")

@@ -100,11 +100,43 @@ class SerialExecutor:
         self.close()
 
 
+_LIVE_POOLS: set = set()
+"""Process executors of this process that are not closed yet (for :func:`terminate_all`)."""
+
+
+def terminate_all() -> None:
+    """Stop the worker processes of every open process executor at once (an interrupted campaign)."""
+    for executor in list(_LIVE_POOLS):
+        executor.terminate()
+
+
+def _die_with_parent() -> None:
+    """Ask the kernel to kill this process when its parent dies (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``).
+    The parent of a worker is the forkserver, which exits as soon as the process that started it is gone,
+    so a worker never outlives the campaign's process — even one busy in compiled code, where a watching
+    thread cannot run."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        return
+
+
 def _worker_setup(owner_pid: int) -> None:
-    """Worker initializer: leave Ctrl-C to the process that started the pool (it stops the campaign and
-    shuts the pool down), and end this worker when that process is gone (killed with SIGKILL, say)
-    instead of waiting forever for tasks that will never come."""
+    """Worker initializer: leave Ctrl-C and SIGHUP to the process that started the pool (it stops the
+    campaign and terminates the workers), and end this worker when that process is gone (killed with
+    SIGKILL, say) instead of computing tasks nobody will collect."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    _die_with_parent()
+    try:
+        os.kill(owner_pid, 0)
+    except (ProcessLookupError, PermissionError):  # gone before the request above took effect
+        os._exit(1)
 
     def watch() -> None:
         while True:
@@ -134,6 +166,8 @@ class ProcessExecutor(SerialExecutor):
         method = "forkserver" if sys.platform.startswith("linux") else "spawn"
         self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context(method),
                                          initializer=_worker_setup, initargs=(os.getpid(),))
+        self._terminated = False
+        _LIVE_POOLS.add(self)
 
     def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
         queued = enumerate(arguments)
@@ -153,13 +187,30 @@ class ProcessExecutor(SerialExecutor):
                     position = pending.pop(future)
                     submit_next()
                     yield position, future.result()
-        finally:  # on an early exit (error, Ctrl-C): drop the queued tasks, let the running ones finish
-            for future in pending:
-                future.cancel()
-            wait(pending)
+        except BaseException:  # an error, a signal or an abandoned iteration: nobody will collect the rest
+            self.terminate()
+            raise
+
+    def terminate(self) -> None:
+        """Stop the worker processes now (SIGTERM, then SIGKILL after 2 s); the running tasks are lost."""
+        self._terminated = True
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        for process in processes:
+            if process.is_alive():
+                process.terminate()
+        deadline = time.monotonic() + 2.0
+        for process in processes:
+            process.join(timeout=max(0.0, deadline - time.monotonic()))
+            if process.is_alive():
+                process.kill()
+                process.join(timeout=1.0)
+        manager = getattr(self._pool, "_executor_manager_thread", None)
+        if manager is not None and manager.is_alive():  # let it fail the lost tasks before anything cancels them
+            manager.join(timeout=2.0)
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        _LIVE_POOLS.discard(self)
+        self._pool.shutdown(wait=not self._terminated, cancel_futures=True)
 
 
 class DaskExecutor(SerialExecutor):

@@ -4,7 +4,8 @@ Layout of a campaign directory::
 
     scenario.toml          the resolved scenario (``Scenario.to_toml()``: every key, defaults filled)
     campaign.json          identity (format, scenario hash, seed, samples, batch size, metric settings),
-                           package versions, git revision of the code, start and completion times (UTC)
+                           package versions, git revision of the code, start and completion times (UTC),
+                           and ``batches``: the size and sha256 of every committed batch
     batches/batch-000012.nc  one netCDF-4 file per completed batch (``campaign.format = "netcdf"``) or one
                            Zarr store ``batch-000012.zarr`` (``"zarr"``): samples × time (+ axis, mass) and
                            the per-sample metrics; batch k holds samples [k·batch_size, (k+1)·batch_size)
@@ -12,7 +13,12 @@ Layout of a campaign directory::
 Every file is written atomically: to a temporary name in the same folder, flushed to disk (fsync), then
 renamed over the final name (``os.replace``), so a batch is either complete or absent; a Zarr store is
 written as a temporary folder and renamed the same way. Temporaries left by an interrupted write end in
-``.tmp`` and are removed when the campaign is opened again. A lock
+``.tmp`` and are removed when the campaign is opened again.
+
+A batch counts as completed once its checksum is recorded in the manifest (by the process holding the lock,
+after the batch file is in place). Resuming verifies every recorded batch (size and sha256) and recomputes
+the missing, truncated or altered ones, and any batch file that was never recorded; reading a campaign
+(summary, load) verifies the batches it reads and names a damaged one with the command that repairs it. A lock
 on ``.lock`` (POSIX ``flock``) keeps two runs from writing the same directory at once.
 """
 
@@ -52,6 +58,29 @@ class CampaignMismatchError(ValueError):
 
 class CampaignBusyError(ValueError):
     """Another process is writing to the campaign directory."""
+
+
+class CampaignDamagedError(ValueError):
+    """A batch of the campaign is missing, unreadable or does not match its recorded checksum."""
+
+
+def batch_checksum(path: Path) -> dict:
+    """``{"bytes": size, "sha256": hex}`` of a batch file, or of every file of a Zarr store (by relative
+    path, in sorted order)."""
+    import hashlib
+
+    path = Path(path)
+    digest = hashlib.sha256()
+    files = [path] if path.is_file() else sorted(p for p in path.rglob("*") if p.is_file())
+    size = 0
+    for item in files:
+        if item != path:
+            digest.update(item.relative_to(path).as_posix().encode() + b"\0")
+        with open(item, "rb") as handle:
+            while chunk := handle.read(1 << 20):
+                digest.update(chunk)
+                size += len(chunk)
+    return {"bytes": size, "sha256": digest.hexdigest()}
 
 
 @dataclass(frozen=True)
@@ -126,12 +155,113 @@ class CampaignStore:
     def batch_path(self, number: int) -> Path:
         return self.batch_dir / f"batch-{number:06d}{STORAGE_SUFFIXES[self.storage]}"
 
-    def completed_batches(self) -> list[int]:
-        """Numbers of the batches present, sorted."""
+    def present_batches(self) -> list[int]:
+        """Numbers of the batch files present, sorted (recorded or not)."""
         if not self.batch_dir.is_dir():
             return []
         found = (BATCH_PATTERN.match(path.name) for path in self.batch_dir.iterdir())
         return sorted(int(match.group(1)) for match in found if match)
+
+    def recorded_batches(self) -> dict[int, dict] | None:
+        """{number: checksum} of the batches committed in the manifest (None without a manifest, or for a
+        manifest written before checksums were recorded)."""
+        if not (self.root / MANIFEST_FILE).is_file():
+            return None
+        recorded = self.read_manifest().get("batches")
+        return None if recorded is None else {int(number): entry for number, entry in recorded.items()}
+
+    def completed_batches(self) -> list[int]:
+        """Numbers of the completed batches, sorted: recorded in the manifest and present (every batch file
+        present when there is no record)."""
+        present = self.present_batches()
+        recorded = self.recorded_batches()
+        return present if recorded is None else [number for number in present if number in recorded]
+
+    def record_batch(self, number: int, checksum: dict) -> None:
+        """Commit batch ``number``: record its checksum in the manifest (the lock holder only)."""
+        manifest = self.read_manifest()
+        manifest.setdefault("batches", {})[f"{number:06d}"] = checksum
+        self.write_json(MANIFEST_FILE, manifest)
+
+    def repair(self, plan: CampaignPlan) -> list[str]:
+        """Verify every batch found against the manifest; delete (so that they are computed again) those
+        that are missing, truncated, altered or were never recorded; returns one line per batch repaired."""
+        manifest = self.read_manifest()
+        recorded = manifest.get("batches")
+        if recorded is None:  # a campaign from before checksums: adopt the batches that can be read
+            recorded = {}
+            for number in self.present_batches():
+                try:
+                    self.read_batch(number, [])
+                except Exception:  # noqa: BLE001 - any unreadable file is recomputed
+                    continue
+                recorded[f"{number:06d}"] = batch_checksum(self.batch_path(number))
+        problems, kept = [], {}
+        present = set(self.present_batches())
+        for key, entry in sorted(recorded.items()):
+            number = int(key)
+            path = self.batch_path(number)
+            if number >= plan.batch_count:
+                continue
+            if number not in present:
+                problems.append(f"batch {number} is missing ({path.name})")
+                continue
+            found = batch_checksum(path)
+            if found["bytes"] != entry.get("bytes"):
+                problems.append(f"batch {number} is truncated or damaged ({path.name}: {found['bytes']} bytes, "
+                                f"recorded {entry.get('bytes')})")
+            elif found["sha256"] != entry.get("sha256"):
+                problems.append(f"batch {number} does not match its recorded checksum ({path.name})")
+            else:
+                kept[key] = entry
+                continue
+            _remove(path)
+        for number in sorted(present):
+            if f"{number:06d}" not in recorded and number < plan.batch_count:
+                problems.append(f"batch {number} was written but never committed (an interrupted run)")
+                _remove(self.batch_path(number))
+        if problems or manifest.get("batches") is None:
+            manifest["batches"] = kept
+            if problems:
+                manifest["completed"] = None
+            self.write_json(MANIFEST_FILE, manifest)
+        return problems
+
+    def verified_batches(self) -> list[int]:
+        """The completed batches after checking each against its recorded size and sha256
+        (:class:`CampaignDamagedError`, naming the batch and the command that repairs it, if one fails)."""
+        recorded = self.recorded_batches()
+        if recorded is None:
+            return self.completed_batches()
+        numbers = []
+        for number, entry in sorted(recorded.items()):
+            path = self.batch_path(number)
+            if not path.exists():
+                raise self.damaged(number, "is missing")
+            found = batch_checksum(path)
+            if found["bytes"] != entry.get("bytes"):
+                raise self.damaged(number, f"is truncated ({found['bytes']} bytes, recorded {entry.get('bytes')})")
+            if found["sha256"] != entry.get("sha256"):
+                raise self.damaged(number, "does not match its recorded sha256 checksum")
+            numbers.append(number)
+        return numbers
+
+    def damaged(self, number: int, reason: str) -> CampaignDamagedError:
+        """The error naming batch ``number`` and the command that recomputes it."""
+        return CampaignDamagedError(f"{self.batch_path(number)} {reason}; run `shiftmass run "
+                                    f"{self.root / SCENARIO_FILE} --out {self.root}{self.resume_options()}` to "
+                                    "recompute the damaged batches")
+
+    def resume_options(self) -> str:
+        """Options of ``shiftmass run`` beyond the stored scenario that reproduce this campaign's identity."""
+        import math
+
+        try:
+            threshold = self.read_manifest()["identity"]["stabilisation_threshold_rad"]
+        except (OSError, ValueError, KeyError):
+            return ""
+        degrees = math.degrees(threshold)
+        return "" if abs(degrees - 5.0) < 1e-12 else f" --stabilisation-deg {degrees:.17g}"
 
     def remove_temporary_files(self) -> int:
         """Delete leftovers of interrupted writes; returns how many were removed."""
@@ -156,20 +286,31 @@ class CampaignStore:
             _atomic_write_folder(path, lambda temporary: batch.to_zarr(temporary, mode="w-", encoding=encoding,
                                                                       consolidated=False, zarr_format=ZARR_FORMAT))
         else:
-            _atomic_write(path, lambda temporary: batch.to_netcdf(temporary, engine="h5netcdf", encoding=encoding))
+            # The netCDF image is made in memory and written with plain file I/O: a full disk or a file-size limit
+            # is then an ordinary OSError, never a failure inside HDF5 (which can leave the library unusable).
+            image = batch.to_netcdf(engine="h5netcdf", encoding=encoding)
+            _atomic_write(path, lambda temporary: Path(temporary).write_bytes(image))
         return path
 
     def read_batch(self, number: int, variables: list[str] | None = None) -> xr.Dataset:
-        """One batch loaded in memory (optionally only some variables)."""
-        with _open_batch(self.batch_path(number)) as dataset:
-            selected = dataset if variables is None else dataset[variables]
-            return selected.load()
+        """One batch loaded in memory (optionally only some variables); an unreadable file raises
+        :class:`CampaignDamagedError` naming it."""
+        try:
+            with _open_batch(self.batch_path(number)) as dataset:
+                selected = dataset if variables is None else dataset[variables]
+                return selected.load()
+        except (OSError, KeyError, RuntimeError) as exc:
+            raise self.damaged(number, f"cannot be read ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})") from None
 
     def read_manifest(self) -> dict:
         path = self.root / MANIFEST_FILE
         if not path.is_file():
             raise FileNotFoundError(f"{self.root} is not a campaign directory (no {MANIFEST_FILE})")
-        return json.loads(path.read_text())
+        try:
+            return json.loads(path.read_text(encoding="utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise CampaignDamagedError(f"{path} is damaged ({exc}); the campaign's record is lost: run the campaign "
+                                       "again with --overwrite, or into another --out") from None
 
     def write_json(self, name: str, content: dict) -> None:
         self.write_text(name, json.dumps(content, indent=2, sort_keys=True, allow_nan=True) + "\n")
@@ -207,7 +348,8 @@ def open_store(root: Path, plan: CampaignPlan, scenario_toml: str, overwrite: bo
             store.batch_dir.mkdir(exist_ok=True)
             store.write_text(SCENARIO_FILE, scenario_toml)
             store.write_json(MANIFEST_FILE, {"identity": plan.identity(), "versions": package_versions(),
-                                             **git_state(), "started": _utc_now(), "completed": None})
+                                             **git_state(), "started": _utc_now(), "completed": None,
+                                             "batches": {}})
     except BaseException:
         store.close()
         raise
@@ -260,7 +402,7 @@ def load_batches(root: Path, lazy: bool = True, allow_partial: bool = False) -> 
     if missing and not allow_partial:
         raise ValueError(f"campaign {store.root} is incomplete: {len(missing)} of {plan.batch_count} batches "
                          "missing (run the same command again to resume)")
-    numbers = store.completed_batches()
+    numbers = store.verified_batches()
     if not numbers:
         raise ValueError(f"campaign {store.root} holds no completed batch yet")
     if lazy:
@@ -347,7 +489,18 @@ def _atomic_write(path: Path, write) -> None:
 
 def _named(exc: OSError, path: Path) -> OSError:
     """``exc`` as an OSError naming ``path`` (libraries such as h5py report the error number but no file, or
-    name the temporary file), with the system's short description of the error."""
+    name the temporary file), with the system's short description of the error. The half-written file
+    objects of the failed write are released here, quietly: their clean-up fails again (the disk is still
+    full) and h5py would print that as "Exception ignored" tracebacks."""
+    import gc
+    import sys
+
+    exc.__traceback__ = None
+    hook, sys.unraisablehook = sys.unraisablehook, lambda unraisable: None
+    try:
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
     code = exc.errno
     if code is None:
         import re
