@@ -57,5 +57,26 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
 
 
+def console() -> None:
+    """The console script: :func:`main`, then exit. After a stop signal (exit code > 128) the process leaves
+    at once once its output is flushed and the multiprocessing finalizers have run: the campaign's files are
+    complete and its workers stopped by then, and the interpreter's ordinary teardown (seconds with numba
+    and the models loaded) would only delay the exit the user asked for."""
+    code = main()
+    if code > 128:
+        import os
+
+        sys.stdout.flush()
+        sys.stderr.flush()
+        try:
+            from multiprocessing import util
+
+            util._exit_function()  # release the pool's semaphores and pipes (no leak warnings)
+        except Exception:  # noqa: BLE001 - leaving anyway
+            pass
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console()
