@@ -3,6 +3,7 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
+RUN_STAMP := $(VENV)/.installed-runtime
 B ?=
 # Reference data (HWM14 coefficients, check values): ../shared/data when it is beside the checkout, unless
 # SHIFTMASS_DATA_DIR is set already (otherwise the per-user cache filled by `shiftmass data install`).
@@ -13,13 +14,21 @@ endif
 
 .PHONY: run test bench clean
 
+# `make run` installs the runtime dependencies only; `make test` adds the test extras (pytest, hypothesis,
+# sympy, zarr, dask.distributed, psutil). Each stamp records one installation.
+$(RUN_STAMP): pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e .
+	touch $(RUN_STAMP)
+
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e ".[test,distributed]"
-	touch $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	touch $(STAMP) $(RUN_STAMP)
 
-run: $(STAMP)
+run: $(RUN_STAMP)
 	$(BIN)/shiftmass tour
 
 test: $(STAMP)

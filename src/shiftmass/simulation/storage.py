@@ -337,6 +337,12 @@ def open_store(root: Path, plan: CampaignPlan, scenario_toml: str, overwrite: bo
     unless ``overwrite``, which deletes its campaign files (and nothing else). A non-empty directory
     that is not a campaign is always refused. Nothing is written before these checks pass.
     """
+    if plan.storage == "zarr":
+        import importlib.util
+
+        if importlib.util.find_spec("zarr") is None:
+            raise ValueError('campaign.format = "zarr" needs the zarr package: pip install "shiftmass[zarr]" (or use '
+                             'campaign.format = "netcdf")')
     store = CampaignStore(root, plan.storage)
     resumable = check_directory(store.root, plan, overwrite)
     store.root.mkdir(parents=True, exist_ok=True)
