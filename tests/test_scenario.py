@@ -270,8 +270,8 @@ def test_defaults_and_si_conversion():
     assert resolved["driver"] == {"kind": "pid", "rate_hz": 10.0, "max_speed_m_s": 0.1, "max_accel_m_s2": 0.01,
                                   "natural_frequency_hz": 0.1, "damping": 1.0}
     assert resolved["integrator"]["dt_s"] == pytest.approx(0.1)
-    assert resolved["controller"] == {"kind": "pid_yaw", "rate_hz": 1.0, "bandwidth_factor": 4.0,
-                                      "phase_margin_deg": 30.0}
+    assert resolved["controller"] == {"kind": "pid_yaw", "rate_hz": 1.0, "crossover_factor": 4.0,
+                                      "phase_margin_deg": 30.0, "anti_windup": "back_calculation"}
     assert resolved["environment"] == {"atmosphere": "nrlmsise00", "activity": "moderate", "wind": "hwm14",
                                        "track_step_s": 10.0}
     assert scenario.orbit.altitude == 300e3
@@ -338,7 +338,7 @@ def test_paper_examples_follow_the_paper():
     assert detumble.dispersions.initial_attitude == "uniform_so3"
     assert detumble.dispersions.initial_rate.high == pytest.approx(math.radians(0.5))
     yaw = load_scenario(EXAMPLES[[p.stem for p in EXAMPLES].index("pid_yaw_sphere")])
-    assert yaw.controller.kind == "pid_yaw" and yaw.controller.bandwidth_factor == 4.0
+    assert yaw.controller.kind == "pid_yaw" and yaw.controller.crossover_factor == 4.0
     assert yaw.orbit.ltan_h == 10.5 and yaw.campaign.samples == 100
     assert yaw.dispersions.cd == Normal(2.2, 0.22, 0.0, math.inf)
     quick = load_scenario(EXAMPLES[[p.stem for p in EXAMPLES].index("quick_sphere")])

@@ -19,7 +19,7 @@ from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
 from shiftmass.models.control.mass_driver import MassDriver
 from shiftmass.models.control.lqr import MagneticLqr, design_magnetic_lqr
-from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid
+from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid, design_pid_for_bandwidth
 from shiftmass.models.control.quaternion_feedback import (
     QuaternionFeedback,
     aerodynamic_natural_frequency,
@@ -207,8 +207,13 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
         return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit)
     mass = plant.system.masses[0]
     model = YawModel.from_paper(host.inertia[2, 2], host.mass, mass.mass, mass.home[0], mass.home[1], drag, host.d_c)
-    kp, ki, kd = design_pid(model, spec.bandwidth_factor * model.natural_frequency, spec.phase_margin)
-    return PidYaw(kp, ki, kd, spec.period, mass.s_min, mass.s_max)
+    if spec.closed_loop_bandwidth_factor is None:
+        kp, ki, kd = design_pid(model, spec.crossover_factor * model.natural_frequency, spec.phase_margin)
+    else:
+        kp, ki, kd = design_pid_for_bandwidth(model, spec.closed_loop_bandwidth_factor * model.natural_frequency,
+                                              spec.phase_margin)
+    return PidYaw(kp, ki, kd, spec.period, mass.s_min, mass.s_max,
+                  math.inf if spec.anti_windup == "none" else None)
 
 
 def _initial_state(plant, draw: SampleDraw, r0: np.ndarray, v0: np.ndarray) -> np.ndarray:

@@ -306,7 +306,9 @@ class _Checks:
             return LqrSpec(table["rate_hz"], table["max_dipole_am2"], math.radians(table["schedule_rate_on_deg_s"]),
                            math.radians(table["schedule_rate_off_deg_s"]), math.radians(table["schedule_angle_on_deg"]))
         if kind == "pid_yaw":
-            return PidYawSpec(table["rate_hz"], table["bandwidth_factor"], math.radians(table["phase_margin_deg"]))
+            crossover = table.get("bandwidth_factor", table.get("crossover_factor", 4.0))  # deprecated alias
+            return PidYawSpec(table["rate_hz"], crossover, math.radians(table["phase_margin_deg"]),
+                              table.get("closed_loop_bandwidth_factor"), table["anti_windup"])
         return QuaternionFeedbackSpec(table["rate_hz"], table["bandwidth_factor"], table["damping"],
                                       table["roll_actuator"], table.get("max_roll_torque_nm"))
 

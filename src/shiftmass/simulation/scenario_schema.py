@@ -50,9 +50,9 @@ UNSET = "unset"
 
 @dataclass(frozen=True)
 class Derived:
-    """A default computed from other keys: ``rule(document, table)`` returns the value, or None when the key
-    is then required; ``text`` documents it. The rule is skipped when a key under one of the ``depends``
-    paths is itself invalid (that problem is already reported)."""
+    """A default computed from other keys: ``rule(document, table)`` returns the value, None when the key
+    is then required, or UNSET when it then stays unset; ``text`` documents it. The rule is skipped when a
+    key under one of the ``depends`` paths is itself invalid (that problem is already reported)."""
 
     text: str
     rule: Callable[[Mapping, Mapping], object]
@@ -127,7 +127,7 @@ def _sphere_radius_share(divisor: float) -> Derived:
 
 
 def _controller_bandwidth(table):
-    return {"quaternion_feedback": 2.0, "pid_yaw": 4.0}.get(table.get("kind"))
+    return {"quaternion_feedback": 2.0, "pid_yaw": UNSET}.get(table.get("kind"))
 
 
 MAX_SAMPLES = 10**12
@@ -223,10 +223,19 @@ SCHEMA: tuple[Section, ...] = (
             "linearisation (paper Eq. 43, 3 DOF, sphere host), the yaw PID of the reduced 1-DOF model (Eqs. 38-42, "
             "sphere host) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box host)."),
         Key("rate_hz", POSITIVE, "Update rate.", "Hz", 1.0),
-        Key("bandwidth_factor", POSITIVE, "Closed-loop bandwidth ω_cl as a multiple of the natural frequency "
-            "of the aerodynamic spring (paper: 2 for quaternion feedback, 4 for the PID).", "",
-            Derived("2 (quaternion_feedback), 4 (pid_yaw)", lambda document, table: _controller_bandwidth(table),
+        Key("bandwidth_factor", POSITIVE, "Quaternion feedback: closed-loop natural frequency ω_cl of Eq. (44) "
+            "as a multiple of the natural frequency ω_n of the aerodynamic spring (paper: 2). pid_yaw: deprecated "
+            "alias of crossover_factor (the paper's \"bandwidth\" of the PID is its loop crossover).", "",
+            Derived("2 (quaternion_feedback); unset (pid_yaw)", lambda document, table: _controller_bandwidth(table),
                     ("controller.kind",)), when(kind=("quaternion_feedback", "pid_yaw"))),
+        Key("crossover_factor", POSITIVE, "Gain crossover of the PID loop C·T (Eq. 39) as a multiple of ω_n "
+            "(paper: 4). The closed-loop −3 dB bandwidth is then ≈ 1.5× higher (30° phase margin).", "", 4.0,
+            when(kind="pid_yaw")),
+        Key("closed_loop_bandwidth_factor", POSITIVE, "Alternative PID target: the closed-loop −3 dB bandwidth "
+            "of CT/(1 + CT) as a multiple of ω_n (the crossover is then solved for).", "", UNSET,
+            when(kind="pid_yaw")),
+        Key("anti_windup", Choice(("back_calculation", "none")), "PID integrator anti-windup at the travel limits: "
+            "back-calculation with T_t = √(T_i T_d), or none.", "", "back_calculation", when(kind="pid_yaw")),
         Key("damping", POSITIVE, "Closed-loop damping ratio ξ (Eq. 44).", "", 0.7,
             when(kind="quaternion_feedback")),
         Key("roll_actuator", Choice(("ideal", "none")), "Ideal torquer about roll (the shifting masses cannot "
@@ -245,7 +254,8 @@ SCHEMA: tuple[Section, ...] = (
             "rate error exceeds this (hysteresis; > schedule_rate_on_deg_s).", "deg/s", 0.286, when(kind="lqr")),
         Key("schedule_angle_on_deg", Number(0.0, 180.0, low_open=True), "Gain schedule: attitude error below "
             "which the on-station gains may take over.", "deg", 10.0, when(kind="lqr")),
-    ), required=True),
+    ), required=True, groups=(OneOf(("bandwidth_factor", "crossover_factor", "closed_loop_bandwidth_factor"),
+                                    required=False, applies=when(kind="pid_yaw")),)),
     Section("driver", "Mass driver: moves each mass towards the position the controller commands.", (
         Key("kind", Choice(("pid",)), "PID position servo with speed and acceleration limits (paper).", "",
             "pid"),
@@ -417,6 +427,8 @@ class _Reader:
             value = default.rule(self.document, resolved)
             if value is None:
                 self.add(full, f"missing; no default here (default: {default.text})", has_value=False)
+            elif value == UNSET:
+                return
             else:
                 resolved[key.name] = value
         elif default == REQUIRED:

@@ -244,13 +244,21 @@ class QuaternionFeedbackSpec(PeriodicTask):
 
 @dataclass(frozen=True)
 class PidYawSpec(PeriodicTask):
-    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), bandwidth ``bandwidth_factor`` × ω_n,
-    ``phase_margin`` (rad)."""
+    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), loop crossover ``crossover_factor`` × ω_n,
+    ``phase_margin`` (rad); ``closed_loop_bandwidth_factor`` (× ω_n) replaces the crossover target by the
+    closed-loop −3 dB bandwidth when set; ``anti_windup`` "back_calculation" or "none"."""
 
     rate: float
-    bandwidth_factor: float
+    crossover_factor: float
     phase_margin: float
+    closed_loop_bandwidth_factor: float | None = None
+    anti_windup: str = "back_calculation"
     kind: str = field(default="pid_yaw", init=False)
+
+    @property
+    def bandwidth_factor(self) -> float:
+        """Deprecated name of ``crossover_factor`` (the scenario key ``bandwidth_factor`` of pid_yaw)."""
+        return self.crossover_factor
 
 
 @dataclass(frozen=True)
