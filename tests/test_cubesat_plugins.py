@@ -305,13 +305,16 @@ def test_allocation_masses_perpendicular_to_the_estimated_force_magnetorquers_th
     magnetorquers' m × B_B all they can deliver of what the masses leave, P⊥B (τ − τ_masses)."""
     controller = lqr[0]
     p = controller.parameters()
-    state = np.array([ON_STATION])
+    state = controller.state()
+    state[0] = ON_STATION
     command = np.zeros(6)
     q_ob = np.array([1.0, 0.002, -0.003, 0.001]) / np.linalg.norm([1.0, 0.002, -0.003, 0.001])
     rate_error = np.array([1e-5, -2e-5, 1.5e-5])
     y, nav = _controller_inputs(track, q_ob, rate_error)
     controller.kernel(0.0, y, nav, p, state, command)
-    tau = -controller.k_nominal @ np.concatenate([2.0 * q_ob[1:], rate_error])
+    integral = 2.0 * q_ob[1:] * controller.period  # z after the first on-station update
+    tau = (-controller.k_nominal @ np.concatenate([2.0 * q_ob[1:], rate_error]) - controller.k_integral @ integral
+           + controller.feedforward)
     flow = _body(y[:4], nav[3:6] / np.linalg.norm(nav[3:6]))
     area = controller.face_areas @ np.abs(flow)
     force = -controller.drag_scale * area * (nav[3:6] @ nav[3:6]) * flow
@@ -386,6 +389,45 @@ def test_rate_error_uses_the_system_momentum_not_the_host_rate(track, lqr, plant
     commands = []
     for y in (y_rest, y_moving):
         command = np.zeros(6)
-        controller.kernel(0.0, y, nav, p, np.array([ON_STATION]), command)
+        state = controller.state()
+        state[0] = ON_STATION
+        controller.kernel(0.0, y, nav, p, state, command)
         commands.append(command)
     np.testing.assert_allclose(commands[1], commands[0], rtol=1e-9, atol=1e-15)
+
+
+def test_integral_action_and_feedforward_remove_the_steady_attitude_error(orbit, plant):
+    """300 km, 0.01 rad/s on all axes: with integral action and the feed-forward of the estimated bias torque
+    (CoM offset d × F̂₀ and products of inertia) the mean attitude error over the third orbit is ≤ 0.02° per
+    axis, where the plain state feedback keeps the bias its linear model predicts (−(A − BK)⁻¹ B bias,
+    tenths of a degree in pitch and yaw); the detumbling still ends within about an hour (rate error < 1e-3 rad/s and
+    within 1° of the orbit frame by 4000 s)."""
+    duration = 3.0 * orbit.period
+    samples = environment_track(orbit, duration + 30.0, 10.0, "moderate", "corotation").samples
+    r0, v0 = samples.r_eci[0], samples.v_eci[0]
+    q_ib = body_quaternion([1.0, 0.0, 0.0, 0.0], r0, v0)
+    rate = np.full(3, 0.01) + _body(q_ib, np.cross(r0, v0) / (r0 @ r0))
+    means = {}
+    for integral in (True, False):
+        controller, model = design_magnetic_lqr(plant.system, plant.centre, plant.face_areas, mean_density(ALTITUDE),
+                                                2.2, float(np.linalg.norm(r0)), MAX_DIPOLE, integral=integral)
+        result = simulate(plant, controller, shift_mass_sat_driver(plant.system), plant.truth_track(samples),
+                          navigation_track(samples), plant.initial_state(q_ib, rate),
+                          Schedule(1.0, duration, 1.0, 1.0, 10.0))
+        assert result.status == 0
+        data = result_dataset(plant, result)
+        t = data.time.values
+        euler = np.degrees(data.euler.values)
+        means[integral] = euler[t > 2.0 * orbit.period].mean(axis=0)
+        if integral:
+            late = t > 4000.0
+            assert np.abs(euler[late]).max() < 1.0
+            orbit_rate = np.cross(samples.r_eci[0], samples.v_eci[0]) / (r0 @ r0)
+            assert np.linalg.norm(orbit_rate) * 0.5 < 1e-3  # the rate criterion below is meaningful
+            rates = data.omega.values[late]
+            assert np.abs(rates - rates.mean(axis=0)).max() < 1e-3
+    assert np.all(np.abs(means[True]) <= 0.02), means[True]
+    # the plain feedback's bias: the closed-loop static prediction −(A − B K)⁻¹ B bias in pitch and yaw
+    predicted = np.degrees(-np.linalg.solve(model.a - model.b @ controller.k_nominal, model.b @ model.bias)[:3])
+    assert np.abs(means[False][1:]).min() > 0.1
+    np.testing.assert_allclose(means[False][1:], predicted[1:], rtol=0.25)

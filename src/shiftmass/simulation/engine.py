@@ -191,7 +191,7 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
     if isinstance(spec, LqrSpec):
         return design_magnetic_lqr(plant.system, plant.centre, plant.face_areas, density, scenario.estimate.cd,
                                    float(np.linalg.norm(r0)), spec.max_dipole, spec.rate_on, spec.rate_off,
-                                   spec.angle_on)[0]
+                                   spec.angle_on, integral=spec.integral_action, period=spec.period)[0]
     speed = float(np.linalg.norm(v0))
     host = plant.system.host
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area

@@ -304,7 +304,8 @@ class _Checks:
                 self.add("controller.schedule_rate_off_deg_s", "must exceed controller.schedule_rate_on_deg_s = "
                          f"{table['schedule_rate_on_deg_s']:g} deg/s (hysteresis)", table["schedule_rate_off_deg_s"])
             return LqrSpec(table["rate_hz"], table["max_dipole_am2"], math.radians(table["schedule_rate_on_deg_s"]),
-                           math.radians(table["schedule_rate_off_deg_s"]), math.radians(table["schedule_angle_on_deg"]))
+                           math.radians(table["schedule_rate_off_deg_s"]), math.radians(table["schedule_angle_on_deg"]),
+                           table["integral_action"] == "integral_feedforward")
         if kind == "pid_yaw":
             crossover = table.get("bandwidth_factor", table.get("crossover_factor", 4.0))  # deprecated alias
             return PidYawSpec(table["rate_hz"], crossover, math.radians(table["phase_margin_deg"]),

@@ -254,6 +254,10 @@ SCHEMA: tuple[Section, ...] = (
             "rate error exceeds this (hysteresis; > schedule_rate_on_deg_s).", "deg/s", 0.286, when(kind="lqr")),
         Key("schedule_angle_on_deg", Number(0.0, 180.0, low_open=True), "Gain schedule: attitude error below "
             "which the on-station gains may take over.", "deg", 10.0, when(kind="lqr")),
+        Key("integral_action", Choice(("integral_feedforward", "none")), "On station: integral of the attitude "
+            "error and feed-forward of the estimated bias torque (CoM offset d × F̂, gravity gradient of products "
+            "of inertia), removing the steady attitude error; or plain state feedback.", "", "integral_feedforward",
+            when(kind="lqr")),
     ), required=True, groups=(OneOf(("bandwidth_factor", "crossover_factor", "closed_loop_bandwidth_factor"),
                                     required=False, applies=when(kind="pid_yaw")),)),
     Section("driver", "Mass driver: moves each mass towards the position the controller commands.", (

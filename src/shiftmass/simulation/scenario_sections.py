@@ -265,13 +265,15 @@ class PidYawSpec(PeriodicTask):
 class LqrSpec(PeriodicTask):
     """Gain-scheduled LQR with shifting masses and magnetorquers (the paper's 3U CubeSat): ``rate`` (Hz),
     magnetorquer limit ``max_dipole`` (A·m² per rod), schedule thresholds ``rate_on``/``rate_off`` (rad/s)
-    and ``angle_on`` (rad)."""
+    and ``angle_on`` (rad), on-station ``integral_action`` (integral of the attitude error and feed-forward
+    of the estimated bias torque)."""
 
     rate: float
     max_dipole: float
     rate_on: float
     rate_off: float
     angle_on: float
+    integral_action: bool = True
     kind: str = field(default="lqr", init=False)
 
 

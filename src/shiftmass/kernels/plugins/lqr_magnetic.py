@@ -26,11 +26,17 @@ projected area of the box for that flow, ``F̂ = −½ ρ̂ Ĉ_D A_p(f) |v|² f`
 
 Parameters ``p = (k_detumble (3, 6), k_nominal (3, 6), rate_on, rate_off, sin_half_angle_on, drag_scale,
 face_areas (3,), total_mass, travel (N,), influence (3, N), s_min, s_max, max_dipole, inertia_inv
-(3, 3), masses (N,), home (N, 3), axis (N, 3), r_ib, r_ob, q_ob, scratch (5, 3))``: rates in rad/s;
+(3, 3), masses (N,), home (N, 3), axis (N, 3), r_ib, r_ob, q_ob, scratch (5, 3), k_integral, feedforward,
+period, integral_limit)``: rates in rad/s;
 sin_half_angle_on = sin(angle_on/2); drag_scale = ½ ρ̂ Ĉ_D (kg/m³); influence = [m_n u_n] (kg); max_dipole
 the per-rod limit (A·m²); inertia_inv = I_c⁻¹ with the masses at home; the masses (kg), homes (m) and unit
-axes in B0; travel, r_ib, r_ob, q_ob and scratch are scratch (scratch[4] stays zero). Command
-``[s_ref (N, m), m (3, A·m²)]``.
+axes in B0; travel, r_ib, r_ob, q_ob and scratch are scratch (scratch[4] stays zero); then k_integral
+(3, 3), feedforward (3,, N·m), period (s) and the integral clamp (rad·s). State ``[schedule, z (3)]``.
+Command ``[s_ref (N, m), m (3, A·m²)]``.
+
+On station ``τ = −K [α, ω_e] − K_I z + τ_ff`` with z = ∫α dt (advanced by α × period, clamped) and τ_ff
+the feed-forward of the model's constant bias torque (the CoM-offset torque d × F̂₀ of the estimate and the
+gravity-gradient / gyroscopic torques of products of inertia); while detumbling z is held at zero.
 """
 
 from __future__ import annotations
@@ -102,6 +108,18 @@ def step(t, y, nav, p, state, command):
     tx = -(gain[0, 0] * a0 + gain[0, 1] * a1 + gain[0, 2] * a2 + gain[0, 3] * e0 + gain[0, 4] * e1 + gain[0, 5] * e2)
     ty = -(gain[1, 0] * a0 + gain[1, 1] * a1 + gain[1, 2] * a2 + gain[1, 3] * e0 + gain[1, 4] * e1 + gain[1, 5] * e2)
     tz = -(gain[2, 0] * a0 + gain[2, 1] * a1 + gain[2, 2] * a2 + gain[2, 3] * e0 + gain[2, 4] * e1 + gain[2, 5] * e2)
+    if state[0] == ON_STATION:
+        # integral action on z = ∫α dt (clamped: anti-windup) and feed-forward of the model's bias torque
+        k_integral, feedforward, period, limit = p[21], p[22], p[23], p[24]
+        state[1] = min(max(state[1] + a0 * period, -limit), limit)
+        state[2] = min(max(state[2] + a1 * period, -limit), limit)
+        state[3] = min(max(state[3] + a2 * period, -limit), limit)
+        z0, z1, z2 = state[1], state[2], state[3]
+        tx += feedforward[0] - (k_integral[0, 0] * z0 + k_integral[0, 1] * z1 + k_integral[0, 2] * z2)
+        ty += feedforward[1] - (k_integral[1, 0] * z0 + k_integral[1, 1] * z1 + k_integral[1, 2] * z2)
+        tz += feedforward[2] - (k_integral[2, 0] * z0 + k_integral[2, 1] * z1 + k_integral[2, 2] * z2)
+    else:
+        state[1] = state[2] = state[3] = 0.0
     # estimated aerodynamic force in B0: flow along the inertial velocity, projected area of the box
     vx, vy, vz = nav[3], nav[4], nav[5]
     v2 = vx * vx + vy * vy + vz * vz

@@ -34,7 +34,7 @@ along B) more than by these gains.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -51,16 +51,20 @@ def _skew(v) -> np.ndarray:
 
 @dataclass(frozen=True)
 class LqrWeights:
-    """Bryson maxima: attitude error ``attitude`` (rad), rate error ``rate`` (rad/s), torque ``torque`` (N·m)."""
+    """Bryson maxima: attitude error ``attitude`` (rad), rate error ``rate`` (rad/s), torque ``torque`` (N·m)
+    and, for the design with integral action, the integrated attitude error ``integral`` (rad·s)."""
 
     attitude: float
     rate: float
     torque: float
+    integral: float | None = None
 
     def __post_init__(self):
         check.positive("lqr.attitude", self.attitude, "rad")
         check.positive("lqr.rate", self.rate, "rad/s")
         check.positive("lqr.torque", self.torque, "N·m")
+        if self.integral is not None:
+            check.positive("lqr.integral", self.integral, "rad·s")
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray]:
         """(Q, R): Q = diag(1/α², 1/α², 1/α², 1/ω², 1/ω², 1/ω²), R = 1₃/τ²."""
@@ -78,14 +82,45 @@ RATE_OFF = 5e-3
 """Rate error (rad/s) above which the schedule returns to detumbling."""
 ANGLE_ON = math.radians(10.0)
 """Attitude error (rad) below which the on-station gains may take over."""
+RATE_SCALE = 7.0
+"""On-station rate maximum ω_max = RATE_SCALE α_max ω_a (≈ 0.05°/s at 300 km, the original design)."""
+INTEGRAL_TIME = 5.0
+"""On-station integral maximum z_max = α_max × INTEGRAL_TIME/ω_a (≈ 740 s × 1° at 300 km)."""
+INTEGRAL_LIMIT = 3.0
+"""The integral state is clamped to ± INTEGRAL_LIMIT z_max per axis (anti-windup)."""
+
+
+def mass_authority(system: MassSystem) -> float:
+    """δ (m): the smallest CoM displacement a mass moving across the flow (|u · i| < 0.7) makes from home to
+    the nearer end of its travel, m_n min(|s_min|, s_max) / M_tot."""
+    reach = [mass.mass * min(abs(mass.s_min), abs(mass.s_max)) for mass in system.masses if abs(mass.axis[0]) < 0.7]
+    if not reach or min(reach) <= 0.0:
+        raise ValueError("the magnetic LQR needs at least one shifting mass moving across the roll axis with travel "
+                         "on both sides of home")
+    return min(reach) / system.total_mass
+
+
+def station_weights(drag: float, authority: float, inertia) -> LqrWeights:
+    """The on-station design rule, the same at every altitude: α_max = 1°, τ_max = D̂ δ (the masses'
+    authority for the estimated drag D̂ (N) and δ (m) of ``mass_authority``), ω_max = RATE_SCALE α_max ω_a and
+    z_max = INTEGRAL_TIME α_max/ω_a with ω_a = √(τ_max / (α_max I_t)) (I_t the largest transverse inertia,
+    kg·m²). K_α ≈ τ_max/α_max ∝ ρ̂, the closed-loop frequency ∝ √ρ̂ and the damping stays the same."""
+    attitude = math.radians(1.0)
+    torque = check.positive("drag", drag, "N") * check.positive("authority", authority, "m")
+    inertia = np.asarray(inertia, dtype=float)
+    omega = math.sqrt(torque / (attitude * max(inertia[1, 1], inertia[2, 2])))
+    return LqrWeights(attitude, RATE_SCALE * attitude * omega, torque, INTEGRAL_TIME * attitude / omega)
 
 
 @dataclass(frozen=True)
 class LinearAttitudeModel:
-    """ẋ = A x + B τ about the orbit frame (see the module docstring); A (6, 6), B (6, 3)."""
+    """ẋ = A x + B (τ + bias) about the orbit frame (see the module docstring); A (6, 6), B (6, 3) and the
+    constant ``bias`` torque at x = 0 (N·m, B0): d × F̂₀ (the CoM-offset torque of the estimate, F̂₀ = −D̂ i)
+    + 3n² k × I k (gravity gradient of products of inertia) − ω_O × I ω_O."""
 
     a: np.ndarray
     b: np.ndarray
+    bias: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     @classmethod
     def about_orbit_frame(cls, inertia, orbit_rate: float, drag: float, lever) -> LinearAttitudeModel:
@@ -103,13 +138,26 @@ class LinearAttitudeModel:
         inv = np.linalg.inv(inertia)
         a = np.block([[np.zeros((3, 3)), np.eye(3)],
                       [inv @ (k_gg + k_aero - g @ big_w), -inv @ (g + inertia @ big_w)]])
-        return cls(a, np.vstack([np.zeros((3, 3)), inv]))
+        bias = (np.cross(lever, -float(drag) * i_axis) + 3.0 * n**2 * np.cross(k_axis, inertia @ k_axis)
+                - np.cross(w, inertia @ w))
+        return cls(a, np.vstack([np.zeros((3, 3)), inv]), bias)
+
+    def with_integral(self) -> LinearAttitudeModel:
+        """The model augmented with z = ∫α dt: state [α, ω_e, z] (9), ż = α."""
+        a = np.zeros((9, 9))
+        a[:6, :6] = self.a
+        a[6:, :3] = np.eye(3)
+        return LinearAttitudeModel(a, np.vstack([self.b, np.zeros((3, 3))]), self.bias)
 
     def lqr(self, weights: LqrWeights) -> tuple[np.ndarray, np.ndarray]:
-        """``control.lqr``: gain K (3, 6) of τ = −K x and the closed-loop poles (rad/s)."""
+        """``control.lqr``: gain K (3, 6 or 9) of τ = −K x and the closed-loop poles (rad/s)."""
         import control  # heavy (scipy.signal, matplotlib): imported only when a gain is designed
 
         q, r = weights.matrices()
+        if self.a.shape[0] == 9:
+            if weights.integral is None:
+                raise ValueError("lqr.integral: the model with integral states needs a Bryson maximum for ∫α dt")
+            q = np.diag(np.concatenate([np.diag(q), [weights.integral**-2] * 3]))
         gain, _, poles = control.lqr(self.a, self.b, q, r)
         return np.asarray(gain), np.asarray(poles)
 
@@ -122,8 +170,10 @@ class LinearAttitudeModel:
 class MagneticLqr:
     """Controller parameters (SI, B0): gains ``k_detumble``/``k_nominal`` (3, 6) of τ = −K [α, ω_e],
     schedule thresholds ``rate_on`` < ``rate_off`` (rad/s) and ``angle_on`` (rad), the estimate
-    ``drag_scale`` = ½ ρ̂ Ĉ_D (kg/m³) with the box ``face_areas`` (m², faces normal to i, j, k) and the
-    per-rod ``max_dipole`` (A·m²)."""
+    ``drag_scale`` = ½ ρ̂ Ĉ_D (kg/m³) with the box ``face_areas`` (m², faces normal to i, j, k), the
+    per-rod ``max_dipole`` (A·m²); on station also the integral gain ``k_integral`` (3, 3) on z = ∫α dt
+    (advanced by α × ``period`` s per update, clamped to ± ``integral_limit`` rad·s) and the constant
+    ``feedforward`` torque (N·m, B0) that cancels the model's bias: τ = −K [α, ω_e] − K_I z + τ_ff."""
 
     system: MassSystem
     k_detumble: np.ndarray
@@ -134,13 +184,22 @@ class MagneticLqr:
     drag_scale: float
     face_areas: np.ndarray
     max_dipole: float
+    k_integral: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    feedforward: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    period: float = 1.0
+    integral_limit: float = math.inf
 
     def __post_init__(self):
-        for name in ("k_detumble", "k_nominal"):
+        for name, shape in (("k_detumble", (3, 6)), ("k_nominal", (3, 6)), ("k_integral", (3, 3))):
             gain = np.asarray(getattr(self, name), dtype=float)
-            if gain.shape != (3, 6) or not np.all(np.isfinite(gain)):
-                raise ValueError(f"controller.{name}: expected a finite 3×6 gain matrix, got shape {gain.shape}")
+            if gain.shape != shape or not np.all(np.isfinite(gain)):
+                raise ValueError(f"controller.{name}: expected a finite {shape[0]}×{shape[1]} gain matrix, got shape "
+                                 f"{gain.shape}")
             object.__setattr__(self, name, gain)
+        object.__setattr__(self, "feedforward", check.vector3("controller.feedforward", self.feedforward))
+        check.positive("controller.period", self.period, "s")
+        if not self.integral_limit > 0.0:
+            raise ValueError(f"controller.integral_limit = {self.integral_limit!r}: must be > 0 rad·s")
         check.positive("controller.rate_on", self.rate_on, "rad/s")
         if not self.rate_off > self.rate_on:
             raise ValueError(f"controller.rate_off = {self.rate_off!r} rad/s must exceed rate_on = {self.rate_on!r} "
@@ -168,25 +227,28 @@ class MagneticLqr:
                 np.array([mass.s_min for mass in masses], dtype=float),
                 np.array([mass.s_max for mass in masses], dtype=float), float(self.max_dipole),
                 np.ascontiguousarray(inertia_inv), m, home, axis, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
-                np.zeros((5, 3)))
+                np.zeros((5, 3)), np.ascontiguousarray(self.k_integral), self.feedforward.copy(), float(self.period),
+                float(self.integral_limit))
 
     def state(self) -> np.ndarray:
-        """The schedule state: starts detumbling."""
-        return np.array([kernel.DETUMBLING])
+        """[schedule, z (3)]: starts detumbling with a zero integral."""
+        return np.array([kernel.DETUMBLING, 0.0, 0.0, 0.0])
 
 
 def design_magnetic_lqr(system: MassSystem, centre, face_areas, density: float, drag_coefficient: float,
                         orbit_radius: float, max_dipole: float, rate_on: float = RATE_ON, rate_off: float = RATE_OFF,
-                        angle_on: float = ANGLE_ON, nominal: LqrWeights = NOMINAL_WEIGHTS,
-                        detumble: LqrWeights = DETUMBLE_WEIGHTS,
-                        mu: float = MU_EARTH) -> tuple[MagneticLqr, LinearAttitudeModel]:
+                        angle_on: float = ANGLE_ON, nominal: LqrWeights | None = None,
+                        detumble: LqrWeights = DETUMBLE_WEIGHTS, mu: float = MU_EARTH, integral: bool = True,
+                        period: float = 1.0) -> tuple[MagneticLqr, LinearAttitudeModel]:
     """Design both schedules for a box host from the on-board estimate only.
 
     ``centre``: box centre in B0 (m); ``face_areas`` (m², faces normal to i, j, k); ``density`` ρ̂ (kg/m³)
     and ``drag_coefficient`` Ĉ_D of the estimate; ``orbit_radius`` |r| (m) of the circular orbit;
     ``max_dipole`` per rod (A·m²); ``rate_on``/``rate_off`` (rad/s) and ``angle_on`` (rad) the schedule
-    thresholds; ``nominal``/``detumble`` the Bryson weights; ``mu`` (m³/s²). Returns the controller and the
-    linear model it was designed on.
+    thresholds; ``nominal`` the on-station Bryson weights (None: ``station_weights``, the rule scaled with
+    the density estimate), ``detumble`` the detumbling ones; ``mu`` (m³/s²); ``integral``: on-station
+    integral action and feed-forward of the model's bias torque (False: the plain state feedback);
+    ``period`` the controller period (s). Returns the controller and the linear model it was designed on.
     """
     radius = check.positive("orbit_radius", orbit_radius, "m")
     areas = check.vector3("face_areas", face_areas)
@@ -194,10 +256,20 @@ def design_magnetic_lqr(system: MassSystem, centre, face_areas, density: float, 
                                                                                    drag_coefficient)
     home = np.zeros(len(system.masses))
     drag = drag_scale * areas[0] * mu / radius  # D̂ = ½ ρ̂ Ĉ_D A_i v², v² = μ/r
-    model = LinearAttitudeModel.about_orbit_frame(system.inertia_about_com(home), math.sqrt(mu / radius**3), drag,
+    inertia = system.inertia_about_com(home)
+    model = LinearAttitudeModel.about_orbit_frame(inertia, math.sqrt(mu / radius**3), drag,
                                                   check.vector3("centre", centre) - system.center_of_mass(home))
-    k_nominal, _ = model.lqr(nominal)
+    if nominal is None:
+        nominal = station_weights(drag, mass_authority(system), inertia)
     k_detumble, _ = model.lqr(detumble)
+    if integral and nominal.integral is not None:
+        gain, _ = model.with_integral().lqr(nominal)
+        extra = dict(k_integral=gain[:, 6:], feedforward=-model.bias, period=period,
+                     integral_limit=INTEGRAL_LIMIT * nominal.integral)
+        k_nominal = gain[:, :6]
+    else:
+        k_nominal, _ = model.lqr(nominal)
+        extra = dict(period=period)
     controller = MagneticLqr(system, k_detumble, k_nominal, rate_on, rate_off, angle_on, drag_scale, areas,
-                             max_dipole)
+                             max_dipole, **extra)
     return controller, model
