@@ -4,13 +4,16 @@ everything else to the complementary actuator (ideal roll actuator, magnetorquer
 
 from __future__ import annotations
 
+import copy
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
 from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, SHARE_FLOOR, steer
+from shiftmass.simulation.scenario import ScenarioError, load_scenario, parse_scenario
 
 EXACT = 0.25
 """Share floor φ with which the complement's share is exact up to 60° between F̂ and its subspace."""
@@ -163,3 +166,11 @@ def test_without_complement_the_masses_take_the_perpendicular_request_and_satura
     delivered = _mass_torque(force, np.zeros(3), influence, travel)
     np.testing.assert_allclose(np.abs(travel), 0.01)
     assert delivered[1:] @ tau[1:] > 0.0
+
+
+def test_more_masses_than_the_exact_steering_handles_is_a_scenario_error():
+    example = load_scenario(Path(__file__).resolve().parents[1] / "examples" / "qf_detumble_sphere.toml")
+    given = copy.deepcopy(dict(example.given))
+    given["masses"] = [dict(given["masses"][0], name=f"m{k}") for k in range(7)]
+    with pytest.raises(ScenarioError, match="at most 6"):
+        parse_scenario(given)

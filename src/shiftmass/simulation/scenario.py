@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shiftmass.kernels.steering import MAX_MASSES
 from shiftmass.models.aero.gas import SurfaceInteraction
 from shiftmass.models.aero.panels import PanelBody, box
 from shiftmass.models.aero.sphere import SphereBody
@@ -296,6 +297,9 @@ class _Checks:
         if kind != "lqr" and isinstance(host, BoxHostSpec):
             self.add("controller.kind", "a box host flies with \"lqr\"; \"quaternion_feedback\" and \"pid_yaw\" "
                      "need host.kind = \"sphere\"", kind)
+        if kind != "pid_yaw" and len(masses) > MAX_MASSES:
+            self.add("masses", f"{len(masses)} shifting masses: the steering of \"{kind}\" handles at most "
+                     f"{MAX_MASSES}", len(masses))
         if kind == "pid_yaw" and (len(masses) != 1 or not np.allclose(masses[0].axis, (0.0, 1.0, 0.0))):
             self.add("controller.kind", "\"pid_yaw\" (1-DOF yaw model) needs exactly one mass with axis [0, 1, 0]",
                      kind)

@@ -16,14 +16,18 @@ equation I ω̇ + ω × I ω = τ + τ_gg + τ_aero linearised about x = 0:
   pressure; see docs/engine.md): τ = d × F̂, d = box centre − system CoM, K_aero = −D̂ [d×][i×], with
   D̂ = ½ ρ̂ Ĉ_D A_i v² (v = √(μ/r), A_i the flow-facing face).
 
-The constant part (the bias torque of a CoM off the roll axis, ω_O × I ω_O for products of inertia) is a
-disturbance the feedback rejects; the masses then settle at a bias (paper, Fig. 9).
+The constant part (``LinearAttitudeModel.bias``: the torque d × F̂₀ of a CoM off the roll axis, the gravity
+gradient and ω_O × I ω_O of products of inertia) is fed forward on station, and the integral of the
+attitude error removes what the estimate misses; the masses then settle at a bias (paper, Fig. 9). Without
+them (``integral=False``) the state feedback leaves the static error −(A − BK)⁻¹ B bias (≈ −0.15°, −0.28°
+in pitch and yaw for the Shift-Mass Sat at 300 km).
 
-Weights (Bryson's rule): Q = diag(1/α_max², 1/ω_max²), R = 1/τ_max² per axis, giving roughly
-K_α ≈ τ_max/α_max and K_ω ≈ √(2 K_α I + (τ_max/ω_max)²). On station α_max = 1°, ω_max = 0.05°/s and
-τ_max = 2e-8 N·m, the masses' authority at 300 km (D̂ × 1.82 mm ≈ 1.1e-5 N × 1.82 mm): attitude errors
-of a fraction of a degree ask for torques the masses can deliver, the loop closes at ≈ 6 n (n the orbital
-rate) with ≈ 0.7 damping, and the magnetorquers only add the roll share and what the masses cannot reach.
+Weights (Bryson's rule): Q = diag(1/α_max², 1/ω_max², 1/z_max²), R = 1/τ_max² per axis, giving roughly
+K_α ≈ τ_max/α_max and K_ω ≈ √(2 K_α I + (τ_max/ω_max)²). On station (``station_weights``) α_max = 1° and
+τ_max = D̂ δ, the masses' authority for the estimated drag (300 km: ≈ 1.3e-5 N × 1.82 mm), with ω_max and
+z_max from ω_a = √(τ_max/(α_max I_t)): the same rule at every altitude and density estimate. Attitude
+errors of a fraction of a degree ask for torques the masses can deliver, and the magnetorquers only add
+the roll share and what the masses cannot reach. (``NOMINAL_WEIGHTS``: the former fixed 300 km design.)
 Detumbling α_max = 180° (the attitude is meaningless while tumbling), ω_max = 1°/s, τ_max = 1e-6 N·m: a
 rate damper whose attitude gain is about a quarter of the on-station one and whose closed-loop poles, sorted
 by magnitude, are each slower than the on-station ones (at 300 km: |λ| ≤ 0.011 rad/s against ≤ 0.016) —
@@ -39,6 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shiftmass.kernels.plugins import lqr_magnetic as kernel
+from shiftmass.kernels.steering import MAX_MASSES
 from shiftmass.models import validation as check
 from shiftmass.models.environment.constants import MU_EARTH
 from shiftmass.models.mass import MassSystem
@@ -73,7 +78,7 @@ class LqrWeights:
 
 
 NOMINAL_WEIGHTS = LqrWeights(attitude=math.radians(1.0), rate=math.radians(0.05), torque=2e-8)
-"""On-station design (see the module docstring)."""
+"""The former fixed on-station design for 300 km (``station_weights`` replaces it; kept for comparisons)."""
 DETUMBLE_WEIGHTS = LqrWeights(attitude=math.pi, rate=math.radians(1.0), torque=1e-6)
 """Less aggressive detumbling design (paper: "less aggressive gains are employed during the detumbling phase")."""
 RATE_ON = 1e-3
@@ -197,6 +202,9 @@ class MagneticLqr:
                                  f"{gain.shape}")
             object.__setattr__(self, name, gain)
         object.__setattr__(self, "feedforward", check.vector3("controller.feedforward", self.feedforward))
+        if len(self.system.masses) > MAX_MASSES:
+            raise ValueError(f"masses: {len(self.system.masses)} shifting masses; the steering solves its bounded "
+                             f"least squares exactly for at most {MAX_MASSES}")
         check.positive("controller.period", self.period, "s")
         if not self.integral_limit > 0.0:
             raise ValueError(f"controller.integral_limit = {self.integral_limit!r}: must be > 0 rad·s")

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shiftmass.kernels.plugins import quaternion_feedback as kernel
+from shiftmass.kernels.steering import MAX_MASSES
 from shiftmass.models import validation as check
 from shiftmass.models.mass import MassSystem
 
@@ -47,6 +48,9 @@ class QuaternionFeedback:
         if not self.roll_limit >= 0.0:
             raise ValueError(f"controller.roll_limit = {self.roll_limit!r}: must be ≥ 0 N·m")
         object.__setattr__(self, "centre", check.vector3("controller.centre", self.centre))
+        if len(self.system.masses) > MAX_MASSES:
+            raise ValueError(f"masses: {len(self.system.masses)} shifting masses; the steering solves its bounded "
+                             f"least squares exactly for at most {MAX_MASSES}")
 
     environment_channels = frozenset()
     """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
