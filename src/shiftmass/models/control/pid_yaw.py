@@ -13,7 +13,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from shiftmass.kernels.plugins import pid_yaw as kernel
 from shiftmass.models import validation as check
@@ -78,6 +77,8 @@ def closed_loop_response(model: YawModel, gains, omega) -> np.ndarray:
 def closed_loop_bandwidth(model: YawModel, gains, crossover: float) -> float:
     """The −3 dB bandwidth (rad/s): the lowest frequency at which |T_cl| falls to −3 dB, searched on a log
     grid from crossover/100 to 100 × crossover and refined by Brent's method."""
+    from scipy.optimize import brentq  # imported only when a PID is designed
+
     grid = np.geomspace(crossover / 100.0, 100.0 * crossover, 4001)
     below = np.nonzero(closed_loop_response(model, gains, grid) < MINUS_3DB)[0]
     if below.size == 0 or below[0] == 0:
@@ -92,6 +93,8 @@ def design_pid_for_bandwidth(model: YawModel, bandwidth: float, phase_margin: fl
     ``bandwidth`` (rad/s): the crossover is scanned from bandwidth/10 to bandwidth (crossovers near the plant
     resonance give closed loops that dip below −3 dB far below the crossover and are skipped by taking the
     highest bracket) and refined by Brent's method."""
+    from scipy.optimize import brentq  # imported only when a PID is designed
+
     target = check.positive("bandwidth", bandwidth, "rad/s")
 
     def mismatch(crossover):
