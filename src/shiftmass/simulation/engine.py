@@ -86,6 +86,8 @@ def required_channels(scenario: Scenario) -> frozenset:
     for spec, controller in _CONTROLLER_CLASSES:
         if isinstance(scenario.controller, spec):
             needed |= controller.environment_channels
+    if isinstance(scenario.controller, QuaternionFeedbackSpec) and scenario.controller.roll_actuator == "magnetorquers":
+        needed.add("magnetic_field")  # the magnetometer of the magnetorquers
     if any(c != 0.0 for c in scenario.disturbances.residual_dipole) or scenario.dispersions.residual_dipole is not None:
         needed.add("magnetic_field")  # the residual dipole's torque m × B needs the IGRF field
     return frozenset(needed)
@@ -200,11 +202,12 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
         inertia = plant.system.inertia_about_com(np.zeros(plant.n_masses))
         omega_n = aerodynamic_natural_frequency(drag, host.d_c, max(inertia[1, 1], inertia[2, 2]))
         kp, kd = gains_from_bandwidth(spec.bandwidth_factor * omega_n, spec.damping)  # Eq. (44)
-        if spec.roll_actuator == "none":
+        if spec.roll_actuator in ("none", "magnetorquers"):
             roll_limit = 0.0
         else:
             roll_limit = math.inf if spec.max_roll_torque is None else spec.max_roll_torque
-        return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit)
+        dipole = spec.max_dipole if spec.roll_actuator == "magnetorquers" else 0.0
+        return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit, dipole)
     mass = plant.system.masses[0]
     model = YawModel.from_paper(host.inertia[2, 2], host.mass, mass.mass, mass.home[0], mass.home[1], drag, host.d_c)
     if spec.closed_loop_bandwidth_factor is None:

@@ -315,7 +315,8 @@ class _Checks:
             return PidYawSpec(table["rate_hz"], crossover, math.radians(table["phase_margin_deg"]),
                               table.get("closed_loop_bandwidth_factor"), table["anti_windup"])
         return QuaternionFeedbackSpec(table["rate_hz"], table["bandwidth_factor"], table["damping"],
-                                      table["roll_actuator"], table.get("max_roll_torque_nm"))
+                                      table["roll_actuator"], table.get("max_roll_torque_nm"),
+                                      table.get("magnetorquer_dipole_am2"))
 
     def driver(self, table: dict, controller: ControllerSpec) -> DriverSpec:
         if table["rate_hz"] < controller.rate:

@@ -238,11 +238,15 @@ SCHEMA: tuple[Section, ...] = (
             "back-calculation with T_t = √(T_i T_d), or none.", "", "back_calculation", when(kind="pid_yaw")),
         Key("damping", POSITIVE, "Closed-loop damping ratio ξ (Eq. 44).", "", 0.7,
             when(kind="quaternion_feedback")),
-        Key("roll_actuator", Choice(("ideal", "none")), "Ideal torquer about roll (the shifting masses cannot "
-            "produce torque along the flow), or none.", "", "ideal", when(kind="quaternion_feedback")),
+        Key("roll_actuator", Choice(("ideal", "none", "magnetorquers")), "Ideal torquer about roll (the shifting "
+            "masses cannot produce torque along the flow), none, or magnetorquers (torques ⟂ B from the "
+            "magnetometer field; with three masses the Shift-Mass Sat's actuator set).", "", "ideal",
+            when(kind="quaternion_feedback")),
         Key("max_roll_torque_nm", POSITIVE, "Saturation of the ideal roll torque (default effectively "
             "unlimited: the paper's aerodynamic torques are ~1e-6 N·m).", "N·m", 1.0,
             when(kind="quaternion_feedback", roll_actuator="ideal")),
+        Key("magnetorquer_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod when roll_actuator = "
+            "\"magnetorquers\".", "A·m²", 0.2, when(kind="quaternion_feedback", roll_actuator="magnetorquers")),
         Key("phase_margin_deg", Number(0.0, 90.0, low_open=True, high_open=True), "Phase margin of the PID "
             "design (paper: 30°).", "deg", 30.0, when(kind="pid_yaw")),
         Key("max_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod (COTS 3U class).", "A·m²", 0.2,

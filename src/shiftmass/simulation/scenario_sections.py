@@ -232,13 +232,15 @@ class PeriodicTask:
 @dataclass(frozen=True)
 class QuaternionFeedbackSpec(PeriodicTask):
     """Quaternion feedback (Eq. 43): ``rate`` (Hz), ω_cl = ``bandwidth_factor`` × ω_n, ``damping`` ξ, roll
-    actuator "ideal" (saturating at ``max_roll_torque`` N·m) or "none"."""
+    actuator "ideal" (saturating at ``max_roll_torque`` N·m), "none" or "magnetorquers" (``max_dipole``
+    A·m² per rod)."""
 
     rate: float
     bandwidth_factor: float
     damping: float
     roll_actuator: str
     max_roll_torque: float | None
+    max_dipole: float | None = None
     kind: str = field(default="quaternion_feedback", init=False)
 
 

@@ -11,9 +11,11 @@ within the travel limits (bounded least squares); the ideal roll actuator takes 
 masses do not deliver, including the roll torque they create themselves.
 
 Parameters ``p = (inertia, kp, kd, centre, drag_scale, total_mass, influence, home_moment, s_min, s_max,
-roll_limit, r_ib, r_ob, q_err, scratch)``: ``influence`` (3, N) = [m_n u_n] (kg); ``home_moment`` =
-Σ m_n home_n; ``roll_limit`` the ideal roll actuator's torque limit (0 disables it); ``r_ib``, ``r_ob``,
-``q_err`` and ``scratch`` (5, max(N, 3)) are scratch. Command ``[s_ref (N), τ_act (3)]``.
+roll_limit, r_ib, r_ob, q_err, scratch, max_dipole)``: ``influence`` (3, N) = [m_n u_n] (kg);
+``home_moment`` = Σ m_n home_n; ``roll_limit`` the ideal roll actuator's torque limit (0 disables it);
+``r_ib``, ``r_ob``, ``q_err`` and ``scratch`` (5, max(N, 3)) are scratch; ``max_dipole`` > 0 (A·m² per
+rod) replaces the roll actuator by magnetorquers (torques ⟂ B, the field from the navigation channels
+``nav[6:9]``), whose torque m × B_B is the commanded actuator torque. Command ``[s_ref (N), τ_act (3)]``.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from numba import njit
 
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
-from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, SHARE_FLOOR, steer
+from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, SHARE_FLOOR, steer
 
 
 @njit(cache=True, error_model="numpy")
@@ -59,14 +61,31 @@ def step(t, y, nav, p, state, command):
     tau[1] = -(inertia[1, 0] * px + inertia[1, 1] * py + inertia[1, 2] * pz) + (w2 * gx - w0 * gz) - ay
     tau[2] = -(inertia[2, 0] * px + inertia[2, 1] * py + inertia[2, 2] * pz) + (w0 * gy - w1 * gx) - az
     force[0], force[1], force[2] = fx, fy, fz
-    axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
     # Eqs. (45)–(46) generalised: travels minimising the ⟂ F̂ torque error within the limits; the roll
-    # actuator takes the roll share that makes the rest achievable plus what the masses leave (rest)
-    complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
-    steer(tau, force, total_mass, influence, home_moment, s_min, s_max, complement, axis, SHARE_FLOOR,
-          travel[:n_masses], rest)
+    # actuator (or the magnetorquers) takes its share along F̂ plus what the masses leave (rest)
+    max_dipole = p[15]
+    if max_dipole > 0.0:
+        bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])  # magnetometer, body
+        axis[0], axis[1], axis[2] = bx, by, bz
+        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_PLANE, axis, SHARE_FLOOR,
+              travel[:n_masses], rest)
+        # magnetorquers: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit; the plant gets m × B_B
+        rx, ry, rz = rest[0], rest[1], rest[2]
+        b2 = bx * bx + by * by + bz * bz
+        mx, my, mz = (by * rz - bz * ry) / b2, (bz * rx - bx * rz) / b2, (bx * ry - by * rx) / b2
+        largest = max(abs(mx), abs(my), abs(mz))
+        shrink = max_dipole / largest if largest > max_dipole else 1.0
+        mx, my, mz = shrink * mx, shrink * my, shrink * mz
+        command[n_masses] = my * bz - mz * by
+        command[n_masses + 1] = mz * bx - mx * bz
+        command[n_masses + 2] = mx * by - my * bx
+    else:
+        axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
+        complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
+        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, complement, axis, SHARE_FLOOR,
+              travel[:n_masses], rest)
+        command[n_masses] = min(max(rest[0], -roll_limit), roll_limit)
+        command[n_masses + 1] = 0.0
+        command[n_masses + 2] = 0.0
     for n in range(n_masses):
         command[n] = travel[n]
-    command[n_masses] = min(max(rest[0], -roll_limit), roll_limit)
-    command[n_masses + 1] = 0.0
-    command[n_masses + 2] = 0.0

@@ -31,7 +31,8 @@ class QuaternionFeedback:
 
     ``inertia``: the controller's system inertia (kg·m²); ``kp`` (1/s²), ``kd`` (1/s); ``centre``: sphere
     centre (torque-wise CoP) in B0 (m); ``drag_scale`` = ½ ρ̂ Ĉ_D A_ref (kg/m); ``roll_limit``: ideal roll
-    actuator torque limit (N·m; 0 = no roll actuator).
+    actuator torque limit (N·m; 0 = no roll actuator); ``max_dipole`` > 0 (A·m² per rod): magnetorquers
+    instead of the roll actuator, the magnetometer reading the IGRF field of the navigation channels.
     """
 
     system: MassSystem
@@ -40,6 +41,7 @@ class QuaternionFeedback:
     centre: np.ndarray
     drag_scale: float
     roll_limit: float
+    max_dipole: float = 0.0
 
     def __post_init__(self):
         check.positive("controller.kp", self.kp, "1/s²")
@@ -47,6 +49,11 @@ class QuaternionFeedback:
         check.positive("controller.drag_scale", self.drag_scale, "kg/m")
         if not self.roll_limit >= 0.0:
             raise ValueError(f"controller.roll_limit = {self.roll_limit!r}: must be ≥ 0 N·m")
+        if not (self.max_dipole >= 0.0 and math.isfinite(self.max_dipole)):
+            raise ValueError(f"controller.max_dipole = {self.max_dipole!r}: must be ≥ 0 A·m² (0: no magnetorquers)")
+        if self.max_dipole > 0.0 and self.roll_limit > 0.0:
+            raise ValueError("controller: magnetorquers (max_dipole > 0) replace the ideal roll actuator; set "
+                             "roll_limit = 0")
         object.__setattr__(self, "centre", check.vector3("controller.centre", self.centre))
         if len(self.system.masses) > MAX_MASSES:
             raise ValueError(f"masses: {len(self.system.masses)} shifting masses; the steering solves its bounded "
@@ -67,7 +74,7 @@ class QuaternionFeedback:
         return (np.ascontiguousarray(inertia), float(self.kp), float(self.kd), self.centre.copy(),
                 float(self.drag_scale), float(self.system.total_mass), influence, home_moment, s_min, s_max,
                 float(self.roll_limit), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
-                np.zeros((5, max(len(masses), 3))))
+                np.zeros((5, max(len(masses), 3))), float(self.max_dipole))
 
     def state(self) -> np.ndarray:
         return np.zeros(0)
