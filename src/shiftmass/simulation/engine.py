@@ -20,7 +20,7 @@ from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
 from shiftmass.models.control.mass_driver import MassDriver
 from shiftmass.models.control.lqr import MagneticLqr, design_magnetic_lqr
-from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid
+from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid, design_pid_for_bandwidth
 from shiftmass.models.control.quaternion_feedback import (
     QuaternionFeedback,
     aerodynamic_natural_frequency,
@@ -90,6 +90,8 @@ def required_channels(scenario: Scenario) -> frozenset:
     for spec, controller in _CONTROLLER_CLASSES:
         if isinstance(scenario.controller, spec):
             needed |= controller.environment_channels
+    if isinstance(scenario.controller, QuaternionFeedbackSpec) and scenario.controller.roll_actuator == "magnetorquers":
+        needed.add("magnetic_field")  # the magnetometer of the magnetorquers
     if any(c != 0.0 for c in scenario.disturbances.residual_dipole) or scenario.dispersions.residual_dipole is not None:
         needed.add("magnetic_field")  # the residual dipole's torque m × B needs the IGRF field
     return frozenset(needed)
@@ -195,7 +197,7 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
     if isinstance(spec, LqrSpec):
         return design_magnetic_lqr(plant.system, plant.centre, plant.face_areas, density, scenario.estimate.cd,
                                    float(np.linalg.norm(r0)), spec.max_dipole, spec.rate_on, spec.rate_off,
-                                   spec.angle_on)[0]
+                                   spec.angle_on, integral=spec.integral_action, period=spec.period)[0]
     speed = float(np.linalg.norm(v0))
     host = plant.system.host
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
@@ -204,15 +206,21 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
         inertia = plant.system.inertia_about_com(np.zeros(plant.n_masses))
         omega_n = aerodynamic_natural_frequency(drag, host.d_c, max(inertia[1, 1], inertia[2, 2]))
         kp, kd = gains_from_bandwidth(spec.bandwidth_factor * omega_n, spec.damping)  # Eq. (44)
-        if spec.roll_actuator == "none":
+        if spec.roll_actuator in ("none", "magnetorquers"):
             roll_limit = 0.0
         else:
             roll_limit = math.inf if spec.max_roll_torque is None else spec.max_roll_torque
-        return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit)
+        dipole = spec.max_dipole if spec.roll_actuator == "magnetorquers" else 0.0
+        return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit, dipole)
     mass = plant.system.masses[0]
     model = YawModel.from_paper(host.inertia[2, 2], host.mass, mass.mass, mass.home[0], mass.home[1], drag, host.d_c)
-    kp, ki, kd = design_pid(model, spec.bandwidth_factor * model.natural_frequency, spec.phase_margin)
-    return PidYaw(kp, ki, kd, spec.period, mass.s_min, mass.s_max)
+    if spec.closed_loop_bandwidth_factor is None:
+        kp, ki, kd = design_pid(model, spec.crossover_factor * model.natural_frequency, spec.phase_margin)
+    else:
+        kp, ki, kd = design_pid_for_bandwidth(model, spec.closed_loop_bandwidth_factor * model.natural_frequency,
+                                              spec.phase_margin)
+    return PidYaw(kp, ki, kd, spec.period, mass.s_min, mass.s_max,
+                  math.inf if spec.anti_windup == "none" else None)
 
 
 def _initial_state(plant, draw: SampleDraw, r0: np.ndarray, v0: np.ndarray) -> np.ndarray:

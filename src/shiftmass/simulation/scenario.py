@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from shiftmass.kernels.steering import MAX_MASSES
 from shiftmass.models.aero.gas import SurfaceInteraction
 from shiftmass.models.aero.panels import PanelBody, box
 from shiftmass.models.aero.sphere import SphereBody
@@ -296,6 +297,9 @@ class _Checks:
         if kind != "lqr" and isinstance(host, BoxHostSpec):
             self.add("controller.kind", "a box host flies with \"lqr\"; \"quaternion_feedback\" and \"pid_yaw\" "
                      "need host.kind = \"sphere\"", kind)
+        if kind != "pid_yaw" and len(masses) > MAX_MASSES:
+            self.add("masses", f"{len(masses)} shifting masses: the steering of \"{kind}\" handles at most "
+                     f"{MAX_MASSES}", len(masses))
         if kind == "pid_yaw" and (len(masses) != 1 or not np.allclose(masses[0].axis, (0.0, 1.0, 0.0))):
             self.add("controller.kind", "\"pid_yaw\" (1-DOF yaw model) needs exactly one mass with axis [0, 1, 0]",
                      kind)
@@ -304,11 +308,15 @@ class _Checks:
                 self.add("controller.schedule_rate_off_deg_s", "must exceed controller.schedule_rate_on_deg_s = "
                          f"{table['schedule_rate_on_deg_s']:g} deg/s (hysteresis)", table["schedule_rate_off_deg_s"])
             return LqrSpec(table["rate_hz"], table["max_dipole_am2"], math.radians(table["schedule_rate_on_deg_s"]),
-                           math.radians(table["schedule_rate_off_deg_s"]), math.radians(table["schedule_angle_on_deg"]))
+                           math.radians(table["schedule_rate_off_deg_s"]), math.radians(table["schedule_angle_on_deg"]),
+                           table["integral_action"] == "integral_feedforward")
         if kind == "pid_yaw":
-            return PidYawSpec(table["rate_hz"], table["bandwidth_factor"], math.radians(table["phase_margin_deg"]))
+            crossover = table.get("bandwidth_factor", table.get("crossover_factor", 4.0))  # deprecated alias
+            return PidYawSpec(table["rate_hz"], crossover, math.radians(table["phase_margin_deg"]),
+                              table.get("closed_loop_bandwidth_factor"), table["anti_windup"])
         return QuaternionFeedbackSpec(table["rate_hz"], table["bandwidth_factor"], table["damping"],
-                                      table["roll_actuator"], table.get("max_roll_torque_nm"))
+                                      table["roll_actuator"], table.get("max_roll_torque_nm"),
+                                      table.get("magnetorquer_dipole_am2"))
 
     def driver(self, table: dict, controller: ControllerSpec) -> DriverSpec:
         if table["rate_hz"] < controller.rate:

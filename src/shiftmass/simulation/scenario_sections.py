@@ -232,38 +232,50 @@ class PeriodicTask:
 @dataclass(frozen=True)
 class QuaternionFeedbackSpec(PeriodicTask):
     """Quaternion feedback (Eq. 43): ``rate`` (Hz), ω_cl = ``bandwidth_factor`` × ω_n, ``damping`` ξ, roll
-    actuator "ideal" (saturating at ``max_roll_torque`` N·m) or "none"."""
+    actuator "ideal" (saturating at ``max_roll_torque`` N·m), "none" or "magnetorquers" (``max_dipole``
+    A·m² per rod)."""
 
     rate: float
     bandwidth_factor: float
     damping: float
     roll_actuator: str
     max_roll_torque: float | None
+    max_dipole: float | None = None
     kind: str = field(default="quaternion_feedback", init=False)
 
 
 @dataclass(frozen=True)
 class PidYawSpec(PeriodicTask):
-    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), bandwidth ``bandwidth_factor`` × ω_n,
-    ``phase_margin`` (rad)."""
+    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), loop crossover ``crossover_factor`` × ω_n,
+    ``phase_margin`` (rad); ``closed_loop_bandwidth_factor`` (× ω_n) replaces the crossover target by the
+    closed-loop −3 dB bandwidth when set; ``anti_windup`` "back_calculation" or "none"."""
 
     rate: float
-    bandwidth_factor: float
+    crossover_factor: float
     phase_margin: float
+    closed_loop_bandwidth_factor: float | None = None
+    anti_windup: str = "back_calculation"
     kind: str = field(default="pid_yaw", init=False)
+
+    @property
+    def bandwidth_factor(self) -> float:
+        """Deprecated name of ``crossover_factor`` (the scenario key ``bandwidth_factor`` of pid_yaw)."""
+        return self.crossover_factor
 
 
 @dataclass(frozen=True)
 class LqrSpec(PeriodicTask):
     """Gain-scheduled LQR with shifting masses and magnetorquers (the paper's 3U CubeSat): ``rate`` (Hz),
     magnetorquer limit ``max_dipole`` (A·m² per rod), schedule thresholds ``rate_on``/``rate_off`` (rad/s)
-    and ``angle_on`` (rad)."""
+    and ``angle_on`` (rad), on-station ``integral_action`` (integral of the attitude error and feed-forward
+    of the estimated bias torque)."""
 
     rate: float
     max_dipole: float
     rate_on: float
     rate_off: float
     angle_on: float
+    integral_action: bool = True
     kind: str = field(default="lqr", init=False)
 
 
