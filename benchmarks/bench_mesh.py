@@ -19,13 +19,13 @@ CELLS_PER_METRE = 75.0
 
 
 @njit(cache=True)
-def _direct_sweep(flows, v, f, n, a, c, groups, centre, radius, resolution, closed, tolerance, s, vr, w):
+def _direct_sweep(flows, v, f, bodies, n, a, c, groups, centre, radius, resolution, closed, tolerance, s, vr, w):
     force = np.empty(3)
     torque = np.empty(3)
     total = 0.0
     about = np.zeros(3)
     for d in range(flows.shape[0]):
-        mesh_shadow.shadowed_force_torque(flows[d], v, f, n, a, c, groups, centre, radius, resolution, True,
+        mesh_shadow.shadowed_force_torque(flows[d], v, f, bodies, n, a, c, groups, centre, radius, resolution, True,
                                           not closed, tolerance, about, 1.0, s, vr, w, force, torque)
         total += force[0] + torque[2]
     return total
@@ -40,7 +40,7 @@ def mesh_direct():
     flows /= np.linalg.norm(flows, axis=1)[:, None]
     s = np.array([7.9])
     vr = np.full((len(mesh.materials), 1), 0.234)
-    args = (flows, mesh.vertices, mesh.faces, mesh.normals, mesh.areas, mesh.centroids, mesh.group_start,
+    args = (flows, mesh.vertices, mesh.faces, mesh.bodies, mesh.normals, mesh.areas, mesh.centroids, mesh.group_start,
             mesh.centre, mesh.radius, mesh.resolution, mesh.closed, mesh.depth_tolerance, s, vr, np.ones(1))
     _direct_sweep(*args)
     best = min(_timed(lambda: _direct_sweep(*args)) for _ in range(3))

@@ -20,10 +20,14 @@ about ``c`` holding the mesh) is cut into ``N x N`` pixels of side ``dx = 2R/N``
 
 Error of the lit area of a partially shadowed facet: sampling the shadow edge with pixel centres gives an
 error bounded by about ``(projected shadow-edge length) x dx / gamma`` (each edge pixel is counted wholly lit
-or wholly dark), i.e. first order in ``dx``; unshadowed facets are exact. The leeward facets
-(``gamma <= 0``) are not shadow-tested: in hyperthermal flow they receive only the thermal part of the
-Sentman flux, ``O(exp(-s^2 gamma^2))``, which a body upstream does not block in a ray sense; they keep their
-full area (this also keeps convex bodies identical to the panel model of ``kernels/sentman.py``).
+or wholly dark), i.e. first order in ``dx``; unshadowed facets are exact.
+
+Leeward facets (``gamma <= 0``) receive only the thermal part of the Sentman flux. They are hidden only by
+*other bodies* (connected components) lying upstream, never by their own body: a leeward facet's upstream
+ray always crosses its own closed body, and counting that would remove the lee loads of every convex body
+(the convex mesh stays identical to the panel model of ``kernels/sentman.py``). Testing them against the
+other bodies keeps the loads continuous when a facet shadowed by another body turns from windward to
+leeward (its grazing load ``q A / (s sqrt(pi))`` would otherwise switch on abruptly).
 """
 
 from __future__ import annotations
@@ -34,6 +38,10 @@ import numpy as np
 from numba import njit, prange
 
 from shiftmass.kernels.sentman import panel_loads
+
+
+INSIDE_MARGIN = 1e-9
+"""Barycentric margin of the sub-pixel point test (a point this close to an outline is not covered)."""
 
 
 @njit(cache=True, inline="always")
@@ -67,13 +75,15 @@ def _covers(faces, g, pu, pw, ph, u, w, height):
     b1 = ((u - u0) * (pw[v2] - w0) - (pu[v2] - u0) * (w - w0)) / det
     b2 = ((pu[v1] - u0) * (w - w0) - (u - u0) * (pw[v1] - w0)) / det
     b0 = 1.0 - b1 - b2
-    if b0 < 0.0 or b1 < 0.0 or b2 < 0.0:
+    # strictly inside: a point on g's outline (e.g. an edge-on facet seen along its own body's silhouette)
+    # is not covered
+    if b0 <= INSIDE_MARGIN or b1 <= INSIDE_MARGIN or b2 <= INSIDE_MARGIN:
         return False
     return b0 * ph[v0] + b1 * ph[v1] + b2 * ph[v2] > height
 
 
 @njit(cache=True)
-def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occluders_all, depth_tolerance,
+def _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all, depth_tolerance,
                zbuf, winner, fraction, lit_centroid, centroids):
     """Both passes for one flow direction ``flow`` (unit i_F): writes ``fraction`` (F,) and ``lit_centroid``
     (F, 3); ``zbuf`` (N*N,) and ``winner`` (N*N,) are scratch (upstream-most height and its facet per pixel)."""
@@ -97,17 +107,23 @@ def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occlu
         pw[v] = x * e2x + y * e2y + z * e2z
         ph[v] = x * ix + y * iy + z * iz
     n_faces = faces.shape[0]
+    several_bodies = False
+    for f in range(n_faces):
+        if bodies[f] != bodies[0]:
+            several_bodies = True
+            break
     for p in range(2):
         for f in range(n_faces):
             gamma = ix * normals[f, 0] + iy * normals[f, 1] + iz * normals[f, 2]
-            if p == 0 and not (occluders_all or gamma > 0.0):
+            windward = gamma > 0.0
+            if p == 0 and not (occluders_all or windward):
                 continue
             if p == 1:
                 fraction[f] = 1.0
                 lit_centroid[f, 0] = centroids[f, 0]
                 lit_centroid[f, 1] = centroids[f, 1]
                 lit_centroid[f, 2] = centroids[f, 2]
-                if not gamma > 0.0:
+                if not (windward or several_bodies):
                     continue
             v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
             u0, u1, u2 = pu[v0], pu[v1], pu[v2]
@@ -146,7 +162,8 @@ def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occlu
                                 winner[k] = f
                         else:
                             n_cover += 1
-                            if zbuf[k] <= h + depth_tolerance:
+                            # leeward facets are hidden by other bodies only (module docstring)
+                            if zbuf[k] <= h + depth_tolerance or not (windward or bodies[winner[k]] != bodies[f]):
                                 n_visible += 1
                                 s1 += b1
                                 s2 += b2
@@ -159,7 +176,7 @@ def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occlu
                 a = min(n_px - 1, max(0, int(math.floor((uc + radius) * inv_dx))))
                 b = min(n_px - 1, max(0, int(math.floor((wc + radius) * inv_dx))))
                 g = winner[a * n_px + b]
-                if g >= 0 and g != f and _covers(faces, g, pu, pw, ph, uc, wc,
+                if g >= 0 and g != f and (windward or bodies[g] != bodies[f]) and _covers(faces, g, pu, pw, ph, uc, wc,
                                                  (h0 + h1 + h2) / 3.0 + depth_tolerance):
                     fraction[f] = 0.0
             elif n_visible < n_cover:
@@ -173,12 +190,12 @@ def _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occlu
 
 
 @njit(cache=True)
-def lit_fractions(flow, vertices, faces, normals, centroids, centre, radius, resolution, occluders_all,
+def lit_fractions(flow, vertices, faces, bodies, normals, centroids, centre, radius, resolution, occluders_all,
                   depth_tolerance, fraction, lit_centroid):
     """Lit fraction (F,) and lit-part centroid (F, 3, m) of every facet for unit upstream direction ``flow``."""
     zbuf = np.empty(resolution * resolution)
     winner = np.empty(resolution * resolution, dtype=np.int64)
-    _rasterise(flow, vertices, faces, normals, centre, radius, resolution, occluders_all, depth_tolerance,
+    _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all, depth_tolerance,
                zbuf, winner, fraction, lit_centroid, centroids)
 
 
@@ -208,7 +225,7 @@ def group_loads(ix, iy, iz, normals, lit_areas, lit_centroid, group_start, ax, a
 
 
 @njit(cache=True)
-def shadowed_force_torque(flow, vertices, faces, normals, areas, centroids, group_start, centre, radius,
+def shadowed_force_torque(flow, vertices, faces, bodies, normals, areas, centroids, group_start, centre, radius,
                           resolution, shadowing, occluders_all, depth_tolerance, about,
                           dynamic_pressure, speed_ratios, vr_ratios, weights, force_out, torque_out):
     """Force (N) and torque about ``about`` (N m), body axes, of the shadowed mesh for unit upstream
@@ -217,7 +234,7 @@ def shadowed_force_torque(flow, vertices, faces, normals, areas, centroids, grou
     fraction = np.ones(n)
     lit = centroids.copy()
     if shadowing:
-        lit_fractions(flow, vertices, faces, normals, centroids, centre, radius, resolution, occluders_all,
+        lit_fractions(flow, vertices, faces, bodies, normals, centroids, centre, radius, resolution, occluders_all,
                       depth_tolerance, fraction, lit)
     loads = group_loads(flow[0], flow[1], flow[2], normals, areas * fraction, lit, group_start, about[0],
                         about[1], about[2], dynamic_pressure, speed_ratios, vr_ratios, weights)
@@ -227,14 +244,14 @@ def shadowed_force_torque(flow, vertices, faces, normals, areas, centroids, grou
 
 
 @njit(cache=True, parallel=True)
-def sweep_lit(flows, vertices, faces, normals, centroids, centre, radius, resolution, occluders_all,
+def sweep_lit(flows, vertices, faces, bodies, normals, centroids, centre, radius, resolution, occluders_all,
               depth_tolerance, lit_areas_out, lit_centroid_out, areas):
     """Lit areas (D, F) and lit centroids (D, F, 3) for D flow directions, in parallel over directions."""
     for d in prange(flows.shape[0]):
         zbuf = np.empty(resolution * resolution)
         winner = np.empty(resolution * resolution, dtype=np.int64)
         fraction = np.empty(faces.shape[0])
-        _rasterise(flows[d], vertices, faces, normals, centre, radius, resolution, occluders_all,
+        _rasterise(flows[d], vertices, faces, bodies, normals, centre, radius, resolution, occluders_all,
                    depth_tolerance, zbuf, winner, fraction, lit_centroid_out[d], centroids)
         for f in range(faces.shape[0]):
             lit_areas_out[d, f] = areas[f] * fraction[f]

@@ -164,6 +164,8 @@ class MeshBody:
     resolution: int = DEFAULT_RESOLUTION
     face_index: np.ndarray = field(default=None, repr=False)
     """Index of each (sorted) facet in the source file's facet order."""
+    bodies: np.ndarray = field(default=None, repr=False)
+    """Connected body (component) of each (sorted) facet."""
 
     def __post_init__(self):
         for name in ("vertices", "faces", "group_start"):
@@ -172,6 +174,9 @@ class MeshBody:
             object.__setattr__(self, name, array)
         if self.face_index is None:
             object.__setattr__(self, "face_index", np.arange(self.faces.shape[0]))
+        if self.bodies is None:
+            object.__setattr__(self, "bodies", _components(self.vertices.shape[0], self.faces))
+        object.__setattr__(self, "bodies", np.ascontiguousarray(self.bodies, dtype=np.int64))
         if not (isinstance(self.resolution, int) and 16 <= self.resolution <= 8192):
             raise MeshError(f"{self.source}: resolution = {self.resolution!r} must be an integer in [16, 8192] pixels")
         areas, cross, centroids = _face_geometry(self.vertices, self.faces)
@@ -219,7 +224,8 @@ class MeshBody:
         names = tuple(group_names[g] for g in present)
         mats = tuple(_material(source, name, table.get(name, table.get("*"))) for name in names)
         return cls(vertices=vertices, faces=faces[order], group_names=names, materials=mats, group_start=start,
-                   closed=bool(watertight), source=source, resolution=resolution, face_index=order)
+                   closed=bool(watertight), source=source, resolution=resolution, face_index=order,
+                   bodies=bodies[order])
 
     @property
     def hash(self) -> str:
@@ -233,7 +239,7 @@ class MeshBody:
     def with_resolution(self, resolution: int) -> MeshBody:
         """The same mesh rasterised with ``resolution`` pixels across its bounding diameter."""
         return MeshBody(self.vertices, self.faces, self.group_names, self.materials, self.group_start, self.closed,
-                        self.source, int(resolution), self.face_index)
+                        self.source, int(resolution), self.face_index, self.bodies)
 
     @property
     def pixel_size(self) -> float:
@@ -251,7 +257,7 @@ class MeshBody:
         flow = _unit(flow_dir)
         fraction = np.ones(self.areas.shape[0])
         lit = np.array(self.centroids)
-        mesh_shadow.lit_fractions(flow, self.vertices, self.faces, self.normals, self.centroids, self.centre,
+        mesh_shadow.lit_fractions(flow, self.vertices, self.faces, self.bodies, self.normals, self.centroids, self.centre,
                                   self.radius, self.resolution, not self.closed, self.depth_tolerance, fraction, lit)
         return self.areas * fraction, lit
 
@@ -273,7 +279,7 @@ class MeshBody:
         shadow = (not self.convex) if shadowing is None else bool(shadowing)
         force, torque = np.empty(3), np.empty(3)
         mesh_shadow.shadowed_force_torque(
-            flow, self.vertices, self.faces, self.normals, self.areas, self.centroids, self.group_start,
+            flow, self.vertices, self.faces, self.bodies, self.normals, self.areas, self.centroids, self.group_start,
             self.centre, self.radius, self.resolution, shadow, not self.closed, self.depth_tolerance,
             np.asarray(about, dtype=float), float(dynamic_pressure), np.ascontiguousarray(speed_ratios, dtype=float),
             np.ascontiguousarray(vr_by_group, dtype=float), np.ascontiguousarray(weights, dtype=float), force, torque)
