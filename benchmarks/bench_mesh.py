@@ -54,3 +54,16 @@ def _timed(function) -> float:
 
 
 BENCHMARKS = {"aero.mesh_direct": mesh_direct}
+
+
+def db_build():
+    """``mesh_database.build`` of the 6,080-facet mesh on a 5 deg grid (72 x 37 directions, 10 speed
+    ratios, shadowing on), numba threads = all cores: wall-clock seconds (compilation excluded)."""
+    from shiftmass.models.aero import mesh_database
+
+    mesh = six_u_with_panels(cells_per_metre=CELLS_PER_METRE)
+    mesh_database.build(six_u_with_panels(cells_per_metre=5.0), step_deg=30.0)  # compile / load the cache
+    return _timed(lambda: mesh_database.build(mesh, step_deg=5.0)), "s"
+
+
+BENCHMARKS["aero.db_build"] = db_build

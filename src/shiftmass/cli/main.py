@@ -21,6 +21,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shiftmass.cli.run",
     "shiftmass.cli.sweep",
     "shiftmass.cli.summary",
+    "shiftmass.cli.aero",
 )
 
 EXIT_USAGE = 2
