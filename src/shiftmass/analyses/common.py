@@ -29,23 +29,78 @@ def orbit_track_coordinates(phase: np.ndarray) -> dict:
     }
 
 
+CAPTION_ATTR = "caption"
+"""Dataset attribute holding a figure's caption block: what was run, samples × orbits, dispersions, models,
+the choices the paper leaves open. ``write_figure`` prints it under the plot."""
+CAPTION_FONT_SIZE = 7.5
+CAPTION_LINE_PX = 20.0  # 7.5 pt × 1.25 line spacing at 150 dpi
+
+
 def write_figure(out_dir: Path, name: str, data: xr.Dataset, plot: Callable[[xr.Dataset, Path], None]) -> list[Path]:
-    """Write ``name.nc`` (the data) and ``name.png`` (``plot(data, path)``) into ``out_dir``; return both."""
+    """Write ``name.nc`` (the data) and ``name.png`` (``plot(data, path)``) into ``out_dir``; return both.
+    The dataset's ``caption`` attribute, when present, is printed as a caption block under the plot."""
     out_dir = Path(out_dir)
     netcdf, png = out_dir / f"{name}.nc", out_dir / f"{name}.png"
     write_dataset(data, netcdf)
     plot(data, png)
+    caption = data.attrs.get(CAPTION_ATTR)
+    if caption:
+        add_caption_block(png, str(caption))
     return [png, netcdf]
 
 
-def finite_statistics(values: np.ndarray) -> dict[str, float]:
-    """Monte Carlo statistics of the finite entries of ``values`` (1-D): n, mean, std, the paper's 3σ value
-    (mean + 3 std), the 99.73 % quantile where n allows, and 95 % seeded-bootstrap intervals
-    (``statistics.STATISTICS``)."""
-    from shiftmass.simulation.statistics import STATISTICS, column_statistics
+def plural(count: float, noun: str) -> str:
+    """``"1 orbit"``, ``"4 orbits"``, ``"0.5 orbits"``, ``"1 sample"``, ``"100 samples"``."""
+    return f"{count:g} {noun}" if float(count) == 1.0 else f"{count:g} {noun}s"
 
-    values = np.asarray(values, dtype=float)
-    return dict(zip(STATISTICS, column_statistics(values[np.isfinite(values)][:, None])[:, 0]))
+
+def wrap_caption(text: str, width: int) -> list[str]:
+    """The caption's paragraphs (separated by newlines) wrapped to ``width`` characters."""
+    import textwrap
+
+    lines: list[str] = []
+    for paragraph in text.split("\n"):
+        lines.extend(textwrap.wrap(paragraph, width=width, subsequent_indent="  ") or [""])
+    return lines
+
+
+def add_caption_block(png: Path, caption: str) -> None:
+    """Append ``caption`` as a text block under the image in ``png`` (pixels of the plot unchanged)."""
+    import matplotlib.image as mpimg
+    from matplotlib.figure import Figure
+
+    image = mpimg.imread(png)
+    height, width = image.shape[:2]
+    dpi = 150.0
+    lines = wrap_caption(caption, width=max(60, int(width / 9.0)))
+    block = int(CAPTION_LINE_PX * (len(lines) + 1))
+    figure = Figure(figsize=(width / dpi, (height + block) / dpi), dpi=dpi)
+    figure.figimage(image, xo=0, yo=block, origin="upper")
+    figure.text(8.0 / width, (block - 6.0) / (height + block), "\n".join(lines), fontsize=CAPTION_FONT_SIZE,
+                va="top", ha="left", family="DejaVu Sans", linespacing=1.25)
+    figure.savefig(png, dpi=dpi)
+
+
+def sample_statistics(values: np.ndarray, failed: np.ndarray | None = None) -> dict[str, float]:
+    """Monte Carlo statistics of all entries of ``values`` (1-D); failed (``failed`` or non-finite) samples
+    count as exceeding every value (+∞), never dropped: n_total, n_failed, the paper's 3σ value (mean + 3
+    std, ddof = 1) with its 95 % seeded-bootstrap interval (+∞ when a sample failed), the median and 99 %
+    order-statistic quantile with its distribution-free 95 % interval, and the Wilks 99 %/95 % tolerance
+    bound (NaN below the 299 samples it needs)."""
+    from shiftmass.simulation.statistics import (COVERAGE, STATISTICS, column_statistics, empirical_quantile,
+                                                 exceeding_values, quantile_interval, tolerance_bound)
+
+    values = exceeding_values(values, failed)
+    n_failed = int(np.isinf(values).sum())
+    result = {"n_total": values.size, "n_failed": n_failed, "median": empirical_quantile(values, 0.5),
+              "quantile_99": empirical_quantile(values, COVERAGE),
+              "tolerance_99_95": tolerance_bound(values, COVERAGE).value}
+    result["quantile_99_ci_low"], result["quantile_99_ci_high"] = quantile_interval(values, COVERAGE)
+    moments = dict(zip(STATISTICS, column_statistics(values[:, None])[:, 0])) if not n_failed else \
+        dict.fromkeys(STATISTICS, np.inf)
+    for name in ("mean", "std", "three_sigma", "three_sigma_ci_low", "three_sigma_ci_high"):
+        result[name] = float(moments[name])
+    return result
 
 
 def write_dataset(data: xr.Dataset, path: Path) -> Path:

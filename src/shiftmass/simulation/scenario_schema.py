@@ -26,10 +26,12 @@ from shiftmass.simulation.scenario_values import (
     DensityEstimate,
     Distribution,
     Epoch,
+    Flag,
     Inertia,
     Integer,
     Interval,
     Invalid,
+    Name,
     Issue,
     Number,
     Text,
@@ -128,9 +130,16 @@ def _controller_bandwidth(table):
     return {"quaternion_feedback": 2.0, "pid_yaw": 4.0}.get(table.get("kind"))
 
 
+MAX_SAMPLES = 10**12
+"""Upper bound of campaign.samples (the resource estimate refuses what does not fit the machine)."""
+MAX_BATCH_SIZE = 10**6
+MAX_DURATION_ORBITS = 1.0e5
+"""Upper bounds of the simulated time (about 20 years at 150 km); steps per sample are limited separately."""
+MAX_DURATION_S = 1.0e9
+
 SCHEMA: tuple[Section, ...] = (
     Section("scenario", "Identification of the scenario.", (
-        Key("name", Text(), "Short name, used in campaign directories and reports."),
+        Key("name", Name(), "Short name, used in campaign directories and reports (a safe file name)."),
         Key("description", Text(empty=True), "Free text.", default=""),
     ), required=True),
     Section("host", "The host body (everything but the shifting masses). B0 has its origin at the host CoM.", (
@@ -173,9 +182,10 @@ SCHEMA: tuple[Section, ...] = (
             "(default: June solstice 2024, as the paper's figures).", "", "2024-06-21T00:00:00"),
         Key("argument_of_latitude_deg", Number(-360.0, 360.0), "Argument of latitude at the epoch "
             "(0 = ascending node).", "deg", 0.0),
-        Key("duration_orbits", POSITIVE, "Simulated time in nodal periods (the paper's runs: 4 orbits).", "",
-            4.0),
-        Key("duration_s", POSITIVE, "Simulated time in seconds (instead of duration_orbits).", "s", UNSET),
+        Key("duration_orbits", Number(0.0, MAX_DURATION_ORBITS, low_open=True), "Simulated time in nodal "
+            "periods (the paper's runs: 4 orbits).", "", 4.0),
+        Key("duration_s", Number(0.0, MAX_DURATION_S, low_open=True), "Simulated time in seconds (instead of "
+            "duration_orbits).", "s", UNSET),
     ), required=True, groups=(OneOf(("duration_orbits", "duration_s"), required=False),)),
     Section("environment", "Truth environment along the orbit, evaluated on a track and interpolated.", (
         Key("atmosphere", Choice(tuple(ATMOSPHERE_MODELS)), "Atmosphere model.", "", "nrlmsise00"),
@@ -257,9 +267,11 @@ SCHEMA: tuple[Section, ...] = (
         Key("interval_s", POSITIVE, "Output interval; a multiple of integrator.dt_s.", "s", 60.0),
     )),
     Section("campaign", "Monte Carlo campaign.", (
-        Key("samples", Integer(1), "Number of samples (paper: 100 per design point).", "", 100),
+        Key("samples", Integer(1, MAX_SAMPLES), "Number of samples (paper: 100 per design point). Whether a "
+            "campaign fits this machine is estimated before it starts (`shiftmass check`).", "", 100),
         Key("seed", Integer(0), "Root seed; sample i uses SeedSequence(seed, spawn_key=(i,)).", "", 0),
-        Key("batch_size", Integer(1), "Samples per stored batch.", "", 50),
+        Key("batch_size", Integer(1, MAX_BATCH_SIZE), "Samples per stored batch (held in memory together).", "",
+            50),
         Key("format", Choice(("netcdf", "zarr")), "Result storage format.", "", "netcdf"),
     )),
     Section("dispersions", "Per-sample dispersions. Each quantity is a fixed number or a distribution table "
@@ -280,6 +292,44 @@ SCHEMA: tuple[Section, ...] = (
         Key("initial_rate_deg_s", Distribution(), "Initial angular velocity of B0 relative to the orbit frame: "
             "signed magnitude, direction uniform on the sphere (so uniform(−a, a) ≡ uniform(0, a)).", "deg/s",
             0.0),
+        Key("density_scale", Distribution(Number(0.0, 10.0, low_open=True)), "Truth density factor: the plant "
+            "flies ρ (and the species densities) times this; the controller keeps its estimate. Default 1.", "",
+            UNSET),
+        Key("alternative_atmosphere_fraction", FRACTION, "Fraction of the samples whose truth atmosphere is the "
+            "other MSIS model (NRLMSIS 2.1 when environment.atmosphere is NRLMSISE-00, and the reverse); the "
+            "controller's estimate stays NRLMSISE-00.", "", 0.0),
+        Key("f107a", Distribution(ACTIVITY_RANGES["f107a"]), "81-day mean F10.7a. Default: from "
+            "environment.activity.", "sfu", UNSET),
+        Key("f107_ratio", Distribution(Number(0.0, 5.0, low_open=True)), "Daily F10.7 as a ratio to the sample's "
+            "F10.7a (F10.7 and F10.7a drawn jointly); instead of f107.", "", UNSET),
+        Key("wind_scale", Distribution(Number(0.0, 10.0)), "Truth HWM14 wind factor (the co-rotation is kept). "
+            "Default 1.", "", UNSET),
+        Key("com_offset_m", Distribution(), "Truth host CoM offset from where the controller assumes it, each "
+            "B0 axis drawn independently (the body and the mass rails move by −offset in B0). Default 0.", "m",
+            UNSET),
+        Key("inertia_error", Distribution(Number(-0.5, 0.5)), "Relative error of the truth host inertia, one "
+            "draw per B0 axis: I = S I_nominal S with S = diag(√(1 + e)). Default 0.", "", UNSET),
+        Key("axis_misalignment_deg", Distribution(Number(0.0, 10.0)), "Tilt of each mass rail from its nominal "
+            "axis (azimuth uniform around it), up to 3 masses. Default 0.", "deg", UNSET),
+        Key("residual_dipole_am2", Distribution(), "Residual magnetic dipole, each B0 axis drawn independently, "
+            "added to disturbances.residual_dipole_am2. Default 0.", "A·m²", UNSET),
+    ), groups=(OneOf(("f107", "f107_ratio"), required=False),)),
+)
+
+SCHEMA = SCHEMA + (
+    Section("disturbances", "Disturbance torques besides aerodynamics, each switchable (physics in "
+            "kernels/disturbances.py; paper, Introduction: the masses can partly compensate them).", (
+        Key("gravity_gradient", Flag(), "Gravity-gradient torque 3μ/r⁵ r × (I r) with the inertia of host and "
+            "masses about the system CoM.", "", Derived(
+                "true for a box host (the CubeSat plant always had it), false for a sphere host (the paper's "
+                "studies)", lambda document, table: document.get("host", {}).get("kind") == "box"
+                if "kind" in document.get("host", {}) else None, ("host",))),
+        Key("residual_dipole_am2", Vector(), "Residual magnetic dipole of the spacecraft in B0 (torque m × B in the "
+            "IGRF field of the track); zero is off.", "A·m²", [0.0, 0.0, 0.0]),
+        Key("solar_pressure", Flag(), "Cannon-ball solar radiation pressure (cross-section: πR² for a sphere, the "
+            "lit projected area for a box) through the body centre, off inside the cylindrical shadow.", "", False),
+        Key("reflectivity", Number(1.0, 2.0), "Radiation-pressure coefficient C_R (1 absorbing, 2 mirror); "
+            "used when solar_pressure = true.", "", 1.3),
     )),
 )
 
@@ -352,8 +402,9 @@ class _Reader:
             try:
                 resolved[key.name] = key.kind.check(raw[key.name])
             except Invalid as exc:
-                value = exc.value if exc.has_value or exc.suffix else raw[key.name]
-                self.add(full + exc.suffix, exc.reason, value, exc.has_value or not exc.suffix)
+                for problem in exc.problems:
+                    value = problem.value if problem.has_value or problem.suffix else raw[key.name]
+                    self.add(full + problem.suffix, problem.reason, value, problem.has_value or not problem.suffix)
                 self.failed.add(full)
             return
         group = section.group_of(key.name)

@@ -74,6 +74,14 @@ class Invalid(Exception):
         self.suffix = suffix
         self.value = value
         self.has_value = has_value
+        self.problems: tuple[Invalid, ...] = (self,)
+
+    @classmethod
+    def every(cls, problems: list[Invalid]) -> Invalid:
+        """One exception reporting all ``problems`` of a table together (``problems`` non-empty)."""
+        combined = cls(problems[0].reason, problems[0].suffix, problems[0].value, problems[0].has_value)
+        combined.problems = tuple(problems)
+        return combined
 
 
 def _number_text(x: float) -> str:
@@ -112,7 +120,7 @@ class Number:
 
     def check(self, value) -> float:
         if not _is_number(value):
-            raise Invalid(f"expected a number in {self.allowed()}")
+            raise Invalid("expected a finite number" if self == Number() else f"expected a number in {self.allowed()}")
         x = float(value)
         if not math.isfinite(x):
             raise Invalid(f"must be finite; allowed {self.allowed()}")
@@ -137,7 +145,7 @@ class Integer:
         return "integer"
 
     def allowed(self) -> str:
-        return f"integer ≥ {self.low}" if self.high == 2**63 - 1 else f"integer in [{self.low}, {self.high}]"
+        return f"integer in [{self.low}, {self.high}]"
 
     def check(self, value) -> int:
         if not isinstance(value, int) or isinstance(value, bool):
@@ -145,6 +153,23 @@ class Integer:
         if not self.low <= value <= self.high:
             raise Invalid(f"out of range; allowed {self.allowed()}")
         return int(value)
+
+
+@dataclass(frozen=True)
+class Flag:
+    """A TOML boolean (``true`` / ``false``)."""
+
+    @property
+    def type_name(self) -> str:
+        return "boolean"
+
+    def allowed(self) -> str:
+        return "true | false"
+
+    def check(self, value) -> bool:
+        if not isinstance(value, bool):
+            raise Invalid("expected true or false")
+        return value
 
 
 @dataclass(frozen=True)
@@ -165,6 +190,30 @@ class Text:
             raise Invalid(f"expected a {self.allowed()}")
         if not self.empty and not value.strip():
             raise Invalid("must not be empty")
+        return value
+
+
+@dataclass(frozen=True)
+class Name:
+    """A name that is safe as a file name on every system: letters, digits, ``.``, ``_`` and ``-``, starting
+    with a letter or digit, at most ``longest`` characters (campaign directories are named after it)."""
+
+    longest: int = 100
+
+    @property
+    def type_name(self) -> str:
+        return "string"
+
+    def allowed(self) -> str:
+        return f"1–{self.longest} characters A–Z a–z 0–9 . _ -, starting with a letter or digit"
+
+    def check(self, value) -> str:
+        import re
+
+        if not isinstance(value, str):
+            raise Invalid(f"expected a name: {self.allowed()}")
+        if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", value) or len(value) > self.longest:
+            raise Invalid(f"not a safe file name (it names the campaign directory); allowed {self.allowed()}")
         return value
 
 
@@ -330,14 +379,15 @@ class Activity:
         return check_table(value, ACTIVITY_RANGES, tuple(ACTIVITY_RANGES))
 
 
-DISTRIBUTION_PARAMETERS = {"normal": ("mean", "std"), "uniform": ("low", "high")}
+DISTRIBUTION_PARAMETERS = {"normal": ("mean", "std"), "uniform": ("low", "high"), "lognormal": ("median", "sigma")}
 
 
 @dataclass(frozen=True)
 class Distribution:
     """A dispersed quantity: a fixed number, ``{distribution = "normal", mean, std}`` (std > 0, mean in the
-    physical range ``support``; draws are truncated to it) or ``{distribution = "uniform", low, high}``
-    (low < high, both in ``support``)."""
+    physical range ``support``; draws are truncated to it), ``{distribution = "uniform", low, high}``
+    (low < high, both in ``support``) or ``{distribution = "lognormal", median, sigma}`` (ln x normal with
+    mean ln median and std sigma > 0, median > 0 in ``support``; a heavy upper tail, truncated to it)."""
 
     support: Number = Number()
 
@@ -355,7 +405,7 @@ class Distribution:
             return self.support.check(value)
         if not isinstance(value, dict):
             raise Invalid('expected a number or a table {distribution = "normal", mean, std} | '
-                          '{distribution = "uniform", low, high}')
+                          '{distribution = "uniform", low, high} | {distribution = "lognormal", median, sigma}')
         kind = value.get("distribution")
         if kind not in DISTRIBUTION_PARAMETERS:
             hint = suggestion(kind, DISTRIBUTION_PARAMETERS) if isinstance(kind, str) else ""
@@ -365,14 +415,27 @@ class Distribution:
         parameters = {name: Number() for name in names}
         if kind == "uniform":
             parameters = {name: self.support for name in names}
-        resolved = check_table({k: v for k, v in value.items() if k != "distribution"}, parameters, names)
+        resolved, problems = table_problems({k: v for k, v in value.items() if k != "distribution"}, parameters,
+                                            names)
         if kind == "normal":
-            if resolved["std"] <= 0.0:
-                raise Invalid("must be > 0 (use a plain number for a fixed value)", ".std", value["std"], True)
-            if not self.support.contains(resolved["mean"]):
-                raise Invalid(f"the mean must lie in {self.support.allowed()}", ".mean", value["mean"], True)
-        elif not resolved["low"] < resolved["high"]:
-            raise Invalid("need low < high (use a plain number for a fixed value)", ".high", value["high"], True)
+            if "std" in resolved and resolved["std"] <= 0.0:
+                problems.append(Invalid("must be > 0 (use a plain number for a fixed value)", ".std", value["std"],
+                                        True))
+            if "mean" in resolved and not self.support.contains(resolved["mean"]):
+                problems.append(Invalid(f"the mean must lie in {self.support.allowed()}", ".mean", value["mean"],
+                                        True))
+        elif kind == "lognormal":
+            if "sigma" in resolved and resolved["sigma"] <= 0.0:
+                problems.append(Invalid("must be > 0 (use a plain number for a fixed value)", ".sigma",
+                                        value["sigma"], True))
+            if "median" in resolved and not (resolved["median"] > 0.0 and self.support.contains(resolved["median"])):
+                problems.append(Invalid(f"the median must be > 0 and lie in {self.support.allowed()}", ".median",
+                                        value["median"], True))
+        elif {"low", "high"} <= resolved.keys() and not resolved["low"] < resolved["high"]:
+            problems.append(Invalid("need low < high (use a plain number for a fixed value)", ".high",
+                                    value["high"], True))
+        if problems:
+            raise Invalid.every(problems)
         return {"distribution": kind, **resolved}
 
 
@@ -396,19 +459,24 @@ class DensityEstimate:
 
 
 def check_table(table: dict, kinds: Mapping[str, Number], required=()) -> dict:
-    """Check a small inline table of numbers: unknown keys, missing keys, each value (raises Invalid)."""
-    for name in table:
-        if name not in kinds:
-            raise Invalid(f"unknown key{suggestion(name, list(kinds))}; allowed {list(kinds)}", f".{name}",
-                          table[name], True)
-    for name in required:
-        if name not in table:
-            raise Invalid("missing (required)", f".{name}")
+    """Check a small inline table of numbers: unknown keys, missing keys, each value; every problem of the
+    table is reported together (raises Invalid carrying them all)."""
+    resolved, problems = table_problems(table, kinds, required)
+    if problems:
+        raise Invalid.every(problems)
+    return resolved
+
+
+def table_problems(table: dict, kinds: Mapping[str, Number], required=()) -> tuple[dict, list[Invalid]]:
+    """The values of an inline table that are valid, and the problems of the others (see check_table)."""
+    problems = [Invalid(f"unknown key{suggestion(name, list(kinds))}; allowed {list(kinds)}", f".{name}",
+                        table[name], True) for name in table if name not in kinds]
+    problems += [Invalid("missing (required)", f".{name}") for name in required if name not in table]
     resolved = {}
     for name, kind in kinds.items():
         if name in table:
             try:
                 resolved[name] = kind.check(table[name])
             except Invalid as exc:
-                raise Invalid(exc.reason, f".{name}", table[name], True) from None
-    return resolved
+                problems.append(Invalid(exc.reason, f".{name}", table[name], True))
+    return resolved, problems

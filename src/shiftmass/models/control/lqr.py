@@ -36,7 +36,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import control
 import numpy as np
 
 from shiftmass.kernels.plugins import lqr_magnetic as kernel
@@ -108,6 +107,8 @@ class LinearAttitudeModel:
 
     def lqr(self, weights: LqrWeights) -> tuple[np.ndarray, np.ndarray]:
         """``control.lqr``: gain K (3, 6) of τ = −K x and the closed-loop poles (rad/s)."""
+        import control  # heavy (scipy.signal, matplotlib): imported only when a gain is designed
+
         q, r = weights.matrices()
         gain, _, poles = control.lqr(self.a, self.b, q, r)
         return np.asarray(gain), np.asarray(poles)
@@ -152,6 +153,8 @@ class MagneticLqr:
             raise ValueError(f"controller.face_areas = {areas.tolist()}: must all be > 0 m²")
         object.__setattr__(self, "face_areas", areas)
 
+    environment_channels = frozenset({"magnetic_field"})
+    """Optional environment channels needed: the magnetometer reads the IGRF field (navigation channels)."""
     kernel = staticmethod(kernel.step)
 
     def parameters(self) -> tuple:
@@ -161,10 +164,11 @@ class MagneticLqr:
         inertia_inv = np.linalg.inv(self.system.inertia_about_com(np.zeros(len(masses))))
         return (np.ascontiguousarray(self.k_detumble), np.ascontiguousarray(self.k_nominal), float(self.rate_on),
                 float(self.rate_off), math.sin(0.5 * self.angle_on), float(self.drag_scale), self.face_areas.copy(),
-                float(self.system.total_mass), np.ascontiguousarray(np.linalg.pinv(influence)), influence,
+                float(self.system.total_mass), np.zeros(len(masses)), influence,
                 np.array([mass.s_min for mass in masses], dtype=float),
                 np.array([mass.s_max for mass in masses], dtype=float), float(self.max_dipole),
-                np.ascontiguousarray(inertia_inv), m, home, axis, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4))
+                np.ascontiguousarray(inertia_inv), m, home, axis, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
+                np.zeros((5, 3)))
 
     def state(self) -> np.ndarray:
         """The schedule state: starts detumbling."""
