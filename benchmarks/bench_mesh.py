@@ -67,3 +67,20 @@ def db_build():
 
 
 BENCHMARKS["aero.db_build"] = db_build
+
+
+def mesh_4orbit():
+    """4-orbit closed loop of examples/mesh_6u.toml (sample 0: LQR, magnetorquers, database in the loop),
+    best of 3 after a warm-up run: seconds of the compiled loop."""
+    from pathlib import Path
+
+    from shiftmass.simulation import engine
+    from shiftmass.simulation.scenario import load_scenario
+
+    scenario = load_scenario(Path(__file__).resolve().parents[1] / "examples" / "mesh_6u.toml")
+    run = engine.build_sample(scenario, 0)
+    run.simulate()
+    return min(_timed(run.simulate) for _ in range(3)), "s"
+
+
+BENCHMARKS["engine.mesh_4orbit"] = mesh_4orbit

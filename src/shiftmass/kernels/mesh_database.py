@@ -59,8 +59,6 @@ def database_loads(ix, iy, iz, coeffs, step, weights):
             w = wa[p] * wb[q]
             for m in range(n_terms):
                 wm = w * weights[m]
-                if wm == 0.0:
-                    continue
                 out0 += wm * coeffs[row, col, m, 0]
                 out1 += wm * coeffs[row, col, m, 1]
                 out2 += wm * coeffs[row, col, m, 2]

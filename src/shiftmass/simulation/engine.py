@@ -31,12 +31,14 @@ from shiftmass.models.mass import MassSystem, RigidHost
 from shiftmass.simulation.closed_loop import Schedule, result_dataset, simulate
 from shiftmass.simulation.dispersions import SampleDraw, draw_sample
 from shiftmass.simulation.cubesat import BoxPlant
+from shiftmass.simulation.mesh_host import MeshPlant, mesh_and_database
 from shiftmass.simulation.plants import Disturbances, SpherePlant, YawPlant
 from shiftmass.simulation.scenario import (
     LqrSpec,
     PidYawSpec,
     QuaternionFeedbackSpec,
     Scenario,
+    MeshHostSpec,
     SphereHostSpec,
     build_mass_system,
     build_orbit,
@@ -69,6 +71,8 @@ def _environment_key(draw: SampleDraw) -> tuple:
 
 
 def _plant_class(scenario: Scenario):
+    if isinstance(scenario.host, MeshHostSpec):
+        return MeshPlant
     if not isinstance(scenario.host, SphereHostSpec):
         return BoxPlant
     return YawPlant if isinstance(scenario.controller, PidYawSpec) else SpherePlant
@@ -164,6 +168,10 @@ def _plant(scenario: Scenario, draw: SampleDraw | None = None):
     if draw is not None:
         dipole = tuple(a + b for a, b in zip(dipole, draw.residual_dipole_am2))
     disturbances = Disturbances(spec.gravity_gradient, dipole, spec.solar_pressure, spec.reflectivity)
+    if plant is MeshPlant:
+        mesh, database = mesh_and_database(host.mesh_file, host.mesh_unit, host.database_file)
+        return MeshPlant(system, host.size, mu=disturbances.mu, disturbances=disturbances, mesh=mesh,
+                         database=database)
     if plant is BoxPlant:
         return BoxPlant(system, host.size, mu=disturbances.mu, disturbances=disturbances)
     return plant(system, host.radius, disturbances=disturbances)

@@ -55,6 +55,7 @@ from shiftmass.simulation.scenario_sections import (
     HostSpec,
     IntegratorSpec,
     MassSpec,
+    MeshHostSpec,
     Normal,
     OrbitSpec,
     OutputsSpec,
@@ -80,7 +81,7 @@ __all__ = [
     "Scenario", "ScenarioError", "load_scenario", "parse_scenario", "scenario_hash", "with_overrides",
     "sweep_grid", "parse_override_value", "parse_sweep_values", "build_mass_system", "build_orbit",
     "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
-    "SphereHostSpec", "BoxHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
+    "SphereHostSpec", "BoxHostSpec", "MeshHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
     "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "LqrSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
     "CampaignSpec", "DispersionsSpec", "DisturbancesSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
 ]
@@ -183,7 +184,7 @@ class _Checks:
         self.issues.append(Issue(path, reason, value))
 
     def build(self, doc: dict, source: str, given: Mapping) -> Scenario:
-        host = self.host(doc["host"])
+        host = self.host(doc["host"], source)
         body_known = not self.issues
         masses = tuple(self.mass(i, table, host, doc["host"], body_known) for i, table in enumerate(doc["masses"]))
         names = [table["name"] for table in doc["masses"]]
@@ -213,7 +214,9 @@ class _Checks:
             source=source, resolved_json=_compact_json(doc),
             given=_plain(given))
 
-    def host(self, table: dict) -> HostSpec:
+    def host(self, table: dict, source: str = "") -> HostSpec:
+        if table["kind"] == "mesh":
+            return self.mesh_host(table, source)
         if table["kind"] == "box":
             size, offset = table["size_m"], table["com_offset_m"]
             if any(abs(c) > s / 2.0 for c, s in zip(offset, size)):
@@ -233,6 +236,40 @@ class _Checks:
             if abs(d_mp) > radius:
                 self.add("host.d_mp_m", f"allowed [{-radius:g}, {radius:g}] m (inside the sphere, |d_MP| ≤ R)", d_mp)
         return SphereHostSpec(radius, table["density_kg_m3"], kappa, max(-radius, min(radius, d_mp)))
+
+    def mesh_host(self, table: dict, source: str) -> HostSpec | None:
+        """The mesh host: the file (relative to the scenario file, stored back as an absolute path so that a
+        campaign's resolved copy finds it), checked and measured; its bounding box bounds the masses."""
+        from shiftmass.models.aero.mesh import load_mesh
+
+        base = Path(source).parent if source and Path(source).is_file() else Path.cwd()
+        files = {}
+        for key in ("mesh_file", "database_file"):
+            if key in table:
+                path = Path(table[key]).expanduser()
+                path = (path if path.is_absolute() else base / path).resolve()
+                table[key] = str(path)
+                files[key] = path
+        if "database_file" in files and not files["database_file"].is_file():
+            self.add("host.database_file", "does not exist; build it with `shiftmass aero build MESH --out FILE` "
+                     "or leave the key out", str(files["database_file"]))
+        try:
+            mesh = load_mesh(files["mesh_file"], table["mesh_unit"])
+        except (OSError, ValueError) as exc:
+            self.add("host.mesh_file", str(exc), str(files["mesh_file"]))
+            return MeshHostSpec(table["mass_kg"], tuple(tuple(row) for row in table["inertia_kg_m2"]), (1.0, 1.0, 1.0),
+                                (0.0, 0.0, 0.0), str(files["mesh_file"]), table["mesh_unit"], None,
+                                tuple(table["com_m"]))
+        lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+        com = np.array(table["com_m"], dtype=float)
+        if np.any(com < lo) or np.any(com > hi):
+            self.add("host.com_m", f"the CoM must lie inside the mesh's bounding box {show(lo.round(6).tolist())} .. "
+                     f"{show(hi.round(6).tolist())} m", table["com_m"])
+        return MeshHostSpec(table["mass_kg"], tuple(tuple(row) for row in table["inertia_kg_m2"]),
+                            tuple(float(x) for x in hi - lo), tuple(float(x) for x in com - 0.5 * (lo + hi)),
+                            str(files["mesh_file"]), table["mesh_unit"],
+                            str(files["database_file"]) if "database_file" in files else None,
+                            tuple(float(x) for x in com))
 
     def mass(self, index: int, table: dict, host: HostSpec, host_table: dict, body_known: bool) -> MassSpec:
         """The typed mass; checks that it stays inside the body when the body itself is valid."""
@@ -292,9 +329,9 @@ class _Checks:
     def controller(self, table: dict, host: HostSpec, masses: tuple) -> ControllerSpec:
         kind = table["kind"]
         if kind == "lqr" and not isinstance(host, BoxHostSpec):
-            self.add("controller.kind", "\"lqr\" (magnetorquers, panel aerodynamics) needs host.kind = \"box\"", kind)
+            self.add("controller.kind", "\"lqr\" (magnetorquers, panel aerodynamics) needs host.kind = \"box\" or \"mesh\"", kind)
         if kind != "lqr" and isinstance(host, BoxHostSpec):
-            self.add("controller.kind", "a box host flies with \"lqr\"; \"quaternion_feedback\" and \"pid_yaw\" "
+            self.add("controller.kind", "a box or mesh host flies with \"lqr\"; \"quaternion_feedback\" and \"pid_yaw\" "
                      "need host.kind = \"sphere\"", kind)
         if kind == "pid_yaw" and (len(masses) != 1 or not np.allclose(masses[0].axis, (0.0, 1.0, 0.0))):
             self.add("controller.kind", "\"pid_yaw\" (1-DOF yaw model) needs exactly one mass with axis [0, 1, 0]",
@@ -358,6 +395,9 @@ class _Checks:
 def _body_text(host: HostSpec) -> str:
     if isinstance(host, SphereHostSpec):
         return f"sphere of radius {host.radius:g} m centred at {show(host.centre.round(12).tolist())} m in B0"
+    if isinstance(host, MeshHostSpec):
+        return (f"bounding box {show([round(s, 6) for s in host.size])} m of the mesh, centred at "
+                f"{show((host.centre + 0.0).round(6).tolist())} m in B0")
     return f"box {show(list(host.size))} m centred at {show((host.centre + 0.0).tolist())} m in B0"
 
 
@@ -542,6 +582,8 @@ def describe(scenario: Scenario) -> str:
     if isinstance(host, SphereHostSpec):
         host_text = (f"sphere R = {host.radius:g} m, ρ = {host.density:g} kg/m³, κ = {host.kappa:g}, "
                      f"M = {host.mass:.4g} kg, d_p = {host.d_p * 1e3:.4g} mm (CoM leads the sphere centre)")
+    elif isinstance(host, MeshHostSpec):
+        host_text = f"mesh {host.mesh_file} ({host.mesh_unit}), M = {host.mass:g} kg, CoM {show(list(host.com))} m"
     else:
         host_text = f"box {' × '.join(f'{s:g}' for s in host.size)} m, M = {host.mass:g} kg"
     orbit, d = scenario.orbit, scenario.dispersions

@@ -143,8 +143,9 @@ SCHEMA: tuple[Section, ...] = (
         Key("description", Text(empty=True), "Free text.", default=""),
     ), required=True),
     Section("host", "The host body (everything but the shifting masses). B0 has its origin at the host CoM.", (
-        Key("kind", Choice(("sphere", "box")), "Host geometry: the paper's sphere with an internal point "
-            "mass, or a rectangular box (e.g. the 3U CubeSat)."),
+        Key("kind", Choice(("sphere", "box", "mesh")), "Host geometry: the paper's sphere with an internal point "
+            "mass, a rectangular box (e.g. the 3U CubeSat), or your own spacecraft from a mesh file (shadowed "
+            "Sentman aerodynamics through its database, see docs/aerodynamics.md)."),
         Key("radius_m", POSITIVE, "Sphere radius R.", "m", applies=when(kind="sphere")),
         Key("density_kg_m3", POSITIVE, "Sphere density ρ_S (paper Table 1).", "kg/m³", 500.0, when(kind="sphere")),
         Key("kappa", POSITIVE, "Point mass M_P = κ M_S (paper Table 1).", "", 0.1, when(kind="sphere")),
@@ -153,12 +154,22 @@ SCHEMA: tuple[Section, ...] = (
             "(point mass inside the sphere). Sets d_MP = d_p (1+κ)/κ.", "", UNSET, when(kind="sphere")),
         Key("d_mp_m", Number(), "Signed offset d_MP of the point mass from the sphere centre along +i; "
             "|d_MP| ≤ R.", "m", UNSET, when(kind="sphere")),
-        Key("mass_kg", POSITIVE, "Host mass M.", "kg", applies=when(kind="box")),
-        Key("inertia_kg_m2", Inertia(), "Host inertia about its CoM, B0 axes.", "kg·m²", applies=when(kind="box")),
+        Key("mass_kg", POSITIVE, "Host mass M.", "kg", applies=when(kind=("box", "mesh"))),
+        Key("inertia_kg_m2", Inertia(), "Host inertia about its CoM, B0 axes.", "kg·m²",
+            applies=when(kind=("box", "mesh"))),
         Key("size_m", Vector(3, POSITIVE), "Edge lengths along roll i, pitch j, yaw k. The default is a 3U "
             "CubeSat flying its long axis along the velocity (roll).", "m", [0.34, 0.1, 0.1], when(kind="box")),
         Key("com_offset_m", Vector(), "Host CoM relative to the geometric centre of the box (must lie "
             "inside the box).", "m", [0.0, 0.0, 0.0], when(kind="box")),
+        Key("mesh_file", Text(), "Mesh file (.stl binary/ASCII or .obj), relative to the scenario file; its "
+            "axes are the body axes (facets wound outward, every body watertight).", "", applies=when(kind="mesh")),
+        Key("mesh_unit", Choice(("m", "mm", "cm", "km", "in", "ft")), "Length unit of the mesh file.", "", "m",
+            when(kind="mesh")),
+        Key("com_m", Vector(), "Host CoM in the mesh's axes (B0 = mesh axes with this origin).", "m",
+            [0.0, 0.0, 0.0], when(kind="mesh")),
+        Key("database_file", Text(), "Aerodynamic database of the mesh (`shiftmass aero build`), relative to the "
+            "scenario file; default: built on first use (5° grid) and cached beside the mesh.", "", UNSET,
+            when(kind="mesh")),
     ), required=True, groups=(OneOf(("d_p_over_radius", "d_mp_m"), applies=when(kind="sphere")),)),
     Section("masses", "The shifting masses, one `[[masses]]` table each (at least one). Position in B0: "
             "r = home + s·axis with s in the travel range; every reachable position must lie inside the "
@@ -321,8 +332,8 @@ SCHEMA = SCHEMA + (
             "kernels/disturbances.py; paper, Introduction: the masses can partly compensate them).", (
         Key("gravity_gradient", Flag(), "Gravity-gradient torque 3μ/r⁵ r × (I r) with the inertia of host and "
             "masses about the system CoM.", "", Derived(
-                "true for a box host (the CubeSat plant always had it), false for a sphere host (the paper's "
-                "studies)", lambda document, table: document.get("host", {}).get("kind") == "box"
+                "true for a box or mesh host (the CubeSat plant always had it), false for a sphere host (the paper's "
+                "studies)", lambda document, table: document.get("host", {}).get("kind") in ("box", "mesh")
                 if "kind" in document.get("host", {}) else None, ("host",))),
         Key("residual_dipole_am2", Vector(), "Residual magnetic dipole of the spacecraft in B0 (torque m × B in the "
             "IGRF field of the track); zero is off.", "A·m²", [0.0, 0.0, 0.0]),

@@ -156,7 +156,24 @@ class BoxHostSpec:
         return -np.array(self.com_offset)
 
 
-HostSpec = SphereHostSpec | BoxHostSpec
+@dataclass(frozen=True)
+class MeshHostSpec(BoxHostSpec):
+    """Mesh host (your own spacecraft, ``simulation/mesh_host.py``): a :class:`BoxHostSpec` whose box is the
+    mesh's bounding box (``size``, ``com_offset`` of the CoM from the box centre, used for the travel
+    checks), plus the mesh file (absolute path), its unit, the optional database file and the host CoM
+    ``com`` in mesh axes (m)."""
+
+    mesh_file: str = ""
+    mesh_unit: str = "m"
+    database_file: str | None = None
+    com: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def model(self) -> RigidHost:
+        """The mass-model object, with the mesh origin (−com in B0) as its reference point."""
+        return RigidHost(mass=self.mass, inertia=np.array(self.inertia), reference_point=-np.array(self.com))
+
+
+HostSpec = SphereHostSpec | BoxHostSpec | MeshHostSpec
 
 
 @dataclass(frozen=True)
