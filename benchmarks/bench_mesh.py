@@ -19,13 +19,13 @@ CELLS_PER_METRE = 75.0
 
 
 @njit(cache=True)
-def _direct_sweep(flows, v, f, n, a, c, groups, centre, radius, resolution, closed, tolerance, s, vr, w):
+def _direct_sweep(flows, v, f, bodies, n, a, c, groups, centre, radius, resolution, closed, tolerance, s, vr, w):
     force = np.empty(3)
     torque = np.empty(3)
     total = 0.0
     about = np.zeros(3)
     for d in range(flows.shape[0]):
-        mesh_shadow.shadowed_force_torque(flows[d], v, f, n, a, c, groups, centre, radius, resolution, True,
+        mesh_shadow.shadowed_force_torque(flows[d], v, f, bodies, n, a, c, groups, centre, radius, resolution, True,
                                           not closed, tolerance, about, 1.0, s, vr, w, force, torque)
         total += force[0] + torque[2]
     return total
@@ -40,7 +40,7 @@ def mesh_direct():
     flows /= np.linalg.norm(flows, axis=1)[:, None]
     s = np.array([7.9])
     vr = np.full((len(mesh.materials), 1), 0.234)
-    args = (flows, mesh.vertices, mesh.faces, mesh.normals, mesh.areas, mesh.centroids, mesh.group_start,
+    args = (flows, mesh.vertices, mesh.faces, mesh.bodies, mesh.normals, mesh.areas, mesh.centroids, mesh.group_start,
             mesh.centre, mesh.radius, mesh.resolution, mesh.closed, mesh.depth_tolerance, s, vr, np.ones(1))
     _direct_sweep(*args)
     best = min(_timed(lambda: _direct_sweep(*args)) for _ in range(3))
@@ -54,3 +54,33 @@ def _timed(function) -> float:
 
 
 BENCHMARKS = {"aero.mesh_direct": mesh_direct}
+
+
+def db_build():
+    """``mesh_database.build`` of the 6,080-facet mesh on a 5 deg grid (72 x 37 directions, 10 speed
+    ratios, shadowing on), numba threads = all cores: wall-clock seconds (compilation excluded)."""
+    from shiftmass.models.aero import mesh_database
+
+    mesh = six_u_with_panels(cells_per_metre=CELLS_PER_METRE)
+    mesh_database.build(six_u_with_panels(cells_per_metre=5.0), step_deg=30.0)  # compile / load the cache
+    return _timed(lambda: mesh_database.build(mesh, step_deg=5.0)), "s"
+
+
+BENCHMARKS["aero.db_build"] = db_build
+
+
+def mesh_4orbit():
+    """4-orbit closed loop of examples/mesh_6u.toml (sample 0: LQR, magnetorquers, database in the loop),
+    best of 3 after a warm-up run: seconds of the compiled loop."""
+    from pathlib import Path
+
+    from shiftmass.simulation import engine
+    from shiftmass.simulation.scenario import load_scenario
+
+    scenario = load_scenario(Path(__file__).resolve().parents[1] / "examples" / "mesh_6u.toml")
+    run = engine.build_sample(scenario, 0)
+    run.simulate()
+    return min(_timed(run.simulate) for _ in range(3)), "s"
+
+
+BENCHMARKS["engine.mesh_4orbit"] = mesh_4orbit

@@ -23,6 +23,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "shiftmass.cli.summary",
     "shiftmass.cli.reproduce",
     "shiftmass.cli.size",
+    "shiftmass.cli.aero",
 )
 
 EXIT_USAGE = 2
