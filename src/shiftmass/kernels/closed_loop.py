@@ -12,10 +12,14 @@ engine never looks into:
     has left the plant's valid envelope.
 ``plant_record(t, y, u, env, nav, p, row)``
     write one output row.
-``controller_step(t, y, nav, p, state, command)``
-    the flight-software controller: sees the plant state (attitude determination is taken as perfect) and
-    the *navigation* channels ``nav`` (on-board orbit knowledge), never the truth environment; writes
-    ``command`` (mass position references and other actuator commands).
+``sensor_step(t, y, nav, p, state, measured)``
+    the sensors, run just before each controller update: write the measured state (same layout as ``y``:
+    attitude determination, gyro, mass encoders) into ``measured``; may replace the measured channels of
+    ``nav`` (the magnetometer reading), which the loop evaluates afresh before every later use.
+``controller_step(t, measured, nav, p, state, command)``
+    the flight-software controller: sees the measured state and the *navigation* channels ``nav``
+    (on-board orbit knowledge), never the truth; writes ``command`` (mass position references and other
+    actuator commands).
 ``driver_step(h, y, command, p, state, u)``
     the mass driver, run every ``h`` seconds: turns the command into the held plant input ``u``.
 
@@ -54,7 +58,7 @@ STATUS_OK = 0
 STATUS_NON_FINITE = 1
 STATUS_ENVELOPE = 2
 
-SLOTS = ("plant_derivative", "plant_post_step", "plant_record", "controller_step", "driver_step")
+SLOTS = ("plant_derivative", "plant_post_step", "plant_record", "controller_step", "driver_step", "sensor_step")
 """Plugin slots of the loop, in the order :func:`compiled_loop` takes them."""
 
 GENERATED_PACKAGE = "shiftmass_loops"
@@ -71,7 +75,8 @@ def work_buffers(state_size: int, truth_channels: int, nav_channels: int) -> tup
 
 
 def loop_chunk(y, t_start, dt, first, last, n_steps, control_every, drive_every, output_every,
-               truth, nav_track, plant_p, control_p, control_state, drive_p, drive_state, command, u, out, work):
+               truth, nav_track, plant_p, control_p, control_state, drive_p, drive_state, command, u, out, work,
+               sensor_p, sensor_state, measured):
     """Integrate RK4 steps ``first … last − 1`` (of ``n_steps``) of ``dt`` seconds; ``y`` advanced in place.
 
     Source template of the generated loops (the plugin slots are globals of the generated module; see the
@@ -95,7 +100,8 @@ def loop_chunk(y, t_start, dt, first, last, n_steps, control_every, drive_every,
         if record:
             plant_record(t, y, u, env0, nav, plant_p, out[step // output_every])  # noqa: F821 (slot)
         if control:
-            controller_step(t, y, nav, control_p, control_state, command)  # noqa: F821 (slot)
+            sensor_step(t, y, nav, sensor_p, sensor_state, measured)  # noqa: F821 (slot)
+            controller_step(t, measured, nav, control_p, control_state, command)  # noqa: F821 (slot)
         if step % drive_every == 0:
             driver_step(drive_every * dt, y, command, drive_p, drive_state, u)  # noqa: F821 (slot)
         cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t + 0.5 * dt, env_mid)

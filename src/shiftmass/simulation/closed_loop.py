@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shiftmass.kernels.closed_loop import compiled_loop, work_buffers
+from shiftmass.models.control.sensors import PerfectSensors
 from shiftmass.simulation.tracks import SplineTrack
 
 CHUNK_SECONDS = 0.05
@@ -91,8 +92,11 @@ class RunResult:
 
 
 def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTrack, y0: np.ndarray,
-             schedule: Schedule, t_start: float = 0.0, chunk_steps: int | None = None) -> RunResult:
+             schedule: Schedule, t_start: float = 0.0, chunk_steps: int | None = None, sensors=None) -> RunResult:
     """Integrate the closed loop from ``y0`` at ``t_start`` (s after the tracks' epoch) for the schedule.
+
+    ``sensors`` (``models/control/sensors.py``) produce what the controller sees; None: perfect sensors (the
+    controller sees the truth state).
 
     The compiled loop runs in chunks of ``chunk_steps`` steps, or (default) of about
     :data:`CHUNK_SECONDS` each; the chunk hook (:func:`set_chunk_hook`) and Python's signal handlers run
@@ -110,7 +114,11 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
     y = np.array(y0, dtype=float)
     command = np.zeros(plant.input_size())
     u = np.zeros(plant.input_size())
-    loop = compiled_loop(plant.derivative, plant.post_step, plant.record, controller.kernel, driver.kernel)
+    if sensors is None:
+        sensors = PerfectSensors()
+    loop = compiled_loop(plant.derivative, plant.post_step, plant.record, controller.kernel, driver.kernel,
+                         sensors.kernel)
+    sensor_p, sensor_state, measured = sensors.parameters(plant.first_travel_index), sensors.state(), y.copy()
     truth_tuple, nav_tuple = truth.as_kernel_tuple(), navigation.as_kernel_tuple()
     plant_p, control_p, control_state = plant.parameters(), controller.parameters(), controller.state()
     drive_p, drive_state = driver.parameters(plant.first_travel_index), driver.state()
@@ -126,7 +134,7 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
         started = time.perf_counter()
         status, step = loop(y, t0, dt, step, last, n_steps, control_every, drive_every, output_every, truth_tuple,
                             nav_tuple, plant_p, control_p, control_state, drive_p, drive_state, command, u, rows,
-                            work)
+                            work, sensor_p, sensor_state, measured)
         if status != 0 or step >= n_steps:
             break
         if not fixed:

@@ -29,7 +29,8 @@ from shiftmass.models.environment.flow import flow_angles, relative_velocity_orb
 from shiftmass.models.environment.track import EnvironmentSamples, EnvironmentTrack, environment_track
 from shiftmass.models.mass import MassSystem, RigidHost
 from shiftmass.simulation.closed_loop import Schedule, result_dataset, simulate
-from shiftmass.simulation.dispersions import SampleDraw, draw_sample
+from shiftmass.models.control.sensors import PerfectSensors, Sensors
+from shiftmass.simulation.dispersions import NOISE_STREAM, SampleDraw, draw_sample
 from shiftmass.simulation.cubesat import BoxPlant
 from shiftmass.simulation.plants import Disturbances, SpherePlant, YawPlant
 from shiftmass.simulation.scenario import (
@@ -238,10 +239,11 @@ class SampleRun:
     initial_state: np.ndarray
     schedule: Schedule
     draw: SampleDraw
+    sensors: object = None
 
     def simulate(self):
         return simulate(self.plant, self.controller, self.driver, self.truth, self.navigation, self.initial_state,
-                        self.schedule)
+                        self.schedule, sensors=self.sensors)
 
 
 def build_sample(scenario: Scenario, index: int, context: EngineContext | None = None,
@@ -256,17 +258,38 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
     samples = track.samples
     r0, v0 = samples.r_eci[0], samples.v_eci[0]
     spec = scenario.driver
+    schedule = Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
+                        scenario.outputs.interval)
     return SampleRun(
         plant=plant,
         controller=_controller(scenario, _plant(scenario), context.density_estimate, r0, v0),
-        driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed),
+        driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed,
+                          lag=scenario.sensors.driver_lag),
         truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=_scaled(samples, draw))),
         navigation=navigation_track(samples),
         initial_state=_initial_state(plant, draw, r0, v0),
-        schedule=Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
-                          scenario.outputs.interval),
+        schedule=schedule,
         draw=draw,
+        sensors=sensors_for(scenario, draw, plant, schedule),
     )
+
+
+def sensors_for(scenario: Scenario, draw: SampleDraw, plant, schedule: Schedule):
+    """The sample's sensors: per-sample biases (σ × the draw's standard normals, fixed slots) and white noise
+    per controller update from the noise stream ``SeedSequence(seed, spawn_key=(index, NOISE_STREAM))``
+    (columns ``sensors.ERROR_COLUMNS``); :class:`PerfectSensors` when every error is zero."""
+    spec = scenario.sensors
+    if spec.perfect:
+        return PerfectSensors()
+    bias_std = np.repeat([spec.attitude_bias, spec.rate_bias, spec.magnetometer_bias], 3)
+    noise_std = np.repeat([spec.attitude_noise, spec.rate_noise, spec.magnetometer_noise], 3)
+    noise = np.zeros((1, 9))
+    if np.any(noise_std > 0.0):
+        updates = schedule.n_steps // schedule.steps("control_period", schedule.control_period) + 1
+        stream = np.random.SeedSequence(scenario.campaign.seed, spawn_key=(int(draw.index), NOISE_STREAM))
+        noise = np.random.default_rng(stream).standard_normal((updates, 9)) * noise_std
+    return Sensors(bias_std * np.asarray(draw.sensor_normals), noise, spec.travel_resolution,
+                   yaw=isinstance(plant, YawPlant))
 
 
 def simulate_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> xr.Dataset:

@@ -40,6 +40,7 @@ from shiftmass.models.environment.orbit import (
 )
 from shiftmass.models.environment.time import after
 from shiftmass.models.mass import MassSystem
+from shiftmass.simulation.profiles import apply_profile, profile_keys
 from shiftmass.simulation.scenario_schema import SECTIONS, read_document
 from shiftmass.simulation.scenario_sections import (
     AerodynamicsSpec,
@@ -49,11 +50,13 @@ from shiftmass.simulation.scenario_sections import (
     DispersionsSpec,
     DisturbancesSpec,
     DriverSpec,
+    SensorsSpec,
     EnvironmentSpec,
     EstimateSpec,
     Fixed,
     HostSpec,
     IntegratorSpec,
+    LogNormal,
     MassSpec,
     Normal,
     OrbitSpec,
@@ -82,7 +85,7 @@ __all__ = [
     "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
     "SphereHostSpec", "BoxHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
     "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "LqrSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
-    "CampaignSpec", "DispersionsSpec", "DisturbancesSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
+    "CampaignSpec", "DispersionsSpec", "DisturbancesSpec", "SensorsSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
 ]
 
 PERIOD_TOLERANCE = 1e-9
@@ -149,7 +152,12 @@ def read_scenario_text(path: Path) -> str:
 
 def parse_scenario(mapping: Mapping, source: str = "<string>") -> Scenario:
     """Validate a parsed TOML document (nested dicts/lists) and build the typed :class:`Scenario`."""
-    document, issues = read_document(mapping)
+    merged = apply_profile(mapping)
+    document, issues = read_document(merged)
+    from_profile = profile_keys(mapping)
+    skipped = {issue.path for issue in issues if issue.path in from_profile and issue.reason.startswith("only allowed")}
+    if skipped:  # profile keys that do not apply to this scenario (e.g. dispersions.cd with Sentman truth)
+        document, issues = read_document(apply_profile(mapping, skipped))
     if issues:
         raise ScenarioError(issues, source)
     checks = _Checks()
@@ -210,7 +218,7 @@ class _Checks:
             estimate=self.estimate(doc["estimate"]), controller=controller, driver=driver, integrator=integrator,
             outputs=outputs, campaign=CampaignSpec(**doc["campaign"]),
             dispersions=self.dispersions(doc["dispersions"]), disturbances=self.disturbances(doc["disturbances"]),
-            source=source, resolved_json=_compact_json(doc),
+            sensors=self.sensors(doc["sensors"]), source=source, resolved_json=_compact_json(doc),
             given=_plain(given))
 
     def host(self, table: dict) -> HostSpec:
@@ -326,6 +334,14 @@ class _Checks:
                 self.add("integrator.dt_s", f"must divide the {task} period 1/{task}.rate_hz = {spec.period:g} s "
                          f"(relative tolerance {PERIOD_TOLERANCE:g})", dt)
         return IntegratorSpec(dt)
+
+    @staticmethod
+    def sensors(table: dict) -> SensorsSpec:
+        arcsec = math.radians(1.0 / 3600.0)
+        return SensorsSpec(table["attitude_noise_arcsec"] * arcsec, table["attitude_bias_arcsec"] * arcsec,
+                           math.radians(table["rate_noise_deg_s"]), math.radians(table["rate_bias_deg_h"]) / 3600.0,
+                           table["magnetometer_noise_nt"] * 1e-9, table["magnetometer_bias_nt"] * 1e-9,
+                           table["travel_resolution_m"], table["driver_lag_s"])
 
     @staticmethod
     def disturbances(table: dict) -> DisturbancesSpec:
@@ -545,7 +561,9 @@ def describe(scenario: Scenario) -> str:
     else:
         host_text = f"box {' × '.join(f'{s:g}' for s in host.size)} m, M = {host.mass:g} kg"
     orbit, d = scenario.orbit, scenario.dispersions
-    dispersed = [item.name for item in fields(d) if isinstance(getattr(d, item.name), (Normal, Uniform))]
+    dispersed = [item.name for item in fields(d) if isinstance(getattr(d, item.name), (Normal, Uniform, LogNormal))]
+    if d.alternative_atmosphere_fraction > 0.0:
+        dispersed.append("atmosphere model")
     if d.initial_attitude == "uniform_so3":
         dispersed.append("initial_attitude")
     lines = [
@@ -560,6 +578,9 @@ def describe(scenario: Scenario) -> str:
         f"control    {scenario.controller.kind} at {scenario.controller.rate:g} Hz, driver {scenario.driver.kind} "
         f"at {scenario.driver.rate:g} Hz, dt = {scenario.integrator.dt:g} s, outputs every "
         f"{scenario.outputs.interval:g} s",
+        f"profile    {scenario.to_dict()['scenario'].get('profile', 'none')}; disturbances: "
+        f"{', '.join(n for n, on in (('gravity gradient', scenario.disturbances.gravity_gradient), ('solar pressure', scenario.disturbances.solar_pressure), ('residual dipole', any(scenario.disturbances.residual_dipole) or d.residual_dipole is not None)) if on) or 'aerodynamics only'}; "
+        f"sensors: {'perfect' if scenario.sensors.perfect else 'measured'}",
         f"campaign   {scenario.campaign.samples} samples, seed {scenario.campaign.seed}, "
         f"dispersed: {', '.join(dispersed) or 'nothing'}",
     ]

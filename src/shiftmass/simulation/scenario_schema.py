@@ -16,6 +16,7 @@ from shiftmass.models.aero.gas import MixtureRule, ReemissionLaw
 from shiftmass.models.environment.atmosphere import MODELS as ATMOSPHERE_MODELS
 from shiftmass.models.environment.track import MAX_STEP_S
 from shiftmass.models.environment.winds import WIND_MODELS
+from shiftmass.simulation.profiles import PROFILES
 from shiftmass.simulation.scenario_values import (
     ACTIVITY_RANGES,
     FRACTION,
@@ -141,6 +142,10 @@ SCHEMA: tuple[Section, ...] = (
     Section("scenario", "Identification of the scenario.", (
         Key("name", Name(), "Short name, used in campaign directories and reports (a safe file name)."),
         Key("description", Text(empty=True), "Free text.", default=""),
+        Key("profile", Choice(("none", *PROFILES)), "Uncertainty profile the scenario starts from "
+            "(simulation/profiles.py, docs/uncertainty.md): its keys fill in what this file does not give; "
+            "\"paper\" is Table 1 in the paper's environment, \"realistic\" adds the environment, mass-property, "
+            "disturbance and sensor uncertainty of the literature.", "", "none"),
     ), required=True),
     Section("host", "The host body (everything but the shifting masses). B0 has its origin at the host CoM.", (
         Key("kind", Choice(("sphere", "box")), "Host geometry: the paper's sphere with an internal point "
@@ -330,6 +335,29 @@ SCHEMA = SCHEMA + (
             "lit projected area for a box) through the body centre, off inside the cylindrical shadow.", "", False),
         Key("reflectivity", Number(1.0, 2.0), "Radiation-pressure coefficient C_R (1 absorbing, 2 mirror); "
             "used when solar_pressure = true.", "", 1.3),
+    )),
+)
+
+_NON_NEGATIVE = Number(0.0)
+
+SCHEMA = SCHEMA + (
+    Section("sensors", "What the controller measures (kernels/plugins/sensors.py): each error is a per-sample "
+            "bias (normal, zero mean, this std per axis, drawn in fixed variate slots) and/or white noise (this "
+            "std per axis at every controller update, from the sample's noise stream). All zero: the controller "
+            "sees the truth.", (
+        Key("attitude_noise_arcsec", _NON_NEGATIVE, "Star-tracker attitude noise (rotation about each body "
+            "axis).", "arcsec", 0.0),
+        Key("attitude_bias_arcsec", _NON_NEGATIVE, "Star-tracker attitude bias (alignment), per axis.", "arcsec",
+            0.0),
+        Key("rate_noise_deg_s", _NON_NEGATIVE, "Gyro rate noise per controller sample (angle random walk / "
+            "√period).", "deg/s", 0.0),
+        Key("rate_bias_deg_h", _NON_NEGATIVE, "Gyro rate bias per axis.", "deg/h", 0.0),
+        Key("magnetometer_noise_nt", _NON_NEGATIVE, "Magnetometer noise per axis.", "nT", 0.0),
+        Key("magnetometer_bias_nt", _NON_NEGATIVE, "Magnetometer bias per axis.", "nT", 0.0),
+        Key("travel_resolution_m", _NON_NEGATIVE, "Mass-position measurement step (stepper resolution); the "
+            "controller sees the travel rounded to it.", "m", 0.0),
+        Key("driver_lag_s", _NON_NEGATIVE, "Time constant of a first-order lag between the commanded and the "
+            "followed mass reference (driver electronics).", "s", 0.0),
     )),
 )
 

@@ -348,6 +348,29 @@ class DisturbancesSpec:
 
 
 @dataclass(frozen=True)
+class SensorsSpec:
+    """Sensor errors in SI (standard deviations per axis): attitude noise and bias (rad), rate noise (rad/s
+    per controller update) and bias (rad/s), magnetometer noise and bias (T); mass-encoder
+    ``travel_resolution`` (m) and the driver's reference ``driver_lag`` (s)."""
+
+    attitude_noise: float = 0.0
+    attitude_bias: float = 0.0
+    rate_noise: float = 0.0
+    rate_bias: float = 0.0
+    magnetometer_noise: float = 0.0
+    magnetometer_bias: float = 0.0
+    travel_resolution: float = 0.0
+    driver_lag: float = 0.0
+
+    @property
+    def perfect(self) -> bool:
+        """True when the controller sees the truth (every error zero; the driver lag is not a sensor)."""
+        return all(getattr(self, name) == 0.0 for name in ("attitude_noise", "attitude_bias", "rate_noise",
+                                                            "rate_bias", "magnetometer_noise",
+                                                            "magnetometer_bias", "travel_resolution"))
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario; all fields SI. ``source`` names where it came from (file or "<string>"),
     ``resolved_json`` holds the resolved document (see ``to_dict``) and ``given`` the keys as written, to
@@ -368,6 +391,7 @@ class Scenario:
     campaign: CampaignSpec
     dispersions: DispersionsSpec
     disturbances: DisturbancesSpec = DisturbancesSpec()
+    sensors: SensorsSpec = SensorsSpec()
     source: str = field(default="<string>", compare=False)
     resolved_json: str = field(default="{}", repr=False, compare=False)
     given: Mapping = field(default_factory=dict, repr=False, compare=False)

@@ -7,11 +7,15 @@ Each update sets the acceleration held until the next one:
 interval h, the stopping distance ṡ²/(2 a_max) would exceed the remaining travel. The driver period must
 stay well below the travel time √(range / a_max), or the mass can still overrun its stops between updates
 (the plant then flags the sample). Parameters ``p = (omega, damping, integral_gain, a_max, v_max, s_min,
-s_max, first)`` with ``first`` the index of s_1 in the plant state (travels then rates follow);
-``state`` (N,) holds the error integrals. The other actuator commands are passed through.
+s_max, first, lag)`` with ``first`` the index of s_1 in the plant state (travels then rates follow) and
+``lag`` the time constant (s, 0 = none) of a first-order lag between the commanded and the followed
+reference, s_f ← s_f + (1 − e^(−h/lag)) (s_ref − s_f); ``state`` (2N,) holds the error integrals then the
+lagged references. The other actuator commands are passed through.
 """
 
 from __future__ import annotations
+
+import math
 
 from numba import njit
 
@@ -19,12 +23,17 @@ from numba import njit
 @njit(cache=True, error_model="numpy")
 def step(h, y, command, p, state, u):
     """Update the held input ``u = [s̈ (N), τ_act (3)]`` from the command ``[s_ref (N), τ_act (3)]``."""
-    omega, damping, integral_gain, a_max, v_max, s_min, s_max, first = p
+    omega, damping, integral_gain, a_max, v_max, s_min, s_max, first, lag = p
     n_masses = s_min.shape[0]
+    follow = 1.0 if lag == 0.0 else 1.0 - math.exp(-h / lag)
     for n in range(n_masses):
         s = y[first + n]
         v = y[first + n_masses + n]
-        error = command[n] - s
+        reference = command[n]
+        if lag > 0.0:  # first-order lag of the reference: the driver electronics' response
+            state[n_masses + n] += follow * (command[n] - state[n_masses + n])
+            reference = state[n_masses + n]
+        error = reference - s
         state[n] += error * h
         a = omega * omega * error + integral_gain * state[n] - 2.0 * damping * omega * v
         a = min(max(a, -a_max), a_max)
