@@ -63,7 +63,7 @@ def test_fig7_censors_the_runs_that_do_not_settle(tmp_path):
 def test_fig5_more_mass_needs_less_travel(tmp_path):
     """Quick Fig. 5: the required range scales like M/m (Eq. 37: the mass's torque authority is D μ/M · y),
     and the PID keeps the yaw error below a degree."""
-    png, netcdf = run_figure("fig5", tmp_path, quick=True)
+    png, netcdf = run_figure("fig5", tmp_path, quick=True, profile="paper")
     assert png.stat().st_size > 10_000
     with xr.open_dataset(netcdf, engine="h5netcdf") as data:
         assert list(data.mass_fraction.values) == [0.02, 0.05] and data.failed.values.sum() == 0
@@ -85,7 +85,7 @@ def test_fig5_more_mass_needs_less_travel(tmp_path):
 def test_fig6_unstable_configuration_needs_more_travel(tmp_path):
     """Quick Fig. 6 (d_p = −3 % and +3 % of R): the CoM trailing the CoP needs more shifting range than
     leading it, and the relative range grows with altitude (paper's findings)."""
-    _, netcdf = run_figure("fig6", tmp_path, quick=True)
+    _, netcdf = run_figure("fig6", tmp_path, quick=True, profile="paper")
     with xr.open_dataset(netcdf, engine="h5netcdf") as data:
         travel = data.shifting_range_3sigma
         assert np.all(travel.sel(d_p_over_radius=-0.03).values > travel.sel(d_p_over_radius=0.03).values)

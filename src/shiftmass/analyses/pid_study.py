@@ -31,10 +31,12 @@ TRAVEL_OVER_RADIUS = 0.9  # travel limits ±0.9 R
 
 
 def scenario_document(altitude_km: float, mass_fraction: float, d_p_over_radius: float, samples: int,
-                      orbits: float, radius: float = RADIUS) -> dict:
-    """One design point of the 1-DOF study (sphere of ``radius`` m)."""
+                      orbits: float, radius: float = RADIUS, profile: str = "paper") -> dict:
+    """One design point of the 1-DOF study (sphere of ``radius`` m) starting from the uncertainty ``profile``
+    (docs/uncertainty.md): "paper" is Table 1 as written; "realistic" adds the environment, mass-property,
+    disturbance-torque and sensor uncertainty of the literature to the same keys."""
     return {
-        "scenario": {"name": "pid_study", "description": "paper Figs. 5-6 design point"},
+        "scenario": {"name": "pid_study", "description": "paper Figs. 5-6 design point", "profile": profile},
         "host": {"kind": "sphere", "radius_m": radius, "density_kg_m3": 500.0, "kappa": 0.1,
                  "d_p_over_radius": d_p_over_radius},
         "masses": [{"name": "y", "mass_fraction": mass_fraction, "axis": [0.0, 1.0, 0.0],
@@ -51,7 +53,8 @@ def scenario_document(altitude_km: float, mass_fraction: float, d_p_over_radius:
     }
 
 
-def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samples: int | None = None) -> xr.Dataset:
+def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samples: int | None = None,
+          profile: str = "paper") -> xr.Dataset:
     """Run the design points ``parameter`` ∈ ``values`` (mass_fraction, d_p_over_radius or radius (m); the others
     taken from ``fixed``, the radius defaulting to 10 cm) at every altitude; per-sample maxima and their 3σ
     statistics. The shifting range is in % of each point's own radius."""
@@ -66,7 +69,8 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
             settings = {**fixed, parameter: value}
             radius = settings.get("radius", RADIUS)
             scenario = parse_scenario(scenario_document(altitude, settings["mass_fraction"],
-                                                        settings["d_p_over_radius"], samples, orbits, radius),
+                                                        settings["d_p_over_radius"], samples, orbits, radius,
+                                                        profile),
                                       source="pid_study")
             context = prepare(scenario)
             for k in range(samples):
@@ -111,7 +115,23 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
     return xr.Dataset(data, coords={parameter: np.asarray(values, dtype=float),
                                     "altitude": ("altitude", np.array(altitudes), {"units": "km"}),
                                     "sample": np.arange(samples), "bound": ["low", "high"]},
-                      attrs={"samples": samples, "orbits_per_run": orbits, **{f"fixed_{k}": v for k, v in fixed.items()}})
+                      attrs={"samples": samples, "orbits_per_run": orbits, "profile": profile,
+                             **{f"fixed_{k}": v for k, v in fixed.items()}})
+
+
+def profile_caption(data: xr.Dataset) -> str:
+    """What was run: the profile and what it disperses (docs/uncertainty.md)."""
+    runs = f"{int(data.attrs['samples'])} samples × {data.attrs['orbits_per_run']:g} orbits per point"
+    if data.attrs["profile"] == "paper":
+        return (f"Profile \"paper\" (Table 1 as written): truth C_D normal 2.2 ± 0.22, controller Ĉ_D = 2.2; one epoch "
+                f"(June solstice 2024), moderate activity, NRLMSISE-00 + HWM14, aerodynamic torque only, perfect "
+                f"sensors and mass properties; {runs}.")
+    return (f"Profile \"realistic\" (docs/uncertainty.md): truth C_D 2.2 ± 0.22; epoch over a year, orbit phase, F10.7a "
+            f"70–220 with daily ratio 1 ± 0.1, log-normal Ap; truth density ×log-normal(1, 0.15), NRLMSIS 2.1 for half "
+            f"the samples, HWM14 wind × (1 ± 0.5); host CoM offset 0.5 mm, inertia 5 %, rail tilt ≤ 0.5°; gravity "
+            f"gradient, residual dipole 5e-4 A·m² per axis, solar pressure with eclipse (the travel includes their "
+            f"compensation); star tracker, gyro, magnetometer, 10 µm encoder, 0.5 s driver lag; the controller keeps "
+            f"its nominal estimate; {runs}.")
 
 
 def plot(data: xr.Dataset, parameter: str, label, title: str, path: Path) -> None:

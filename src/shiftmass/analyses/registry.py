@@ -8,6 +8,7 @@ which writes its PNG figure(s) next to the netCDF data they plot and returns the
 from __future__ import annotations
 
 import importlib
+import inspect
 
 FIGURES: dict[str, str] = {
     "fig2": "shiftmass.analyses.fig2_density",
@@ -22,8 +23,19 @@ FIGURES: dict[str, str] = {
 }
 
 
-def run_figure(name: str, out_dir, quick: bool = False):
-    """Run one registered figure analysis; unknown names raise ValueError listing the choices."""
+def run_figure(name: str, out_dir, quick: bool = False, profile: str | None = None):
+    """Run one registered figure analysis; unknown names raise ValueError listing the choices. ``profile``
+    ("paper" | "realistic") goes to the analyses that take one (Figs. 5–6); None keeps their default."""
     if name not in FIGURES:
         raise ValueError(f"figure {name!r} unknown; choose one of {sorted(FIGURES)}")
-    return importlib.import_module(FIGURES[name]).run(out_dir, quick=quick)
+    module = importlib.import_module(FIGURES[name])
+    if profile is None:
+        return module.run(out_dir, quick=quick)
+    if "profile" not in inspect.signature(module.run).parameters:
+        raise ValueError(f"figure {name!r} has no uncertainty profile; --profile applies to "
+                         f"{sorted(n for n, m in FIGURES.items() if 'profile' in _parameters(m))}")
+    return module.run(out_dir, quick=quick, profile=profile)
+
+
+def _parameters(module_name: str):
+    return inspect.signature(importlib.import_module(module_name).run).parameters

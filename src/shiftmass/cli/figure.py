@@ -1,4 +1,4 @@
-"""``shiftmass figure NAME [--out DIR] [--quick] [--overwrite]``: run one of the paper's figure analyses.
+"""``shiftmass figure NAME [--out DIR] [--quick] [--overwrite] [--profile paper|realistic]``: run one of the paper's figure analyses.
 
 Existing PNG/netCDF files of the figure in ``--out`` are not replaced unless ``--overwrite``; both checks
 (the folder is writable, nothing would be replaced) happen before the analysis starts.
@@ -18,6 +18,8 @@ def register(subparsers) -> None:
     parser.add_argument("--out", type=Path, default=Path("results"), help="output folder (default: results)")
     parser.add_argument("--quick", action="store_true", help="coarse grid, for smoke tests")
     parser.add_argument("--overwrite", action="store_true", help="replace the figure's files already in --out")
+    parser.add_argument("--profile", choices=("paper", "realistic"), default=None,
+                        help="uncertainty profile of the Monte Carlo studies fig5/fig6 (default: realistic)")
     parser.set_defaults(handler=_handle)
 
 
@@ -40,6 +42,12 @@ def _handle(args: argparse.Namespace) -> int:
         names = ", ".join(path.name for path in existing)
         raise UserError(f"--out {args.out} already holds {names}; add --overwrite to replace them, or choose "
                         "another --out")
-    for path in run_figure(args.name, args.out, quick=args.quick):
+    try:
+        paths = run_figure(args.name, args.out, quick=args.quick, profile=args.profile)
+    except ValueError as exc:
+        if args.profile is not None and "no uncertainty profile" in str(exc):
+            raise UserError(str(exc)) from None
+        raise
+    for path in paths:
         print(path)
     return 0
