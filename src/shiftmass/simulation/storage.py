@@ -111,6 +111,20 @@ class CampaignPlan:
         return start, min(start + self.batch_size, self.samples)
 
 
+def _local_write_lock():
+    """Inside a Dask worker xarray guards netCDF writes with a cluster-wide lock named after the target, which
+    an in-memory image cannot have; the batch is one process's own file, so the local (threaded) lock is the
+    right one. Outside Dask this changes nothing."""
+    import contextlib
+    import sys
+
+    if "distributed" not in sys.modules:
+        return contextlib.nullcontext()
+    import dask
+
+    return dask.config.set(scheduler="synchronous")
+
+
 class CampaignStore:
     """Reads and writes the files of one campaign directory (see the module docstring)."""
 
@@ -288,7 +302,8 @@ class CampaignStore:
         else:
             # The netCDF image is made in memory and written with plain file I/O: a full disk or a file-size limit
             # is then an ordinary OSError, never a failure inside HDF5 (which can leave the library unusable).
-            image = batch.to_netcdf(engine="h5netcdf", encoding=encoding)
+            with _local_write_lock():
+                image = batch.to_netcdf(engine="h5netcdf", encoding=encoding)
             _atomic_write(path, lambda temporary: Path(temporary).write_bytes(image))
         return path
 
