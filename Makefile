@@ -28,8 +28,11 @@ $(STAMP): pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	touch $(STAMP) $(RUN_STAMP)
 
+# The main job: the tour, then a quick reproduction of the whole paper with its claim-by-claim report.
 run: $(RUN_STAMP)
 	$(BIN)/shiftmass tour
+	$(BIN)/shiftmass reproduce --quick --out reproduction --overwrite
+	@echo "The paper, reproduced quickly: open reproduction/report.html (full counts: .venv/bin/shiftmass reproduce)"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q
