@@ -49,7 +49,9 @@ def running_sample(process, out: Path, executor: str, timeout: float = 240.0) ->
     ("serial", "SIGINT", 130), ("serial", "SIGTERM", 143),
 ])
 def test_signal_inside_one_long_sample_ends_cleanly_within_a_second(tmp_path, executor, name, code):
-    process, out, errors = start(tmp_path, executor, **LONG_SAMPLE)
+    # a single task runs in the campaign process itself; two make the process executor start its worker
+    samples = 2 if executor == "processes" else 1
+    process, out, errors = start(tmp_path, executor, samples=samples, **LONG_SAMPLE)
     tree = running_sample(process, out, executor)
     assert process.poll() is None, errors.read_text()
     sent = time.monotonic()
@@ -60,7 +62,7 @@ def test_signal_inside_one_long_sample_ends_cleanly_within_a_second(tmp_path, ex
     assert process.returncode == code, stderr
     assert latency < 5.0, latency  # ≤ 1 s on an idle machine (BENCH cli.interrupt_latency); slack for load
     assert "Traceback" not in stderr and f"interrupted ({name})" in stderr and "run the same command" in stderr
-    assert "0 of 1 samples are kept" in stderr
+    assert f"0 of {samples} samples are kept" in stderr
     assert wait_until(lambda: not any(alive(pid) for pid in tree), timeout=10), "processes left behind"
     assert CampaignStore(out).completed_batches() == []
 
@@ -87,7 +89,7 @@ def test_committed_batches_survive_sigterm_and_ctrl_c_twice_does_not_hang(tmp_pa
 
 
 def test_no_worker_survives_sigkill_of_its_parent(tmp_path):
-    process, out, errors = start(tmp_path, "processes", **LONG_SAMPLE)
+    process, out, errors = start(tmp_path, "processes", samples=2, **LONG_SAMPLE)  # two: a pool starts
     tree = running_sample(process, out, "processes")
     assert len(tree) >= 2, tree  # forkserver and worker (+ resource tracker)
     process.kill()

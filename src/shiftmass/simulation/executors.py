@@ -126,9 +126,32 @@ _LIVE_POOLS: set = set()
 
 
 def terminate_all() -> None:
-    """Stop the worker processes of every open process executor at once (an interrupted campaign)."""
+    """Stop the worker processes of every open process executor at once (an interrupted campaign), and the
+    forkserver they fork from."""
     for executor in list(_LIVE_POOLS):
         executor.terminate()
+
+
+def _stop_forkserver() -> None:
+    """Kill the forkserver this process started. It leaves by itself once this process is gone, but only when
+    it is waiting for requests: one still importing and warming the package (:data:`FORKSERVER_PRELOAD`, a
+    few seconds) would outlive an interrupted campaign by that long. multiprocessing has no public way to
+    stop it, so its recorded pid is used."""
+    from multiprocessing import forkserver
+
+    server = forkserver._forkserver
+    pid = getattr(server, "_forkserver_pid", None)
+    if not pid:
+        return
+    try:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+    except (ProcessLookupError, ChildProcessError):
+        pass
+    # forget it as ensure_running() does for a dead server, so a later pool starts a new one
+    if server._forkserver_alive_fd is not None:
+        os.close(server._forkserver_alive_fd)
+    server._forkserver_alive_fd = server._forkserver_address = server._forkserver_pid = None
 
 
 def _die_with_parent() -> None:
@@ -222,9 +245,9 @@ class ProcessExecutor(SerialExecutor):
                 pending[pool.submit(function, *args)] = position
                 return
 
-        for _ in range(IN_FLIGHT_PER_WORKER * self.workers):
-            submit_next()
-        try:
+        try:  # submitting starts the workers, which waits for the forkserver: a signal may arrive there too
+            for _ in range(IN_FLIGHT_PER_WORKER * self.workers):
+                submit_next()
             while pending:
                 done, _ = wait(pending, return_when=FIRST_COMPLETED)
                 for future in sorted(done, key=pending.__getitem__):
@@ -236,7 +259,8 @@ class ProcessExecutor(SerialExecutor):
             raise
 
     def terminate(self) -> None:
-        """Stop the worker processes now (SIGTERM, then SIGKILL after 2 s); the running tasks are lost."""
+        """Stop the worker processes now (SIGTERM, then SIGKILL after 2 s) and the forkserver; the running tasks
+        are lost."""
         self._terminated = True
         processes = list((getattr(self._pool, "_processes", None) or {}).values())
         for process in processes:
@@ -251,6 +275,8 @@ class ProcessExecutor(SerialExecutor):
         manager = getattr(self._pool, "_executor_manager_thread", None)
         if manager is not None and manager.is_alive():  # let it fail the lost tasks before anything cancels them
             manager.join(timeout=2.0)
+        if self._pool is not None:
+            _stop_forkserver()
 
     def close(self) -> None:
         _LIVE_POOLS.discard(self)

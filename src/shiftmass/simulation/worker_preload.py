@@ -5,11 +5,15 @@ machine). Nothing here computes results: workers stay pure functions of their ta
 
 from __future__ import annotations
 
-import numpy as np
-import xarray as xr
+from shiftmass.simulation.executors import _die_with_parent
 
-from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients
-from shiftmass.simulation import campaign, engine, statistics, storage  # noqa: F401 (imported to be inherited)
+_die_with_parent()  # the forkserver ends with the campaign process, even while it is still importing what follows
+
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients  # noqa: E402
+from shiftmass.simulation import campaign, engine, statistics, storage  # noqa: F401,E402 (inherited)
 
 
 def _warm() -> None:
