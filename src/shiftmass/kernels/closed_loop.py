@@ -195,7 +195,11 @@ def compiled_loop(*kernels):
     tag = hashlib.sha256(source.encode()).hexdigest()[:12]
     stem = f"loop_{label.replace('-', '_')}_{tag}"
     path = loops_folder() / f"{stem}.py"
-    _write_once(path, source)
+    try:
+        _write_once(path, source)
+    except OSError:  # cache folder not writable: a private temporary folder (numba then compiles per process)
+        path = Path(tempfile.gettempdir()) / f"shiftmass-loops-{os.getuid()}" / _source_digest() / f"{stem}.py"
+        _write_once(path, source)
     name = f"{GENERATED_PACKAGE}.{stem}"
     module = sys.modules.get(name)
     if module is None:
