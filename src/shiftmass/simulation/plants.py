@@ -80,7 +80,12 @@ class SpherePlant:
 
     environment_channels = frozenset()
     """Optional environment channels (``track.OPTIONAL_CHANNELS``) the plant's truth channels need."""
-    derivative = staticmethod(sphere_plant.derivative)
+
+    @property
+    def derivative(self):
+        """The derivative kernel: with the disturbance torques only when one is on."""
+        return sphere_plant.derivative_disturbed if self.disturbances.active else sphere_plant.derivative
+
     post_step = staticmethod(sphere_plant.post_step)
     record = staticmethod(sphere_plant.record)
     first_travel_index = 7
@@ -154,7 +159,12 @@ class YawPlant:
     disturbances: Disturbances = NO_DISTURBANCES
 
     environment_channels = frozenset()
-    derivative = staticmethod(yaw_plant.derivative)
+
+    @property
+    def derivative(self):
+        """The derivative kernel: with the disturbance torques only when one is on."""
+        return yaw_plant.derivative_disturbed if self.disturbances.active else yaw_plant.derivative
+
     post_step = staticmethod(yaw_plant.post_step)
     record = staticmethod(yaw_plant.record)
     first_travel_index = 2

@@ -63,14 +63,28 @@ def disturbance_load(y, env, p, first):
 
 @njit(cache=True, error_model="numpy")
 def derivative(t, y, u, env, p, dy):
-    """ẏ with the aerodynamic force and torque about the host CoM, the disturbances (when their channels are
-    present) and the ideal actuator torque."""
+    """ẏ with the aerodynamic force and torque about the host CoM and the ideal actuator torque; no
+    disturbances (channels ``[F (3)]``)."""
+    _derivative(t, y, u, env, p, dy, False)
+
+
+@njit(cache=True, error_model="numpy")
+def derivative_disturbed(t, y, u, env, p, dy):
+    """:func:`derivative` plus the disturbances (when their channels are present). A separate kernel: the mere
+    presence of the disturbance branch made the undisturbed derivative 8× slower (0.2 → 1.6 µs)."""
+    _derivative(t, y, u, env, p, dy, True)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _derivative(t, y, u, env, p, dy, disturbed):
+    """ẏ with the aerodynamic force and torque about the host CoM, the disturbances (``disturbed``, a constant
+    of each caller, and their channels present) and the ideal actuator torque."""
     I0, M0, m, axis, home, In, centre = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
     rva, spin, tau, force = p[10], p[11], p[12], p[13]
     n_masses = m.shape[0]
     fx, fy, fz = _body_force(y, env)
     dx = dy_ = dz = 0.0
-    if env.shape[0] > POSITION:
+    if disturbed and env.shape[0] > POSITION:
         dx, dy_, dz, sx, sy, sz = disturbance_load(y, env, p, 7)
         fx, fy, fz = fx + sx, fy + sy, fz + sz  # the solar force also acts through the sphere centre
     force[0], force[1], force[2] = fx, fy, fz

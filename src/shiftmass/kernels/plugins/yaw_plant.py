@@ -60,12 +60,25 @@ def disturbance_load(y, env, p):
 
 @njit(cache=True, error_model="numpy")
 def derivative(t, y, u, env, p, dy):
-    """ẏ from Eq. (35)."""
+    """ẏ from Eq. (35), no disturbances (channels ``[F (3)]``)."""
+    _derivative(t, y, u, env, p, dy, False)
+
+
+@njit(cache=True, error_model="numpy")
+def derivative_disturbed(t, y, u, env, p, dy):
+    """:func:`derivative` plus the disturbances (when their channels are present); a separate kernel so that
+    the undisturbed one carries no disturbance code (see ``sphere_plant.derivative_disturbed``)."""
+    _derivative(t, y, u, env, p, dy, True)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _derivative(t, y, u, env, p, dy, disturbed):
+    """ẏ from Eq. (35), with the disturbances when ``disturbed`` (a constant of each caller)."""
     Iz, M0, m, x0, y0, centre = p[0], p[1], p[2], p[3], p[4], p[5]
     psi, psi_dot, s, s_dot = y[0], y[1], y[2], y[3]
     fx, fy = _body_force(psi, env)
     disturbance = 0.0
-    if env.shape[0] > POSITION:
+    if disturbed and env.shape[0] > POSITION:
         disturbance, sx, sy = disturbance_load(y, env, p)
         fx, fy = fx + sx, fy + sy
     tau_z = centre[0] * fy - centre[1] * fx + disturbance  # Eq. (32), z component
