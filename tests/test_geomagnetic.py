@@ -46,3 +46,22 @@ def test_eci_field_is_the_rotated_ecef_field():
 def test_dates_outside_igrf(date):
     with pytest.raises(ValueError, match=r"date = .*: expected one UTC date in \[1900-01-01, 2030-01-01\]"):
         igrf_ecef(np.array([[7e6, 0.0, 0.0]]), date)
+
+
+@pytest.mark.parametrize("when", ["2024-06-21T00:00:00", "2021-03-28T12:00:00", "1903-07-01T00:00:00",
+                                  "2029-12-31T00:00:00"])
+def test_held_coefficient_synthesis_matches_ppigrf(when):
+    """Our synthesis from the coefficients read once against ppigrf's own evaluation (which re-reads the file
+    each call): random points from the ground to 1000 km, dates across the model span, to 1e-6 nT."""
+    from shiftmass.models.environment.geomagnetic import gauss_coefficients, igrf_spherical
+
+    rng = np.random.default_rng(5)
+    radius = 6371.2e3 + rng.uniform(0.0, 1000e3, 400)
+    colatitude = np.arccos(rng.uniform(-1.0, 1.0, 400))
+    longitude = rng.uniform(-np.pi, np.pi, 400)
+    ours = igrf_spherical(radius, colatitude, longitude, np.datetime64(when, "ns"))
+    theirs = ppigrf.igrf_gc(radius / 1e3, np.degrees(colatitude), np.degrees(longitude),
+                            datetime.datetime.fromisoformat(when))
+    for mine, reference in zip(ours, theirs):
+        np.testing.assert_allclose(mine, reference[0], rtol=0.0, atol=1e-6)
+    assert gauss_coefficients() is gauss_coefficients()  # read once per process
