@@ -200,13 +200,29 @@ def _truth_track(scenario: Scenario, plant, draw: SampleDraw, track: Environment
     return plant.truth_track(samples, cd)
 
 
-def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: np.ndarray):
-    """The on-board controller, designed from the estimate only (ρ̂, Ĉ_D, flow = inertial velocity)."""
+_LQR_DESIGNS: dict[tuple, object] = {}  # per process: (scenario hash, ρ̂, |r0|) → the designed MagneticLqr
+_LQR_DESIGNS_KEPT = 64
+
+
+def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: np.ndarray, scenario_key=None):
+    """The on-board controller, designed from the estimate only (ρ̂, Ĉ_D, flow = inertial velocity) and the
+    nominal ``plant``. The LQR design (two Riccati solutions) depends on the scenario, ρ̂ and |r0| only, so
+    samples of one scenario (``scenario_key``, its hash) at the same |r0| share it: the same object, the
+    same bits."""
     spec = scenario.controller
     if isinstance(spec, LqrSpec):
-        return design_magnetic_lqr(plant.system, plant.centre, plant.face_areas, density, scenario.estimate.cd,
-                                   float(np.linalg.norm(r0)), spec.max_dipole, spec.rate_on, spec.rate_off,
-                                   spec.angle_on, integral=spec.integral_action, period=spec.period)[0]
+        radius = float(np.linalg.norm(r0))
+        key = None if scenario_key is None else (scenario_key, float(density), radius)
+        design = _LQR_DESIGNS.get(key) if key is not None else None
+        if design is None:
+            design = design_magnetic_lqr(plant.system, plant.centre, plant.face_areas, density, scenario.estimate.cd,
+                                         radius, spec.max_dipole, spec.rate_on, spec.rate_off, spec.angle_on,
+                                         integral=spec.integral_action, period=spec.period)[0]
+            if key is not None:
+                if len(_LQR_DESIGNS) >= _LQR_DESIGNS_KEPT:
+                    _LQR_DESIGNS.pop(next(iter(_LQR_DESIGNS)))
+                _LQR_DESIGNS[key] = design
+        return design
     speed = float(np.linalg.norm(v0))
     host = plant.system.host
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
@@ -282,7 +298,7 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
                         scenario.outputs.interval)
     return SampleRun(
         plant=plant,
-        controller=_controller(scenario, _plant(scenario), context.density_estimate, r0, v0),
+        controller=_controller(scenario, _plant(scenario), context.density_estimate, r0, v0, context.scenario_hash),
         driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed,
                           lag=scenario.sensors.driver_lag),
         truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=_scaled(samples, draw))),
