@@ -4,12 +4,13 @@ and peak memory of a 10,000-sample campaign.
 Each measurement runs in a child process with the BLAS/OpenMP thread counts set to 1 (one core per process;
 threaded BLAS only adds scatter on a shared machine), on the shipped ``examples/quick_sphere.toml``:
 
-- ``engine.parallel_speedup``: wall(1 worker process) / wall(2 worker processes) of a realistic 100-sample
-  campaign: the 4-orbit sphere example (``examples/qf_detumble_sphere.toml``: HWM14, NRLMSISE-00, C_D,
-  attitude and rate dispersed) at dt = 1 s with the orbit phase and a 30-day epoch offset dispersed, so every
-  sample builds its own environment track, in batches of 10. Each pool is warmed up first (package import
-  and numba cache load, a fixed cost of any campaign), so the ratio is the scaling of the batch work itself;
-  best of 2 interleaved runs of each (other load on a shared machine only lengthens a run). Target ≥ 1.8.
+- ``engine.parallel_speedup``: wall(1 worker process) / wall(2 worker processes) of the realistic 100-sample
+  campaign of ``bench_engine_throughput.py`` (``examples/quick_sphere.toml`` at 4 orbits with
+  ``profile = "realistic"``: every sample has its own epoch, orbit phase and activity, hence its own
+  environment track, plus disturbances and sensor errors) in batches of 10. Each pool is warmed up first
+  (package import and numba cache load, a fixed cost of any campaign), so the ratio is the scaling of the
+  batch work itself; best of 2 interleaved runs of each (other load on a shared machine only lengthens a
+  run). Target ≥ 1.8.
 - ``engine.per_sample_overhead``: (campaign wall − Σ pure ``simulate_sample`` time) / n on the serial
   executor, 1,000 samples in the scenario's batches of 50; the orbit phase is fixed so all samples share
   the prepared environment track and the pure compute (≈ 5 ms per sample) adds little timing noise to
@@ -34,10 +35,8 @@ from pathlib import Path
 
 SINGLE_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "quick_sphere.toml"
-REALISTIC = Path(__file__).resolve().parents[1] / "examples" / "qf_detumble_sphere.toml"
-REALISTIC_OVERRIDES = {"integrator.dt_s": 1.0, "driver.rate_hz": 1.0, "campaign.batch_size": 10,
-                       "dispersions.orbit_phase_deg": {"distribution": "uniform", "low": 0.0, "high": 360.0},
-                       "dispersions.epoch_offset_days": {"distribution": "uniform", "low": 0.0, "high": 30.0}}
+REALISTIC = EXAMPLE
+REALISTIC_OVERRIDES = {"scenario.profile": "realistic", "orbit.duration_orbits": 4.0, "campaign.batch_size": 10}
 SPEEDUP_SAMPLES = 100
 SPEEDUP_REPETITIONS = 2
 OVERHEAD_SAMPLES = 1_000

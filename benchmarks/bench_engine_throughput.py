@@ -12,6 +12,10 @@
   quick sphere example at 4 orbits (dt = 1 s, 2 masses, co-rotation, C_D dispersed, nominal environment: all
   samples share one track) in batches of 25, fresh process, numba cache warm, best of 2. Target ≤ 2.5 s
   (Basilisk C++, 100 sequential runs: 77 s).
+- ``engine.campaign_100_realistic``: the same command for 100 samples × 4 orbits of the quick sphere example with
+  ``profile = "realistic"`` (examples/profiles/realistic.toml: a distinct epoch, orbit phase and activity per
+  sample, hence a distinct environment track, plus disturbances and sensor errors), batches of 10, best of 2.
+  Target ≤ 6 s.
 
 Child processes run with the BLAS/OpenMP thread counts set to 1. On a shared machine other load only ever
 lengthens a run, hence best-of; the load average is printed alongside (``# load ...`` on stderr).
@@ -110,13 +114,22 @@ def _track_in_process() -> float:
 
 def campaign_100() -> tuple[float, str]:
     """Best of 2 fresh-process 100-sample, 4-orbit campaigns on 2 worker processes (s)."""
+    return _campaign({"scenario.name": "campaign_100", "orbit.duration_orbits": 4.0, "campaign.samples": 100,
+                      "campaign.batch_size": 25, "dispersions.orbit_phase_deg": 0.0})
+
+
+def campaign_100_realistic() -> tuple[float, str]:
+    """Best of 2 fresh-process 100-sample, 4-orbit realistic-profile campaigns on 2 worker processes (s)."""
+    return _campaign({"scenario.name": "campaign_100_realistic", "scenario.profile": "realistic",
+                      "orbit.duration_orbits": 4.0, "campaign.samples": 100, "campaign.batch_size": 10})
+
+
+def _campaign(overrides: dict) -> tuple[float, str]:
     from shiftmass.simulation.scenario import load_scenario, with_overrides
 
-    scenario = with_overrides(load_scenario(QUICK), {
-        "scenario.name": "campaign_100", "orbit.duration_orbits": 4.0, "campaign.samples": 100,
-        "campaign.batch_size": 25, "dispersions.orbit_phase_deg": 0.0})
+    scenario = with_overrides(load_scenario(QUICK), overrides)
     with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "campaign_100.toml"
+        path = Path(folder) / f"{scenario.name}.toml"
         path.write_text(scenario.to_toml())
 
         def once(index: int) -> float:
@@ -134,6 +147,7 @@ BENCHMARKS = {
     "engine.cold_single_run": cold_single_run,
     "engine.track_4orbit_sphere": track_4orbit_sphere,
     "engine.campaign_100": campaign_100,
+    "engine.campaign_100_realistic": campaign_100_realistic,
 }
 
 
