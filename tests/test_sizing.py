@@ -170,3 +170,13 @@ def test_cli_search_writes_the_evaluated_designs_and_answers_infeasible_with_exi
         assert data.requirement.values.tolist() == ["max_abs_travel[y]", "max_abs_euler[yaw]"]
         assert float(data.answer.sel(altitude=300.0)) == 0.01
     assert (tmp_path / "easy" / "size.png").stat().st_size > 10_000
+
+
+def test_a_flat_margin_is_not_a_monotonicity_violation():
+    """The PID's pointing error hardly depends on the mass (it commands the CoM shift): margins that shrink by
+    1e-7 of the limit as the mass grows are flat, so the bisection is trusted (measured on the paper case)."""
+    grid = [1.0, 2.0, 3.0, 4.0, 5.0]
+    margins = {v: 0.42 - 1e-7 * v for v in grid}
+    evaluate, calls = synthetic(0.0, margins)
+    result = monotone_search(grid, evaluate)
+    assert result.monotone and not result.used_grid and result.answer == 1.0 and calls == [5.0, 1.0]

@@ -184,7 +184,7 @@ def _handle(args: argparse.Namespace) -> int:
     table = Table(title=f"{scenario.name}: smallest {rows[0]['variable']} meeting "
                         f"{'; '.join(args.require)} for {100 * args.coverage:g} % of runs, "
                         f"{100 * args.confidence:g} % confidence")
-    for header in ("altitude km", "answer", "worst margin", "confidence reached", "designs run", "note"):
+    for header in ("altitude km", "answer", "worst margin (rel.)", "confidence reached", "designs run", "note"):
         table.add_column(header, justify="right")
     for row in rows:
         reached = min(entry["confidence_achieved"] for entry in row["requirements"])

@@ -151,8 +151,10 @@ class Evaluation:
 
     @property
     def worst_margin(self) -> float:
-        """Smallest limit − bound over the requirements (negative: violated; −∞ on a failed sample)."""
-        return min(check.margin if np.isfinite(check.bound) else -np.inf for check in self.checks)
+        """Smallest relative margin (limit − bound)/|limit| over the requirements (negative: violated; −∞ on a
+        failed sample or with too few samples for a bound)."""
+        return min((check.margin / abs(check.limit) if check.limit else check.margin) if np.isfinite(check.bound)
+                   else -np.inf for check in self.checks)
 
 
 @dataclass
@@ -172,12 +174,19 @@ class SearchResult:
         return max(self.evaluations, key=lambda e: e.worst_margin)
 
 
-def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluation]) -> SearchResult:
+MARGIN_TOLERANCE = 1e-3
+"""A relative margin that shrinks by less than this as the design grows counts as flat, not as a violation of
+monotonicity (e.g. the pointing error of a controller that commands the CoM shift hardly depends on the mass)."""
+
+
+def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluation],
+                    margin_tolerance: float = MARGIN_TOLERANCE) -> SearchResult:
     """Smallest value of the ascending ``grid`` whose design is feasible, assuming feasibility grows with the
     value (more mass, more travel, …). Bisection over the grid indices (the top first: if it fails nothing
     does); then the evaluated points are checked for a monotone pattern — infeasible below, feasible above,
-    and the worst margin non-decreasing — and on a violation every grid point is evaluated and the smallest
-    feasible one is the answer. Each value is evaluated once (``evaluate`` is called with grid values)."""
+    and the worst relative margin non-decreasing within ``margin_tolerance`` — and on a violation every grid
+    point is evaluated and the smallest feasible one is the answer. Each value is evaluated once
+    (``evaluate`` is called with grid values)."""
     grid = [float(value) for value in grid]
     if not grid or any(b <= a for a, b in zip(grid, grid[1:])):
         raise ValueError(f"grid {grid}: needs at least one value, strictly increasing")
@@ -205,7 +214,7 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
         answer_index = high
     else:
         answer_index = None
-    monotone = _is_monotone(done)
+    monotone = _is_monotone(done, margin_tolerance)
     used_grid = False
     if not monotone:
         notes.append("non-monotone response: feasibility or margin does not grow with the variable at the evaluated "
@@ -219,15 +228,15 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
     if answer_index is None:
         notes.append("no design within the range meets every requirement")
     return SearchResult(answer=None if answer_index is None else grid[answer_index], evaluations=evaluations,
-                        monotone=monotone and _is_monotone(done), used_grid=used_grid, notes=notes)
+                        monotone=monotone and _is_monotone(done, margin_tolerance), used_grid=used_grid, notes=notes)
 
 
-def _is_monotone(done: dict[int, Evaluation]) -> bool:
+def _is_monotone(done: dict[int, Evaluation], tolerance: float) -> bool:
     ordered = [done[index] for index in sorted(done)]
     feasible = [evaluation.feasible for evaluation in ordered]
     margins = [evaluation.worst_margin for evaluation in ordered]
     pattern_ok = all(not a or b for a, b in zip(feasible, feasible[1:]))  # once feasible, stays feasible
-    margins_ok = all(b >= a or (np.isinf(a) and np.isinf(b)) for a, b in zip(margins, margins[1:]))
+    margins_ok = all(b >= a - tolerance or (np.isinf(a) and np.isinf(b)) for a, b in zip(margins, margins[1:]))
     return pattern_ok and margins_ok
 
 
