@@ -114,7 +114,7 @@ def test_fig7_lengthens_only_the_unsettled_runs_and_censors_each_at_its_own_end(
     settle = np.array([5.0, 12.0, 29.0, 31.0, 45.0, 59.0, 75.0, 200.0, 20.0, 50.0])
     calls = []
 
-    def fake_run(altitude, samples, orbits, indices=None):
+    def fake_run(altitude, samples, orbits, indices=None, profile="paper"):
         indices = np.arange(samples) if indices is None else np.asarray(indices)
         calls.append((orbits, indices.tolist()))
         times = np.where(settle[indices] <= orbits, settle[indices], np.nan)

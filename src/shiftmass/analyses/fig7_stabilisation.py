@@ -42,12 +42,13 @@ SETTLED_TARGET = 0.9  # lengthen an altitude's runs while fewer than this fracti
 CURVE_POINTS = 400
 
 
-def scenario_document(altitude_km: float, samples: int, orbits: float) -> dict:
-    """The paper's 3-DOF detumbling case at one altitude."""
+def scenario_document(altitude_km: float, samples: int, orbits: float, profile: str = "paper") -> dict:
+    """The paper's 3-DOF detumbling case at one altitude, starting from the uncertainty ``profile``
+    (docs/uncertainty.md; the keys below win over the profile's)."""
     masses = [{"name": name, "mass_fraction": 0.03, "axis": axis, "travel_over_radius": [-0.5, 0.5]}
               for name, axis in (("pitch", [0.0, 1.0, 0.0]), ("yaw", [0.0, 0.0, 1.0]))]
     return {
-        "scenario": {"name": f"fig7_{altitude_km:g}km", "description": "paper Fig. 7 design point"},
+        "scenario": {"name": f"fig7_{altitude_km:g}km", "description": "paper Fig. 7 design point", "profile": profile},
         "host": {"kind": "sphere", "radius_m": 0.25, "density_kg_m3": 500.0, "kappa": 0.1, "d_p_over_radius": 0.03},
         "masses": masses,
         "orbit": {"altitude_km": altitude_km, "ltan_h": LTAN_H, "epoch": str(EPOCH)[:19], "duration_orbits": orbits},
@@ -64,11 +65,11 @@ def scenario_document(altitude_km: float, samples: int, orbits: float) -> dict:
     }
 
 
-def run_altitude(altitude_km: float, samples: int, orbits: float,
-                 indices=None) -> tuple[np.ndarray, np.ndarray, float]:
+def run_altitude(altitude_km: float, samples: int, orbits: float, indices=None,
+                 profile: str = "paper") -> tuple[np.ndarray, np.ndarray, float]:
     """Stabilisation time of samples ``indices`` (default all; NaN: not settled by the end, or failed), their
     failed flags, and the run length (s, the last output time: where unsettled samples are censored)."""
-    scenario = parse_scenario(scenario_document(altitude_km, samples, orbits), source="fig7_stabilisation")
+    scenario = parse_scenario(scenario_document(altitude_km, samples, orbits, profile), source="fig7_stabilisation")
     context = prepare(scenario)
     indices = range(samples) if indices is None else indices
     runs = [simulate_sample(scenario, int(i), context) for i in indices]
@@ -78,29 +79,31 @@ def run_altitude(altitude_km: float, samples: int, orbits: float,
     return np.where(failed, np.nan, times), failed, float(euler["time"].values[-1])
 
 
-def settle_altitude(altitude_km: float, samples: int, orbits: float, longest: float):
+def settle_altitude(altitude_km: float, samples: int, orbits: float, longest: float, profile: str = "paper"):
     """Run every sample for ``orbits``; while fewer than :data:`SETTLED_TARGET` have settled and a doubled run
     fits within ``longest`` orbits, run the samples that have not settled (and did not fail) again, twice as
     long. A sample's draws do not depend on the run length, so a settled run is the same run whatever the
     length; each sample is censored at the end of its own last run (Kaplan–Meier takes per-sample
     censoring). Returns (times, failed, censoring times, longest run in orbits, summary)."""
-    times, failed, run_length = run_altitude(altitude_km, samples, orbits)
+    times, failed, run_length = run_altitude(altitude_km, samples, orbits, profile=profile)
     censoring = np.full(samples, run_length)
     length = orbits
     summary = time_to_event_summary(times, censoring, failed)
     while summary.fraction_settled < SETTLED_TARGET and 2.0 * length <= longest:
         length *= 2.0
         pending = np.flatnonzero(~np.isfinite(times) & ~failed)
-        times[pending], failed[pending], censoring[pending] = run_altitude(altitude_km, samples, length, pending)
+        times[pending], failed[pending], censoring[pending] = run_altitude(altitude_km, samples, length, pending,
+                                                                          profile=profile)
         summary = time_to_event_summary(times, censoring, failed)
     return times, failed, censoring, length, summary
 
 
-def compute(quick: bool = False) -> xr.Dataset:
-    """Stabilisation time of every sample at every altitude and its censored-data statistics."""
+def compute(quick: bool = False, profile: str = "realistic") -> xr.Dataset:
+    """Stabilisation time of every sample at every altitude and its censored-data statistics, with the
+    uncertainty ``profile`` ("paper": Table 1 as written; "realistic": docs/uncertainty.md)."""
     altitudes = (300.0, 450.0) if quick else ALTITUDES_KM
     samples, orbits, longest = (4, 10.0, 10.0) if quick else (SAMPLES, ORBITS, MAX_ORBITS)
-    results = [settle_altitude(altitude, samples, orbits, longest) for altitude in altitudes]
+    results = [settle_altitude(altitude, samples, orbits, longest, profile) for altitude in altitudes]
     curve_time = np.linspace(0.0, max(float(result[2].max()) for result in results), CURVE_POINTS)
     quantile_names = ("km_median", "km_q90")
     seconds = {"units": "s"}
@@ -138,26 +141,13 @@ def compute(quick: bool = False) -> xr.Dataset:
                                                         for r in results]),
                       {"units": "1", "long_name": "Kaplan-Meier P(settled by t)" + ("" if name == "km_cdf" else
                                                                                    f", {interval} bound")})
-    lengths = ", ".join(f"{a:g} km: {r[3]:g}" for a, r in zip(altitudes, results))
-    caption = (
-        f"What was run: {samples} samples per altitude of the 25 cm sphere (two 3 % masses, travel ±R/2, quaternion "
-        "feedback ω_cl = 2 ω_n, ξ = 0.7, ideal roll actuator) from a uniform random attitude and up to 0.5 deg/s; "
-        "truth C_D normal 2.2 ± 0.22; NRLMSISE-00 (moderate), co-rotation + HWM14; 10:30 LTAN SSO; dt = 1 s. "
-        f"Orbits per run — {lengths}.\n"
-        f"Statistics: stabilised = max |Euler| stays below {THRESHOLD_DEG:g}° from then on. Runs not settled by the end "
-        "are right-censored at the run length T, never dropped; failed runs never settle. Kaplan–Meier "
-        "(scipy.stats.ecdf) with a 95 % log-log band; the fraction settled with an exact binomial 95 % interval; a "
-        "quantile not reached within the run is shown as '> T'. No mean or mean + 3σ of the settled runs is formed."
-        + ("" if quick else f" Unsettled runs are repeated ×2 longer while < {100 * SETTLED_TARGET:g} % settle, "
-                            f"up to {longest:g} orbits."))
     return xr.Dataset(
         data,
         coords={"altitude": ("altitude", np.array(altitudes), {"units": "km"}), "sample": np.arange(samples),
                 "bound": ["low", "high"], "km_time": ("km_time", curve_time, seconds)},
         attrs={"title": "Fig. 7: stabilisation time, quaternion feedback with two shifting masses",
-               "threshold_deg": THRESHOLD_DEG, "samples": samples, "confidence": CONFIDENCE,
+               "threshold_deg": THRESHOLD_DEG, "samples": samples, "confidence": CONFIDENCE, "profile": profile,
                "orbits_per_run": orbits,  # of the first runs; the variable orbits_per_run has each altitude's
-               "caption": caption,
                "settled_target": SETTLED_TARGET, "max_orbits": longest,
                "statistics": "right-censored at the run length; Kaplan-Meier (scipy.stats.ecdf); failed samples "
                              "counted and censored; no settled-only mean",
@@ -167,12 +157,16 @@ def compute(quick: bool = False) -> xr.Dataset:
                    "Eq. (44) gains (ω_cl = 2 ω_n, ξ = 0.7); " + ", ".join(f"{a:g}" for a in altitudes) + " km, "
                    f"{plural(samples, 'sample')} per altitude from a random attitude (uniform on SO(3)) and a rate "
                    "uniform in [0, 0.5]°/s about a random axis; truth C_D normal 2.2 ± 0.22; NRLMSISE-00 moderate, "
-                   "co-rotation + HWM14, 10:30 LTAN SSO, epoch 2024-06-21; dt = 1 s, control at 1 Hz.\n"
-                   f"Settling threshold: max |Euler| stays below {THRESHOLD_DEG:g}° from then on. Runs of "
-                   + ", ".join(f"{r[3]:g}" for r in results) + " orbits (lengthened ×2 where < "
-                   f"{100 * SETTLED_TARGET:g} % settle, up to {longest:g}); runs not settled by the end are "
-                   "right-censored (Kaplan–Meier), failed runs never settle; no mean or 3σ of the settled runs "
-                   "is formed.\nOpen choices: the altitudes, run length, threshold, orbit and epoch.")},
+                   "co-rotation + HWM14, 10:30 LTAN SSO, epoch 2024-06-21; dt = 1 s, control at 1 Hz. Uncertainty "
+                   f"profile \"{profile}\" (docs/uncertainty.md: \"paper\" = Table 1 as written, \"realistic\" "
+                   "adds environment, mass-property, disturbance and sensor uncertainty).\n"
+                   f"Settling threshold: max |Euler| stays below {THRESHOLD_DEG:g}° from then on. Longest runs "
+                   + ", ".join(f"{r[3]:g}" for r in results) + " orbits (the unsettled runs repeated ×2 longer where "
+                   f"< {100 * SETTLED_TARGET:g} % settle, up to {longest:g}); runs not settled by the end are "
+                   "right-censored at it (Kaplan–Meier, scipy.stats.ecdf, 95 % log-log band; settled fraction with an "
+                   "exact binomial interval; '> T' where a quantile is not reached), failed runs never settle; no "
+                   "mean or 3σ of the settled runs is formed.\nOpen choices: the altitudes, run length, threshold, "
+                   "orbit and epoch.")},
     )
 
 
@@ -245,6 +239,6 @@ def _plot(data: xr.Dataset, path: Path) -> None:
     figure.savefig(path, dpi=150)
 
 
-def run(out_dir: Path, quick: bool = False) -> list[Path]:
+def run(out_dir: Path, quick: bool = False, profile: str = "realistic") -> list[Path]:
     """Write ``fig7_stabilisation.png`` and the plotted data ``fig7_stabilisation.nc`` into ``out_dir``."""
-    return write_figure(out_dir, "fig7_stabilisation", compute(quick), _plot)
+    return write_figure(out_dir, "fig7_stabilisation", compute(quick, profile), _plot)
