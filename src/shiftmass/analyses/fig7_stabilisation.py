@@ -232,10 +232,10 @@ def _plot(data: xr.Dataset, path: Path) -> None:
                   title="(c) settled fraction, exact 95 % CI")
     for panel in (curves, times, fractions):
         panel.grid(alpha=0.3)
-    figure.suptitle(f"25 cm sphere, 2 × 3 % masses, quaternion feedback (ω_cl = 2 ω_n): {int(data.attrs['samples'])} "
-                    f"samples per altitude, stabilised = max |Euler| stays below {data.attrs['threshold_deg']:g}°\n"
-                    "unsettled runs are censored at the run length T (never dropped; failed runs never settle); "
-                    f"unsettled runs repeated ×2 longer while < 90 % settle, up to {data.attrs['max_orbits']:g} orbits")
+    figure.suptitle(f"25 cm sphere, 2 × 3 % masses, quaternion feedback (ω_cl = 2 ω_n), {data.attrs.get('profile', 'paper')} profile: "
+                    f"{int(data.attrs['samples'])} samples per altitude\nstabilised = max |Euler| stays below "
+                    f"{data.attrs['threshold_deg']:g}°; unsettled runs censored at T (never dropped), failed runs never "
+                    "settle")
     figure.savefig(path, dpi=150)
 
 
