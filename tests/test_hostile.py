@@ -262,6 +262,10 @@ CASES = [
     Case("summary-garbled-manifest", lambda t, m, c: _garbled_manifest(t, c), 2, ("campaign.json", "damaged")),
     Case("run-over-another-campaign", lambda t, m, c: _other_campaign(t, c), 2, ("holds a different campaign",
                                                                                "--overwrite")),
+    Case("out-read-only-reproduce", lambda t, m, c: Setup(["reproduce", "--quick", "--quiet", "--out",
+                                                           str(readonly_folder(t, m) / "r")]), 2,
+         ("--out", "readonly")),
+    Case("resume-repairs-deleted-batch", lambda t, m, c: _resume_damaged(t, c, "delete"), 0, ()),
     Case("resume-repairs-truncated-batch", lambda t, m, c: _resume_damaged(t, c, "truncate"), 0, ()),
     Case("resume-repairs-bit-flip", lambda t, m, c: _resume_damaged(t, c, "flip"), 0, ()),
 ]
@@ -394,3 +398,37 @@ def test_hostile_input_fails_cleanly(case, tmp_path, capsys, monkeypatch, mounts
     assert wait_until(lambda: process_tree() <= processes_before, timeout=10), "processes left behind"
     if setup.check is not None:
         setup.check(work)
+
+
+def test_resume_names_and_recomputes_every_damaged_batch(finished_campaign, tmp_path, capsys):
+    """Truncated, deleted, bit-flipped and never-committed batches at once: the resumed campaign says which
+    it recomputes and ends identical to the uninterrupted one."""
+    from campaign_support import assert_bit_identical
+    from shiftmass.simulation.storage import CampaignStore
+
+    scenario = quick_scenario(samples=8, batch_size=2)
+    reference = run_campaign(scenario, tmp_path / "reference", "serial", progress=False)
+    out = tmp_path / "campaign"
+    shutil.copytree(reference, out)
+    batches = out / "batches"
+    data = (batches / "batch-000000.nc").read_bytes()
+    (batches / "batch-000000.nc").write_bytes(data[: len(data) - 100])  # truncated
+    (batches / "batch-000001.nc").unlink()  # deleted
+    data = bytearray((batches / "batch-000002.nc").read_bytes())
+    data[len(data) // 3] ^= 0x01  # one bit flipped
+    (batches / "batch-000002.nc").write_bytes(bytes(data))
+    store = CampaignStore(out)
+    manifest = store.read_manifest()
+    del manifest["batches"]["000003"]  # written, never committed (the run was killed between the two)
+    store.write_json("campaign.json", manifest)
+
+    code = main(["run", str(out / "scenario.toml"), "--out", str(out), "--executor", "serial"])
+    err = capsys.readouterr().err
+    assert code == 0, err
+    assert "recomputing 4 batch(es)" in err
+    for fragment in ("batch 0 is truncated", "batch 1 is missing", "batch 2 does not match its recorded checksum",
+                     "batch 3 was written but never committed"):
+        assert fragment in err, err
+    assert_bit_identical(load_campaign(reference, lazy=False), load_campaign(out, lazy=False))
+    assert store.verified_batches() == [0, 1, 2, 3]
+    assert store.read_manifest()["completed"]

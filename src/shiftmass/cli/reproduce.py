@@ -28,7 +28,10 @@ def register(subparsers) -> None:
 def _handle(args: argparse.Namespace) -> int:
     from shiftmass.reports.reproduce import PARTS, reproduce
 
+    from shiftmass.cli.paths import check_writable_folder
+
     out: Path = args.out
+    check_writable_folder(out, "--out")
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers {args.workers}: need an integer ≥ 1")
     if (out / "report.html").exists() and not args.overwrite:
