@@ -43,7 +43,7 @@ TRACK_POINT_BYTES = 2048
 """Environment samples, truth and navigation spline coefficients and temporaries per track point."""
 WORKER_BASE_BYTES = 300 << 20
 """A worker process with numpy, numba, xarray and the compiled loop loaded."""
-SECONDS_PER_STEP = {"sphere": 2e-6, "box": 6e-6}
+SECONDS_PER_STEP = {"sphere": 2e-6, "box": 6e-6, "mesh": 1e-5}
 """RK4 step of the closed loop (four plant derivatives, controller and driver updates), order of magnitude."""
 SECONDS_PER_TRACK_POINT = 5e-5
 """Building the environment track (atmosphere, winds, field, Sun) per grid point."""
@@ -97,7 +97,7 @@ def estimate(scenario, workers: int | None = None) -> ResourceEstimate:
     track_points = math.ceil(duration / scenario.environment.track_step) + 1
     worker_memory = WORKER_BASE_BYTES + BATCH_MEMORY_FACTOR * batch * sample_bytes + track_points * TRACK_POINT_BYTES
     workers = max(1, min(workers or available_cores(), math.ceil(samples / batch)))
-    kind = "box" if type(scenario.host).__name__.startswith("Box") else "sphere"
+    kind = next((name for name in ("mesh", "box") if type(scenario.host).__name__.lower().startswith(name)), "sphere")
     per_sample = steps * SECONDS_PER_STEP[kind] + track_points * SECONDS_PER_TRACK_POINT + SECONDS_PER_SAMPLE
     return ResourceEstimate(samples, batch, _whole(steps), _whole(outputs), track_points, _whole(sample_bytes),
                             _whole(samples * sample_bytes + math.ceil(samples / batch) * BATCH_FILE_OVERHEAD_BYTES),
