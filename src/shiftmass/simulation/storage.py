@@ -288,7 +288,8 @@ class CampaignStore:
         else:
             # The netCDF image is made in memory and written with plain file I/O: a full disk or a file-size limit
             # is then an ordinary OSError, never a failure inside HDF5 (which can leave the library unusable).
-            image = batch.to_netcdf(engine="h5netcdf", encoding=encoding)
+            with _local_scheduler():
+                image = batch.to_netcdf(engine="h5netcdf", encoding=encoding)
             _atomic_write(path, lambda temporary: Path(temporary).write_bytes(image))
         return path
 
@@ -491,6 +492,18 @@ def _atomic_write(path: Path, write) -> None:
             raise _named(exc, path) from None
         raise
     _fsync(path.parent)
+
+
+def _local_scheduler():
+    """A context in which xarray takes a plain thread lock for an in-memory write: inside a Dask worker it would
+    otherwise ask the cluster for a distributed lock named after the (nameless) memory buffer, and fail."""
+    from contextlib import nullcontext
+
+    try:
+        import dask
+    except ImportError:
+        return nullcontext()
+    return dask.config.set(scheduler="synchronous")
 
 
 def _named(exc: OSError, path: Path) -> OSError:
