@@ -111,20 +111,6 @@ class CampaignPlan:
         return start, min(start + self.batch_size, self.samples)
 
 
-def _local_write_lock():
-    """Inside a Dask worker xarray guards netCDF writes with a cluster-wide lock named after the target, which
-    an in-memory image cannot have; the batch is one process's own file, so the local (threaded) lock is the
-    right one. Outside Dask this changes nothing."""
-    import contextlib
-    import sys
-
-    if "distributed" not in sys.modules:
-        return contextlib.nullcontext()
-    import dask
-
-    return dask.config.set(scheduler="synchronous")
-
-
 class CampaignStore:
     """Reads and writes the files of one campaign directory (see the module docstring)."""
 
@@ -302,7 +288,7 @@ class CampaignStore:
         else:
             # The netCDF image is made in memory and written with plain file I/O: a full disk or a file-size limit
             # is then an ordinary OSError, never a failure inside HDF5 (which can leave the library unusable).
-            with _local_write_lock():
+            with _local_scheduler():
                 image = batch.to_netcdf(engine="h5netcdf", encoding=encoding)
             _atomic_write(path, lambda temporary: Path(temporary).write_bytes(image))
         return path
@@ -506,6 +492,18 @@ def _atomic_write(path: Path, write) -> None:
             raise _named(exc, path) from None
         raise
     _fsync(path.parent)
+
+
+def _local_scheduler():
+    """A context in which xarray takes a plain thread lock for an in-memory write: inside a Dask worker it would
+    otherwise ask the cluster for a distributed lock named after the (nameless) memory buffer, and fail."""
+    from contextlib import nullcontext
+
+    try:
+        import dask
+    except ImportError:
+        return nullcontext()
+    return dask.config.set(scheduler="synchronous")
 
 
 def _named(exc: OSError, path: Path) -> OSError:
