@@ -1,0 +1,12 @@
+"""Controller slot of a loop whose controller runs in Python (``simulation/python_controller.py``): the
+command is written between the compiled chunks and held here unchanged (zero-order hold)."""
+
+from __future__ import annotations
+
+from numba import njit
+
+
+@njit(cache=True, error_model="numpy")
+def step(t, y, nav, p, state, command):
+    """Leave ``command`` as the Python controller wrote it."""
+    return

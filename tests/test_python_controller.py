@@ -1,0 +1,47 @@
+"""Python controllers: the quaternion-feedback law written in numpy (examples/controllers/qf_python.py)
+flies the same trajectory as the compiled kernel over 4 orbits."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shiftmass.simulation.engine import build_sample
+from shiftmass.simulation.python_controller import PythonController, load_function, simulate_python
+from shiftmass.simulation.scenario import load_scenario, with_overrides
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _example():
+    spec = importlib.util.spec_from_file_location("qf_python", ROOT / "examples" / "controllers" / "qf_python.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_python_quaternion_feedback_matches_the_compiled_kernel_over_four_orbits():
+    scenario = with_overrides(load_scenario(ROOT / "examples" / "quick_sphere.toml"), {"orbit.duration_orbits": 4.0,
+                                                                                        "outputs.interval_s": 10.0})
+    run = build_sample(scenario, 1)
+    compiled = run.simulate()
+    python = simulate_python(run.plant, PythonController(_example().step, run.controller.parameters()), run.driver,
+                             run.truth, run.navigation, run.initial_state, run.schedule)
+    assert compiled.status == python.status == 0
+    scale = np.nanmax(np.abs(compiled.rows), axis=0)
+    scale[scale == 0.0] = 1.0
+    assert np.abs(compiled.rows).max() > 0.0
+    np.testing.assert_allclose(python.rows / scale, compiled.rows / scale, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(python.final_state, compiled.final_state, rtol=1e-9, atol=1e-12)
+
+
+def test_bad_function_names_are_reported():
+    with pytest.raises(ValueError, match="module:function"):
+        load_function("no_colon")
+    with pytest.raises(ValueError, match="cannot import"):
+        load_function("shiftmass_no_such_module:step")
+    with pytest.raises(ValueError, match="has no function"):
+        load_function("shiftmass.kernels.steering:no_such_function")
