@@ -25,7 +25,7 @@ def python_controller_4orbit():
 
     def once():
         return simulate_python(run.plant, controller, run.driver, run.truth, run.navigation, run.initial_state,
-                               run.schedule)
+                               run.schedule, sensors=run.sensors)
 
     once()
     best = float("inf")

@@ -29,7 +29,7 @@ def test_python_quaternion_feedback_matches_the_compiled_kernel_over_four_orbits
     run = build_sample(scenario, 1)
     compiled = run.simulate()
     python = simulate_python(run.plant, PythonController(_example().step, run.controller.parameters()), run.driver,
-                             run.truth, run.navigation, run.initial_state, run.schedule)
+                             run.truth, run.navigation, run.initial_state, run.schedule, sensors=run.sensors)
     assert compiled.status == python.status == 0
     scale = np.nanmax(np.abs(compiled.rows), axis=0)
     scale[scale == 0.0] = 1.0
@@ -45,3 +45,22 @@ def test_bad_function_names_are_reported():
         load_function("shiftmass_no_such_module:step")
     with pytest.raises(ValueError, match="has no function"):
         load_function("shiftmass.kernels.steering:no_such_function")
+
+
+def test_python_controller_sees_the_sensors_output_like_a_compiled_one():
+    """Noisy star tracker and gyro (one orbit): the Python controller is handed the same measurements (the
+    sensors run just before it, as in the compiled loop's sensor slot), so the trajectories agree."""
+    scenario = with_overrides(load_scenario(ROOT / "examples" / "quick_sphere.toml"),
+                              {"sensors.attitude_noise_arcsec": 20.0, "sensors.rate_noise_deg_s": 1e-4,
+                               "sensors.rate_bias_deg_h": 1.0})
+    run = build_sample(scenario, 2)
+    assert run.sensors is not None and type(run.sensors).__name__ != "PerfectSensors"
+    compiled = run.simulate()
+    python = simulate_python(run.plant, PythonController(_example().step, run.controller.parameters()), run.driver,
+                             run.truth, run.navigation, run.initial_state, run.schedule, sensors=run.sensors)
+    perfect = simulate_python(run.plant, PythonController(_example().step, run.controller.parameters()), run.driver,
+                              run.truth, run.navigation, run.initial_state, run.schedule)
+    scale = np.nanmax(np.abs(compiled.rows), axis=0)
+    scale[scale == 0.0] = 1.0
+    np.testing.assert_allclose(python.rows / scale, compiled.rows / scale, rtol=0, atol=1e-9)
+    assert np.abs(perfect.rows / scale - compiled.rows / scale).max() > 1e-6  # the noise mattered

@@ -1,6 +1,6 @@
 """Controllers written in Python: a function with the signature of a compiled controller kernel,
-``function(t, y, nav, parameters, state, command)``, called at the controller rate with the same plant
-state (perfect attitude determination), navigation channels ``nav = [r, v, B]`` (ECI) and time that a
+``function(t, y, nav, parameters, state, command)``, called at the controller rate with the same measured
+plant state (the sensors' output; the truth with perfect sensors), navigation channels ``nav = [r, v, B]`` (ECI) and time that a
 compiled controller gets; it writes ``command`` in place (mass position references and actuator commands,
 the layout of the plant's input) and may keep anything in ``state``.
 
@@ -23,6 +23,7 @@ import numpy as np
 
 from shiftmass.kernels.closed_loop import compiled_loop, cubic_evaluate, work_buffers
 from shiftmass.kernels.plugins import held_command
+from shiftmass.models.control.sensors import PerfectSensors
 from shiftmass.simulation.closed_loop import RunResult, Schedule
 from shiftmass.simulation.tracks import SplineTrack
 
@@ -64,9 +65,10 @@ class PythonController:
 
 
 def simulate_python(plant, controller: PythonController, driver, truth: SplineTrack, navigation: SplineTrack,
-                    y0: np.ndarray, schedule: Schedule, t_start: float = 0.0) -> RunResult:
+                    y0: np.ndarray, schedule: Schedule, t_start: float = 0.0, sensors=None) -> RunResult:
     """``closed_loop.simulate`` with the controller in Python: compiled chunks from one controller step to
-    the next, the Python function called in between."""
+    the next; in between the sensors (``sensors``, None: perfect) and then the Python function run, as the
+    sensor and controller slots of the compiled loop would."""
     end = t_start + schedule.n_steps * schedule.dt
     for name, track in (("truth", truth), ("navigation", navigation)):
         if track.t0 > t_start + 1e-9 or track.end < end - 1e-9:
@@ -80,24 +82,29 @@ def simulate_python(plant, controller: PythonController, driver, truth: SplineTr
     y = np.array(y0, dtype=float)
     command = np.zeros(plant.input_size())
     u = np.zeros(plant.input_size())
-    loop = compiled_loop(plant.derivative, plant.post_step, plant.record, controller.kernel, driver.kernel)
+    if sensors is None:
+        sensors = PerfectSensors()
+    loop = compiled_loop(plant.derivative, plant.post_step, plant.record, controller.kernel, driver.kernel,
+                         held_command.measurement)
+    sensor_p, sensor_state, measured = sensors.parameters(plant.first_travel_index), sensors.state(), y.copy()
     truth_tuple, nav_tuple = truth.as_kernel_tuple(), navigation.as_kernel_tuple()
     plant_p, held_p, held_state = plant.parameters(), controller.parameters(), np.zeros(0)
     drive_p, drive_state = driver.parameters(plant.first_travel_index), driver.state()
     work = work_buffers(y.shape[0], truth.coefficients.shape[1], navigation.coefficients.shape[1])
     function, parameters, state = controller.function, controller.parameters_value, controller.state()
     nav = np.zeros(navigation.coefficients.shape[1])
-    seen = y.view()
-    seen.flags.writeable = False  # the controller reads the state; it cannot change the plant
+    seen = measured.view()
+    seen.flags.writeable = False  # the controller reads the measurements; it cannot change them
     t0, dt = float(t_start), float(schedule.dt)
     step, status = 0, 0
     while step < n_steps:
         t = t0 + step * dt
         cubic_evaluate(nav_tuple[0], nav_tuple[1], nav_tuple[2], nav_tuple[3], t, nav)
+        sensors.kernel(t, y, nav, sensor_p, sensor_state, measured)
         function(t, seen, nav, parameters, state, command)
         status, step = loop(y, t0, dt, step, min(step + control_every, n_steps), n_steps, control_every, drive_every,
                             output_every, truth_tuple, nav_tuple, plant_p, held_p, held_state, drive_p, drive_state,
-                            command, u, rows, work)
+                            command, u, rows, work, (0,), np.zeros(0), measured)
         if status != 0:
             break
     times = schedule.dt * output_every * np.arange(schedule.n_outputs)

@@ -10,3 +10,9 @@ from numba import njit
 def step(t, y, nav, p, state, command):
     """Leave ``command`` as the Python controller wrote it."""
     return
+
+
+@njit(cache=True, error_model="numpy")
+def measurement(t, y, nav, p, state, measured):
+    """Sensor slot of the same loop: the sensors run in Python just before the controller; nothing here."""
+    return
