@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from shiftmass.simulation.engine import build_sample
-from shiftmass.simulation.python_controller import PythonController, load_function, simulate_python
-from shiftmass.simulation.scenario import load_scenario, with_overrides
+from shiftmass.simulation.python_controller import PythonController, simulate_python
+from shiftmass.simulation.python_function import load_function
+from shiftmass.simulation.scenario import ScenarioError, load_scenario, parse_scenario, with_overrides
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -64,3 +65,23 @@ def test_python_controller_sees_the_sensors_output_like_a_compiled_one():
     scale[scale == 0.0] = 1.0
     np.testing.assert_allclose(python.rows / scale, compiled.rows / scale, rtol=0, atol=1e-9)
     assert np.abs(perfect.rows / scale - compiled.rows / scale).max() > 1e-6  # the noise mattered
+
+
+def test_scenario_kind_python_runs_the_function_with_the_design_parameters(monkeypatch):
+    """controller.kind = "python", function = "qf_python:step" (examples/controllers on the path): the engine
+    hands it the parameters of the default quaternion-feedback design and flies the compiled trajectory."""
+    monkeypatch.syspath_prepend(str(ROOT / "examples" / "controllers"))
+    base = with_overrides(load_scenario(ROOT / "examples" / "quick_sphere.toml"), {"orbit.duration_orbits": 2.0})
+    given = dict(base.given)
+    given["controller"] = {"kind": "python", "rate_hz": 1.0, "function": "qf_python:step"}
+    python = parse_scenario(given)
+    assert python.controller.parameters_from == "quaternion_feedback"
+    assert python.to_dict()["controller"]["parameters_from"] == "quaternion_feedback"
+    compiled, flown = build_sample(base, 3).simulate(), build_sample(python, 3).simulate()
+    assert compiled.status == flown.status == 0
+    scale = np.nanmax(np.abs(compiled.rows), axis=0)
+    scale[scale == 0.0] = 1.0
+    np.testing.assert_allclose(flown.rows / scale, compiled.rows / scale, rtol=0, atol=1e-9)
+    given["controller"] = {"kind": "python", "rate_hz": 1.0, "function": "qf_python:no_such_step"}
+    with pytest.raises(ScenarioError, match="controller.function"):
+        parse_scenario(given)

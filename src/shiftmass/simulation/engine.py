@@ -19,7 +19,7 @@ import numpy as np
 from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
 from shiftmass.models.control.mass_driver import MassDriver
-from shiftmass.models.control.lqr import MagneticLqr, design_magnetic_lqr
+from shiftmass.models.control.lqr import ANGLE_ON, RATE_OFF, RATE_ON, MagneticLqr, design_magnetic_lqr
 from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid, design_pid_for_bandwidth
 from shiftmass.models.control.quaternion_feedback import (
     QuaternionFeedback,
@@ -34,10 +34,12 @@ from shiftmass.models.control.sensors import PerfectSensors, Sensors
 from shiftmass.simulation.dispersions import NOISE_STREAM, SampleDraw, draw_sample
 from shiftmass.simulation.cubesat import BoxPlant
 from shiftmass.simulation.mesh_host import MeshPlant, mesh_and_database
+from shiftmass.simulation.python_controller import PythonController, load_function, simulate_python
 from shiftmass.simulation.plants import Disturbances, SpherePlant, YawPlant
 from shiftmass.simulation.scenario import (
     LqrSpec,
     PidYawSpec,
+    PythonControllerSpec,
     QuaternionFeedbackSpec,
     Scenario,
     MeshHostSpec,
@@ -83,7 +85,8 @@ def _plant_class(scenario: Scenario):
     return YawPlant if isinstance(scenario.controller, PidYawSpec) else SpherePlant
 
 
-_CONTROLLER_CLASSES = ((LqrSpec, MagneticLqr), (QuaternionFeedbackSpec, QuaternionFeedback), (PidYawSpec, PidYaw))
+_CONTROLLER_CLASSES = ((LqrSpec, MagneticLqr), (QuaternionFeedbackSpec, QuaternionFeedback), (PidYawSpec, PidYaw),
+                       (PythonControllerSpec, PythonController))
 
 
 def required_channels(scenario: Scenario) -> frozenset:
@@ -203,6 +206,14 @@ def _truth_track(scenario: Scenario, plant, draw: SampleDraw, track: Environment
 def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: np.ndarray):
     """The on-board controller, designed from the estimate only (ρ̂, Ĉ_D, flow = inertial velocity)."""
     spec = scenario.controller
+    if isinstance(spec, PythonControllerSpec):
+        function = load_function(spec.function)
+        if spec.parameters_from == "none":
+            return PythonController(function)
+        defaults = {"quaternion_feedback": QuaternionFeedbackSpec(spec.rate, 2.0, 0.7, "ideal", None),
+                    "lqr": LqrSpec(spec.rate, 0.2, RATE_ON, RATE_OFF, ANGLE_ON)}[spec.parameters_from]
+        design = _controller(dataclasses.replace(scenario, controller=defaults), plant, density, r0, v0)
+        return PythonController(function, design.parameters(), design.state())
     if isinstance(spec, LqrSpec):
         return design_magnetic_lqr(plant.system, plant.centre, plant.face_areas, density, scenario.estimate.cd,
                                    float(np.linalg.norm(r0)), spec.max_dipole, spec.rate_on, spec.rate_off,
@@ -262,6 +273,9 @@ class SampleRun:
     sensors: object = None
 
     def simulate(self):
+        if isinstance(self.controller, PythonController):
+            return simulate_python(self.plant, self.controller, self.driver, self.truth, self.navigation,
+                                   self.initial_state, self.schedule, sensors=self.sensors)
         return simulate(self.plant, self.controller, self.driver, self.truth, self.navigation, self.initial_state,
                         self.schedule, sensors=self.sensors)
 

@@ -15,7 +15,6 @@ function with ``numba.njit`` (numbers, tuples and arrays only in ``parameters``)
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -25,24 +24,8 @@ from shiftmass.kernels.closed_loop import compiled_loop, cubic_evaluate, work_bu
 from shiftmass.kernels.plugins import held_command
 from shiftmass.models.control.sensors import PerfectSensors
 from shiftmass.simulation.closed_loop import RunResult, Schedule
+from shiftmass.simulation.python_function import load_function  # noqa: F401 (part of this module's API)
 from shiftmass.simulation.tracks import SplineTrack
-
-
-def load_function(spec: str) -> Callable:
-    """The function named ``"package.module:function"``."""
-    module_name, _, name = str(spec).partition(":")
-    if not module_name or not name:
-        raise ValueError(f"controller.function = {spec!r}: expected \"module:function\" (e.g. "
-                         "\"mycontrollers.qf:step\")")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise ValueError(f"controller.function = {spec!r}: cannot import {module_name!r} ({exc}); put the module "
-                         "on PYTHONPATH") from None
-    function = getattr(module, name, None)
-    if not callable(function):
-        raise ValueError(f"controller.function = {spec!r}: {module_name!r} has no function {name!r}")
-    return function
 
 
 @dataclass(frozen=True)
@@ -55,7 +38,8 @@ class PythonController:
     initial_state: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     kernel = staticmethod(held_command.step)
-    environment_channels = frozenset()
+    environment_channels = frozenset({"magnetic_field"})
+    """A Python controller may read the magnetometer: the IGRF field is always in its navigation channels."""
 
     def parameters(self) -> tuple:
         return ()

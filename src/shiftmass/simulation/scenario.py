@@ -42,6 +42,7 @@ from shiftmass.models.environment.orbit import (
 from shiftmass.models.environment.time import after
 from shiftmass.models.mass import MassSystem
 from shiftmass.simulation.profiles import apply_profile, profile_keys
+from shiftmass.simulation.python_function import load_function
 from shiftmass.simulation.scenario_schema import SECTIONS, read_document
 from shiftmass.simulation.scenario_sections import (
     AerodynamicsSpec,
@@ -64,6 +65,7 @@ from shiftmass.simulation.scenario_sections import (
     OrbitSpec,
     OutputsSpec,
     LqrSpec,
+    PythonControllerSpec,
     PidYawSpec,
     QuaternionFeedbackSpec,
     Scenario,
@@ -86,7 +88,7 @@ __all__ = [
     "sweep_grid", "parse_override_value", "parse_sweep_values", "build_mass_system", "build_orbit",
     "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
     "SphereHostSpec", "BoxHostSpec", "MeshHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
-    "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "LqrSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
+    "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "LqrSpec", "PythonControllerSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
     "CampaignSpec", "DispersionsSpec", "DisturbancesSpec", "SensorsSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
 ]
 
@@ -339,7 +341,7 @@ class _Checks:
         kind = table["kind"]
         if kind == "lqr" and not isinstance(host, BoxHostSpec):
             self.add("controller.kind", "\"lqr\" (magnetorquers, panel aerodynamics) needs host.kind = \"box\" or \"mesh\"", kind)
-        if kind != "lqr" and isinstance(host, BoxHostSpec):
+        if kind not in ("lqr", "python") and isinstance(host, BoxHostSpec):
             self.add("controller.kind", "a box or mesh host flies with \"lqr\"; \"quaternion_feedback\" and \"pid_yaw\" "
                      "need host.kind = \"sphere\"", kind)
         if kind != "pid_yaw" and len(masses) > MAX_MASSES:
@@ -355,6 +357,17 @@ class _Checks:
             return LqrSpec(table["rate_hz"], table["max_dipole_am2"], math.radians(table["schedule_rate_on_deg_s"]),
                            math.radians(table["schedule_rate_off_deg_s"]), math.radians(table["schedule_angle_on_deg"]),
                            table["integral_action"] == "integral_feedforward")
+        if kind == "python":
+            design = table["parameters_from"]
+            if design == "quaternion_feedback" and isinstance(host, BoxHostSpec):
+                self.add("controller.parameters_from", "\"quaternion_feedback\" needs host.kind = \"sphere\"", design)
+            if design == "lqr" and not isinstance(host, BoxHostSpec):
+                self.add("controller.parameters_from", "\"lqr\" needs host.kind = \"box\" or \"mesh\"", design)
+            try:
+                load_function(table["function"])
+            except ValueError as exc:
+                self.add("controller.function", str(exc).split(": ", 1)[-1], table["function"])
+            return PythonControllerSpec(table["rate_hz"], table["function"], design)
         if kind == "pid_yaw":
             crossover = table.get("bandwidth_factor", table.get("crossover_factor", 4.0))  # deprecated alias
             return PidYawSpec(table["rate_hz"], crossover, math.radians(table["phase_margin_deg"]),

@@ -235,9 +235,9 @@ SCHEMA: tuple[Section, ...] = (
             "inertial"),
     )),
     Section("controller", "Attitude controller (discrete, zero-order hold).", (
-        Key("kind", Choice(("quaternion_feedback", "pid_yaw", "lqr")), "Quaternion feedback with partial feedback "
+        Key("kind", Choice(("quaternion_feedback", "pid_yaw", "lqr", "python")), "Quaternion feedback with partial feedback "
             "linearisation (paper Eq. 43, 3 DOF, sphere host), the yaw PID of the reduced 1-DOF model (Eqs. 38-42, "
-            "sphere host) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box host)."),
+            "sphere host) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box host), or a Python function (`function`)."),
         Key("rate_hz", POSITIVE, "Update rate.", "Hz", 1.0),
         Key("bandwidth_factor", POSITIVE, "Quaternion feedback: closed-loop natural frequency ω_cl of Eq. (44) "
             "as a multiple of the natural frequency ω_n of the aerodynamic spring (paper: 2). pid_yaw: deprecated "
@@ -274,6 +274,16 @@ SCHEMA: tuple[Section, ...] = (
             "rate error exceeds this (hysteresis; > schedule_rate_on_deg_s).", "deg/s", 0.286, when(kind="lqr")),
         Key("schedule_angle_on_deg", Number(0.0, 180.0, low_open=True), "Gain schedule: attitude error below "
             "which the on-station gains may take over.", "deg", 10.0, when(kind="lqr")),
+        Key("function", Text(), "Python controller \"module:function\" (module importable, e.g. on PYTHONPATH) "
+            "with the signature of a compiled controller kernel, step(t, y, nav, p, state, command), called at "
+            "rate_hz with the measured state and the navigation channels (docs/engine.md, \"Python controllers\").",
+            applies=when(kind="python")),
+        Key("parameters_from", Choice(("quaternion_feedback", "lqr", "none")), "The parameters p handed to the "
+            "Python function: those of the compiled design of that kind with its default keys (quaternion_feedback "
+            "for a sphere host, lqr for a box or mesh host), or none (p = ()).", "",
+            Derived("quaternion_feedback (sphere host), lqr (box or mesh host)",
+                    lambda document, table: "quaternion_feedback" if document.get("host", {}).get("kind") == "sphere"
+                    else "lqr", ("host.kind",)), when(kind="python")),
         Key("integral_action", Choice(("integral_feedforward", "none")), "On station: integral of the attitude "
             "error and feed-forward of the estimated bias torque (CoM offset d × F̂, gravity gradient of products "
             "of inertia), removing the steady attitude error; or plain state feedback.", "", "integral_feedforward",

@@ -296,7 +296,18 @@ class LqrSpec(PeriodicTask):
     kind: str = field(default="lqr", init=False)
 
 
-ControllerSpec = QuaternionFeedbackSpec | PidYawSpec | LqrSpec
+@dataclass(frozen=True)
+class PythonControllerSpec(PeriodicTask):
+    """A controller written in Python: ``rate`` (Hz), ``function`` "module:function" and the design whose
+    parameters it receives, ``parameters_from`` ("quaternion_feedback", "lqr" or "none")."""
+
+    rate: float
+    function: str
+    parameters_from: str
+    kind: str = field(default="python", init=False)
+
+
+ControllerSpec = QuaternionFeedbackSpec | PidYawSpec | LqrSpec | PythonControllerSpec
 
 
 @dataclass(frozen=True)
