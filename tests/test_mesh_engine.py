@@ -89,3 +89,51 @@ def test_example_mesh_scenario_validates_and_bad_mesh_paths_are_named(tmp_path):
     document["host"]["mesh_unit"] = "km"
     with pytest.raises(ScenarioError, match="spans"):
         load_scenario(_write(document, tmp_path / "km.toml"))
+
+
+def test_host_components_give_mass_com_and_inertia(tmp_path):
+    from shiftmass.models.mass_components import Component, combine
+
+    document = tomllib.loads((EXAMPLES / "mesh_6u.toml").read_text())
+    host = document["host"]
+    for key in ("mass_kg", "inertia_kg_m2", "com_m"):
+        del host[key]
+    host["mesh_file"] = str(EXAMPLES / "mesh_6u" / "six_u.stl")
+    trimesh.creation.box((0.004, 0.3, 0.2)).export(tmp_path / "panel.stl")
+    host["components"] = [
+        {"kind": "box", "name": "bus", "size_m": [0.34, 0.226, 0.1], "mass_kg": 6.0},
+        {"kind": "box", "name": "battery", "size_m": [0.2, 0.15, 0.03], "mass_kg": 1.0, "position_m": [0.0, 0.0, 0.03]},
+        {"kind": "cylinder", "name": "wheel", "radius_m": 0.03, "length_m": 0.02, "density_kg_m3": 7800.0,
+         "position_m": [0.1, 0.0, 0.0], "orientation_deg": [0.0, 90.0, 0.0]},
+        {"kind": "point", "name": "radio", "mass_kg": 0.2, "position_m": [-0.1, 0.05, -0.02]},
+        {"kind": "mesh", "name": "panel", "mesh_file": "panel.stl", "mass_kg": 0.35, "position_m": [-0.25, 0.2, 0.0],
+         "orientation_deg": [30.0, 0.0, 20.0]},
+    ]
+    lines = (_write(document, tmp_path / "components.toml").read_text()
+             .replace("components = [", "components_inline = ["))
+    # write [[host.components]] tables the way a user would
+    tables = "\n".join("[[host.components]]\n" + "\n".join(f"{k} = {_toml(v)}" for k, v in entry.items())
+                       for entry in host["components"])
+    lines = "\n".join(line for line in lines.splitlines() if not line.startswith("components_inline"))
+    head, tail = lines.split("[[masses]]", 1)
+    path = tmp_path / "components.toml"
+    path.write_text(head + tables + "\n\n[[masses]]" + tail)
+    scenario = load_scenario(path)
+    from shiftmass.models.aero.mesh import load_mesh
+
+    expected = combine([
+        Component("box", size=(0.34, 0.226, 0.1), mass=6.0),
+        Component("box", size=(0.2, 0.15, 0.03), mass=1.0, position=(0.0, 0.0, 0.03)),
+        Component("cylinder", radius=0.03, length=0.02, density=7800.0, position=(0.1, 0.0, 0.0),
+                  orientation_deg=(0.0, 90.0, 0.0)),
+        Component("point", mass=0.2, position=(-0.1, 0.05, -0.02)),
+        Component("mesh", mass=0.35, mesh=load_mesh(tmp_path / "panel.stl"), position=(-0.25, 0.2, 0.0),
+                  orientation_deg=(30.0, 0.0, 20.0))])
+    assert scenario.host.mass == pytest.approx(expected.mass, rel=1e-12)
+    np.testing.assert_allclose(scenario.host.com, expected.com, atol=1e-15)
+    np.testing.assert_allclose(np.array(scenario.host.inertia), expected.inertia, rtol=1e-12, atol=1e-15)
+    # both ways at once is one clear problem
+    text = path.read_text().replace('kind = "mesh"\n', 'kind = "mesh"\nmass_kg = 7.0\n', 1)
+    path.write_text(text)
+    with pytest.raises(ScenarioError, match="host.mass_kg = 7.*not both"):
+        load_scenario(path)

@@ -214,16 +214,61 @@ class _Checks:
             source=source, resolved_json=_compact_json(doc),
             given=_plain(given))
 
+    def host_mass(self, table: dict, source: str, com_key: str):
+        """(mass, inertia rows, CoM or None) from mass_kg/inertia_kg_m2, or from ``[[host.components]]`` (then
+        the CoM, in the frame of ``com_key``, comes from them and that key must stay at its default)."""
+        if "components" not in table:
+            missing = [key for key in ("mass_kg", "inertia_kg_m2") if key not in table]
+            for key in missing:
+                self.issues.append(Issue(f"host.{key}", "required for this host kind (or give [[host.components]])",
+                                         has_value=False))
+            if missing:
+                return 1.0, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), None
+            return table["mass_kg"], tuple(tuple(row) for row in table["inertia_kg_m2"]), None
+        for key in ("mass_kg", "inertia_kg_m2"):
+            if key in table:
+                self.add(f"host.{key}", "give either this key or [[host.components]], not both", table[key])
+        if any(c != 0.0 for c in table[com_key]):
+            self.add(f"host.{com_key}", "the CoM comes from [[host.components]]; leave this key out", table[com_key])
+        from shiftmass.models.aero.mesh import load_mesh
+        from shiftmass.models.mass_components import Component, combine
+
+        base = Path(source).parent if source and Path(source).is_file() else Path.cwd()
+        parts = []
+        for i, entry in enumerate(table["components"]):
+            path = f"host.components[{i}]"
+            try:
+                mesh = None
+                if entry["kind"] == "mesh":
+                    if "mesh_file" not in entry:
+                        raise ValueError("a mesh component needs mesh_file")
+                    file = Path(entry["mesh_file"]).expanduser()
+                    file = (file if file.is_absolute() else base / file).resolve()
+                    entry["mesh_file"] = str(file)
+                    mesh = load_mesh(file, entry.get("mesh_unit", "m"))
+                parts.append(Component(entry["kind"], entry.get("name", ""), entry.get("mass_kg"),
+                                       entry.get("density_kg_m3"), tuple(entry.get("position_m", (0.0, 0.0, 0.0))),
+                                       tuple(entry.get("orientation_deg", (0.0, 0.0, 0.0))),
+                                       tuple(entry["size_m"]) if "size_m" in entry else None, entry.get("radius_m"),
+                                       entry.get("length_m"), mesh))
+            except (OSError, ValueError) as exc:
+                self.add(path, str(exc), entry)
+        if len(parts) != len(table["components"]):
+            return 1.0, ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)), None
+        props = combine(parts)
+        return props.mass, tuple(tuple(float(v) for v in row) for row in props.inertia), props.com
+
     def host(self, table: dict, source: str = "") -> HostSpec:
         if table["kind"] == "mesh":
             return self.mesh_host(table, source)
         if table["kind"] == "box":
-            size, offset = table["size_m"], table["com_offset_m"]
+            mass, inertia, com = self.host_mass(table, source, "com_offset_m")
+            size = table["size_m"]
+            offset = table["com_offset_m"] if com is None else [float(c) for c in com]
             if any(abs(c) > s / 2.0 for c, s in zip(offset, size)):
                 self.add("host.com_offset_m", f"the CoM must lie inside the box: |offset| ≤ size_m/2 = "
                          f"{show([s / 2.0 for s in size])} m per axis", offset)
-            return BoxHostSpec(table["mass_kg"], tuple(tuple(row) for row in table["inertia_kg_m2"]), tuple(size),
-                               tuple(offset))
+            return BoxHostSpec(mass, inertia, tuple(size), tuple(offset))
         radius, kappa = table["radius_m"], table["kappa"]
         limit = kappa / (1.0 + kappa)
         if "d_p_over_radius" in table:
@@ -253,20 +298,21 @@ class _Checks:
         if "database_file" in files and not files["database_file"].is_file():
             self.add("host.database_file", "does not exist; build it with `shiftmass aero build MESH --out FILE` "
                      "or leave the key out", str(files["database_file"]))
+        mass, inertia, com = self.host_mass(table, source, "com_m")
+        com = np.array(table["com_m"] if com is None else com, dtype=float)
         try:
             mesh = load_mesh(files["mesh_file"], table["mesh_unit"])
         except (OSError, ValueError) as exc:
             self.add("host.mesh_file", str(exc), str(files["mesh_file"]))
-            return MeshHostSpec(table["mass_kg"], tuple(tuple(row) for row in table["inertia_kg_m2"]), (1.0, 1.0, 1.0),
-                                (0.0, 0.0, 0.0), str(files["mesh_file"]), table["mesh_unit"], None,
-                                tuple(table["com_m"]))
+            return MeshHostSpec(mass, inertia, (1.0, 1.0, 1.0), (0.0, 0.0, 0.0), str(files["mesh_file"]),
+                                table["mesh_unit"], None, tuple(float(c) for c in com))
         lo, hi = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
-        com = np.array(table["com_m"], dtype=float)
         if np.any(com < lo) or np.any(com > hi):
-            self.add("host.com_m", f"the CoM must lie inside the mesh's bounding box {show(lo.round(6).tolist())} .. "
-                     f"{show(hi.round(6).tolist())} m", table["com_m"])
-        return MeshHostSpec(table["mass_kg"], tuple(tuple(row) for row in table["inertia_kg_m2"]),
-                            tuple(float(x) for x in hi - lo), tuple(float(x) for x in com - 0.5 * (lo + hi)),
+            self.add("host.com_m" if "components" not in table else "host.components",
+                     f"the CoM must lie inside the mesh's bounding box {show(lo.round(6).tolist())} .. "
+                     f"{show(hi.round(6).tolist())} m", com.tolist())
+        return MeshHostSpec(mass, inertia, tuple(float(x) for x in hi - lo),
+                            tuple(float(x) for x in com - 0.5 * (lo + hi)),
                             str(files["mesh_file"]), table["mesh_unit"],
                             str(files["database_file"]) if "database_file" in files else None,
                             tuple(float(x) for x in com))

@@ -23,6 +23,7 @@ from shiftmass.simulation.scenario_values import (
     Activity,
     Axis,
     Choice,
+    Components,
     DensityEstimate,
     Distribution,
     Epoch,
@@ -154,9 +155,17 @@ SCHEMA: tuple[Section, ...] = (
             "(point mass inside the sphere). Sets d_MP = d_p (1+κ)/κ.", "", UNSET, when(kind="sphere")),
         Key("d_mp_m", Number(), "Signed offset d_MP of the point mass from the sphere centre along +i; "
             "|d_MP| ≤ R.", "m", UNSET, when(kind="sphere")),
-        Key("mass_kg", POSITIVE, "Host mass M.", "kg", applies=when(kind=("box", "mesh"))),
-        Key("inertia_kg_m2", Inertia(), "Host inertia about its CoM, B0 axes.", "kg·m²",
-            applies=when(kind=("box", "mesh"))),
+        Key("mass_kg", POSITIVE, "Host mass M (required unless `[[host.components]]` give it).", "kg", UNSET,
+            when(kind=("box", "mesh"))),
+        Key("inertia_kg_m2", Inertia(), "Host inertia about its CoM, B0 axes (required unless "
+            "`[[host.components]]` give it).", "kg·m²", UNSET, when(kind=("box", "mesh"))),
+        Key("components", Components(), "Host mass properties from components instead of mass_kg, "
+            "inertia_kg_m2 and the CoM key: `[[host.components]]` tables with kind = \"box\" (size_m), "
+            "\"cylinder\" (radius_m, length_m; axis along its z), \"sphere\" (radius_m), \"point\" or \"mesh\" "
+            "(mesh_file relative to the scenario file, mesh_unit; watertight), each with mass_kg or "
+            "density_kg_m3, position_m (of its centroid, or of the mesh origin) and orientation_deg "
+            "(3-2-1 yaw, pitch, roll), in the box-centred frame (box host) or the mesh axes (mesh host).",
+            "", UNSET, when(kind=("box", "mesh"))),
         Key("size_m", Vector(3, POSITIVE), "Edge lengths along roll i, pitch j, yaw k. The default is a 3U "
             "CubeSat flying its long axis along the velocity (roll).", "m", [0.34, 0.1, 0.1], when(kind="box")),
         Key("com_offset_m", Vector(), "Host CoM relative to the geometric centre of the box (must lie "

@@ -480,3 +480,45 @@ def table_problems(table: dict, kinds: Mapping[str, Number], required=()) -> tup
             except Invalid as exc:
                 problems.append(Invalid(exc.reason, f".{name}", table[name], True))
     return resolved, problems
+
+
+COMPONENT_KEYS = {"kind", "name", "mass_kg", "density_kg_m3", "position_m", "orientation_deg", "size_m", "radius_m",
+                  "length_m", "mesh_file", "mesh_unit"}
+"""Keys of one ``[[host.components]]`` table (``models/mass_components.py``)."""
+
+
+@dataclass(frozen=True)
+class Components:
+    """A list of host components (``[[host.components]]`` tables): kind box | cylinder | sphere | point | mesh,
+    exactly one of mass_kg / density_kg_m3 (a point: mass_kg), position_m and orientation_deg (3-2-1 yaw,
+    pitch, roll) and the kind's dimensions (size_m; radius_m, length_m; radius_m; mesh_file, mesh_unit)."""
+
+    @property
+    def type_name(self) -> str:
+        return "array of tables"
+
+    def allowed(self) -> str:
+        return ("tables with kind = \"box\" | \"cylinder\" | \"sphere\" | \"point\" | \"mesh\", mass_kg or "
+                "density_kg_m3, position_m, orientation_deg and the kind's dimensions")
+
+    def check(self, value) -> list[dict]:
+        if not isinstance(value, list) or not value or not all(isinstance(entry, dict) for entry in value):
+            raise Invalid("expected one or more [[host.components]] tables")
+        from shiftmass.models.mass_components import KINDS
+
+        out = []
+        for i, entry in enumerate(value):
+            unknown = sorted(set(entry) - COMPONENT_KEYS)
+            if unknown:
+                raise Invalid(f"components[{i}] has unknown key(s) {unknown}; allowed {sorted(COMPONENT_KEYS)}")
+            if entry.get("kind") not in KINDS:
+                raise Invalid(f"components[{i}].kind = {entry.get('kind')!r}; choose one of {list(KINDS)}")
+            for key in ("mass_kg", "density_kg_m3", "radius_m", "length_m"):
+                if key in entry and not (_is_number(entry[key]) and entry[key] > 0):
+                    raise Invalid(f"components[{i}].{key} = {entry[key]!r} must be a number > 0")
+            for key in ("position_m", "orientation_deg", "size_m"):
+                if key in entry and not (isinstance(entry[key], list) and len(entry[key]) == 3
+                                         and all(_is_number(v) for v in entry[key])):
+                    raise Invalid(f"components[{i}].{key} = {entry[key]!r} must be three numbers")
+            out.append(dict(entry))
+        return out
