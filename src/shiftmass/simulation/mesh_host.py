@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import functools
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -51,10 +52,12 @@ def _cached_database(path: str, unit: str, mtime: float, database: str | None) -
     if cache.exists():
         return MeshDatabase.load(cache)
     db = build(mesh, step_deg=5.0)
-    try:
-        db.save(cache)
+    temporary = cache.with_name(f"{cache.name}.{os.getpid()}.tmp")
+    try:  # atomic: parallel workers may build the same cache
+        db.save(temporary)
+        os.replace(temporary, cache)
     except OSError:
-        pass  # read-only folder: keep it in memory
+        temporary.unlink(missing_ok=True)  # read-only folder: keep it in memory
     return db
 
 
