@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import re
+import sys
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -30,8 +31,8 @@ from rich.text import Text
 from shiftmass.simulation.executors import make_executor
 from shiftmass.simulation.statistics import (DEFAULT_STABILISATION_THRESHOLD, METRIC_UNITS, sample_metrics,
                                              summarize_metrics)
-from shiftmass.simulation.storage import (CampaignMismatchError, CampaignPlan, CampaignStore, check_directory,
-                                          json_ready, load_batches, mark_completed, open_store,
+from shiftmass.simulation.storage import (CampaignMismatchError, CampaignPlan, CampaignStore, batch_checksum,
+                                          check_directory, json_ready, load_batches, mark_completed, open_store,
                                           write_text_atomically)
 
 SWEEP_FILE = "sweep.json"
@@ -50,28 +51,71 @@ def simulate_batch(scenario, start: int, stop: int,
 
     Pure: the result depends on the arguments only. The engine's per-scenario context is prepared once
     per process and reused by the following batches of the same scenario (each task brings its own
-    unpickled copy of the scenario; the context recognises equal copies by their hash).
+    unpickled copy of the scenario; the context recognises equal copies by their hash). The loop's output
+    arrays go straight into the batch (no dataset per sample); the batch is the one
+    :func:`assemble_batch` makes of the samples' datasets, to the bit.
     """
-    from shiftmass.simulation.engine import prepare, simulate_sample
+    from shiftmass.simulation.engine import draw_record, prepare, run_sample
 
     context = _prepared.get("context")
     if context is None or not context.serves(scenario):
         context = _prepared["context"] = prepare(scenario)
-    samples = [simulate_sample(scenario, index, context=context) for index in range(start, stop)]
-    return assemble_batch(samples, np.arange(start, stop), stabilisation_threshold)
+    runs = [run_sample(scenario, index, context=context) for index in range(start, stop)]
+    plant = runs[0][0].plant
+    first = runs[0][1]
+    for _, result in runs[1:]:
+        if not np.array_equal(result.times, first.times):
+            raise ValueError("samples of one scenario must share the output times")
+    rows = np.stack([result.rows for _, result in runs])
+    trajectories, column = {}, 0
+    for name, dim, width, attrs in plant.output_variables():
+        trajectories[name] = (("sample", "time", dim), rows[:, :, column:column + width], attrs)
+        column += width
+    per_sample = {"status": [r.status for _, r in runs], "reason": [r.reason for _, r in runs],
+                  "failure_time": [r.failure_time for _, r in runs]}
+    draws = [draw_record(scenario, run.draw) for run, _ in runs]
+    coords = _trajectory_coords(first.times, [mass.name for mass in plant.system.masses])
+    return _batch_dataset(trajectories, per_sample, {name: [d[name] for d in draws] for name in draws[0]},
+                          np.arange(start, stop), coords, stabilisation_threshold)
+
+
+def _trajectory_coords(times: np.ndarray, mass_names: list[str]) -> dict:
+    """Coordinates (values, attrs) of a run's output, as :func:`closed_loop.result_dataset` sets them."""
+    return {"time": (times, {"units": "s", "long_name": "time since the start of the run"}),
+            "axis": (np.array(["roll", "pitch", "yaw"]), {}), "mass": (np.array(mass_names), {})}
+
+
+def _batch_dataset(trajectories: dict, per_sample: dict, draws: dict, indices: np.ndarray, coords: dict,
+                   stabilisation_threshold: float) -> xr.Dataset:
+    """The batch: ``trajectories`` {name: (dims, stacked values, attrs)}, the per-sample attributes and draws
+    ({name: one value per sample}) as variables over ``sample``, coordinates {name: (values, attrs)}, and the
+    per-sample metrics."""
+    variables = dict(trajectories)
+    for name, dtype in PER_SAMPLE_ATTRS.items():
+        variables[name] = ("sample", np.array(per_sample[name], dtype=dtype))
+    for name in sorted(draws):
+        values = np.array([np.asarray(value, dtype=np.float64) for value in draws[name]])
+        variables[name] = (("sample",) + tuple(f"{name}_component" for _ in values.shape[1:2]), values)
+    coordinates = {"sample": np.asarray(indices, dtype=np.int64)}
+    coordinates.update({name: values for name, (values, _) in coords.items()})
+    batch = xr.Dataset(variables, coords=coordinates)
+    for name, (_, attrs) in coords.items():
+        batch[name].attrs.update(attrs)
+    return batch.merge(sample_metrics(batch, stabilisation_threshold))
 
 
 def simulate_batch_to_file(scenario, start: int, stop: int, stabilisation_threshold: float, root: str,
-                           number: int) -> int:
+                           number: int) -> tuple[int, dict]:
     """:func:`simulate_batch`, written by the worker itself as batch ``number`` of the campaign directory
     ``root`` (atomically, so a retried task just replaces the file by the same bytes, and only while the
-    directory holds this scenario's campaign); returns the number of samples. Used when the workers see
-    the campaign directory: the results then never travel back."""
+    directory holds this scenario's campaign); returns the number of samples and the file's checksum (the
+    caller commits it in the manifest). Used when the workers see the campaign directory: the results then
+    never travel back."""
     from shiftmass.simulation.scenario import scenario_hash
 
     batch = simulate_batch(scenario, start, stop, stabilisation_threshold)
-    CampaignStore(Path(root)).write_batch(number, batch, scenario_hash(scenario))
-    return batch.sizes["sample"]
+    path = CampaignStore(Path(root)).write_batch(number, batch, scenario_hash(scenario))
+    return batch.sizes["sample"], batch_checksum(path)
 
 
 def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
@@ -84,19 +128,12 @@ def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
     for sample in samples[1:]:
         if not np.array_equal(sample["time"].values, first["time"].values):
             raise ValueError("samples of one scenario must share the output times")
-    variables = {name: (("sample",) + first[name].dims, np.stack([s[name].values for s in samples]),
-                        first[name].attrs) for name in first.data_vars}
-    for name, dtype in PER_SAMPLE_ATTRS.items():
-        variables[name] = ("sample", np.array([s.attrs[name] for s in samples], dtype=dtype))
-    for name in sorted(a for a in first.attrs if a.startswith(DRAW_PREFIX)):
-        values = np.array([np.asarray(s.attrs[name], dtype=np.float64) for s in samples])
-        variables[name] = (("sample",) + tuple(f"{name}_component" for _ in values.shape[1:2]), values)
-    coords = {"sample": np.asarray(indices, dtype=np.int64)}
-    coords.update({name: first[name].values for name in first.coords})
-    batch = xr.Dataset(variables, coords=coords)
-    for name in first.coords:
-        batch[name].attrs.update(first[name].attrs)
-    return batch.merge(sample_metrics(batch, stabilisation_threshold))
+    trajectories = {name: (("sample",) + first[name].dims, np.stack([s[name].values for s in samples]),
+                           first[name].attrs) for name in first.data_vars}
+    per_sample = {name: [s.attrs[name] for s in samples] for name in PER_SAMPLE_ATTRS}
+    draws = {name: [s.attrs[name] for s in samples] for name in first.attrs if name.startswith(DRAW_PREFIX)}
+    coords = {name: (first[name].values, first[name].attrs) for name in first.coords}
+    return _batch_dataset(trajectories, per_sample, draws, indices, coords, stabilisation_threshold)
 
 
 def campaign_plan(scenario, stabilisation_threshold: float = DEFAULT_STABILISATION_THRESHOLD) -> CampaignPlan:
@@ -158,6 +195,9 @@ def run_campaign(scenario, out_dir: Path, executor="processes", samples: int | N
 def _run_plan(scenario, plan: CampaignPlan, out_dir: Path, executor: _ExecutorHandle, progress: bool,
               overwrite: bool) -> Path:
     with open_store(out_dir, plan, scenario.to_toml(), overwrite) as store:
+        repaired = store.repair(plan)
+        if repaired and progress:
+            print(f"{store.root}: recomputing {len(repaired)} batch(es): " + "; ".join(repaired), file=sys.stderr)
         missing = store.missing_batches(plan)
         if missing:
             ranges = [plan.batch_range(number) for number in missing]
@@ -168,14 +208,16 @@ def _run_plan(scenario, plan: CampaignPlan, out_dir: Path, executor: _ExecutorHa
                     root = str(store.root.resolve())
                     tasks = [(scenario, start, stop, plan.stabilisation_threshold, root, number)
                              for (start, stop), number in zip(ranges, missing)]
-                    for _, count in runner.imap_unordered(simulate_batch_to_file, tasks):
+                    for position, (count, checksum) in runner.imap_unordered(simulate_batch_to_file, tasks):
+                        store.record_batch(missing[position], checksum)
                         advance(count)
                 else:
                     tasks = [(scenario, start, stop, plan.stabilisation_threshold) for start, stop in ranges]
                     for position, batch in runner.imap_unordered(simulate_batch, tasks):
-                        store.write_batch(missing[position], batch)
+                        path = store.write_batch(missing[position], batch)
+                        store.record_batch(missing[position], batch_checksum(path))
                         advance(batch.sizes["sample"])
-        if store.read_manifest().get("completed") is None:
+        if missing or store.read_manifest().get("completed") is None:
             mark_completed(store)
         return store.root
 
@@ -197,7 +239,7 @@ def summarize(out_dir: Path) -> xr.Dataset:
     """
     store = CampaignStore(Path(out_dir))
     manifest = store.read_manifest()
-    numbers = store.completed_batches()
+    numbers = store.verified_batches()
     if not numbers:
         raise ValueError(f"campaign {store.root} holds no completed batch yet")
     metrics = xr.concat([store.read_batch(n, SUMMARY_VARIABLES) for n in numbers], dim="sample")

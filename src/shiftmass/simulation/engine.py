@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,7 +20,7 @@ from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
 from shiftmass.models.control.mass_driver import MassDriver
 from shiftmass.models.control.lqr import MagneticLqr, design_magnetic_lqr
-from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid
+from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid, design_pid_for_bandwidth
 from shiftmass.models.control.quaternion_feedback import (
     QuaternionFeedback,
     aerodynamic_natural_frequency,
@@ -29,7 +30,8 @@ from shiftmass.models.environment.flow import flow_angles, relative_velocity_orb
 from shiftmass.models.environment.track import EnvironmentSamples, EnvironmentTrack, environment_track
 from shiftmass.models.mass import MassSystem, RigidHost
 from shiftmass.simulation.closed_loop import Schedule, result_dataset, simulate
-from shiftmass.simulation.dispersions import SampleDraw, draw_sample
+from shiftmass.models.control.sensors import PerfectSensors, Sensors
+from shiftmass.simulation.dispersions import NOISE_STREAM, SampleDraw, draw_sample
 from shiftmass.simulation.cubesat import BoxPlant
 from shiftmass.simulation.mesh_host import MeshPlant, mesh_and_database
 from shiftmass.simulation.plants import Disturbances, SpherePlant, YawPlant
@@ -47,6 +49,9 @@ from shiftmass.simulation.scenario import (
     scenario_hash,
 )
 from shiftmass.simulation.tracks import body_quaternion, navigation_track, relative_flow_eci
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 @dataclass(frozen=True)
@@ -90,6 +95,8 @@ def required_channels(scenario: Scenario) -> frozenset:
     for spec, controller in _CONTROLLER_CLASSES:
         if isinstance(scenario.controller, spec):
             needed |= controller.environment_channels
+    if isinstance(scenario.controller, QuaternionFeedbackSpec) and scenario.controller.roll_actuator == "magnetorquers":
+        needed.add("magnetic_field")  # the magnetometer of the magnetorquers
     if any(c != 0.0 for c in scenario.disturbances.residual_dipole) or scenario.dispersions.residual_dipole is not None:
         needed.add("magnetic_field")  # the residual dipole's torque m × B needs the IGRF field
     return frozenset(needed)
@@ -199,7 +206,7 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
     if isinstance(spec, LqrSpec):
         return design_magnetic_lqr(plant.system, plant.centre, plant.face_areas, density, scenario.estimate.cd,
                                    float(np.linalg.norm(r0)), spec.max_dipole, spec.rate_on, spec.rate_off,
-                                   spec.angle_on)[0]
+                                   spec.angle_on, integral=spec.integral_action, period=spec.period)[0]
     speed = float(np.linalg.norm(v0))
     host = plant.system.host
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
@@ -208,15 +215,21 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
         inertia = plant.system.inertia_about_com(np.zeros(plant.n_masses))
         omega_n = aerodynamic_natural_frequency(drag, host.d_c, max(inertia[1, 1], inertia[2, 2]))
         kp, kd = gains_from_bandwidth(spec.bandwidth_factor * omega_n, spec.damping)  # Eq. (44)
-        if spec.roll_actuator == "none":
+        if spec.roll_actuator in ("none", "magnetorquers"):
             roll_limit = 0.0
         else:
             roll_limit = math.inf if spec.max_roll_torque is None else spec.max_roll_torque
-        return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit)
+        dipole = spec.max_dipole if spec.roll_actuator == "magnetorquers" else 0.0
+        return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit, dipole)
     mass = plant.system.masses[0]
     model = YawModel.from_paper(host.inertia[2, 2], host.mass, mass.mass, mass.home[0], mass.home[1], drag, host.d_c)
-    kp, ki, kd = design_pid(model, spec.bandwidth_factor * model.natural_frequency, spec.phase_margin)
-    return PidYaw(kp, ki, kd, spec.period, mass.s_min, mass.s_max)
+    if spec.closed_loop_bandwidth_factor is None:
+        kp, ki, kd = design_pid(model, spec.crossover_factor * model.natural_frequency, spec.phase_margin)
+    else:
+        kp, ki, kd = design_pid_for_bandwidth(model, spec.closed_loop_bandwidth_factor * model.natural_frequency,
+                                              spec.phase_margin)
+    return PidYaw(kp, ki, kd, spec.period, mass.s_min, mass.s_max,
+                  math.inf if spec.anti_windup == "none" else None)
 
 
 def _initial_state(plant, draw: SampleDraw, r0: np.ndarray, v0: np.ndarray) -> np.ndarray:
@@ -246,10 +259,11 @@ class SampleRun:
     initial_state: np.ndarray
     schedule: Schedule
     draw: SampleDraw
+    sensors: object = None
 
     def simulate(self):
         return simulate(self.plant, self.controller, self.driver, self.truth, self.navigation, self.initial_state,
-                        self.schedule)
+                        self.schedule, sensors=self.sensors)
 
 
 def build_sample(scenario: Scenario, index: int, context: EngineContext | None = None,
@@ -264,33 +278,70 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
     samples = track.samples
     r0, v0 = samples.r_eci[0], samples.v_eci[0]
     spec = scenario.driver
+    schedule = Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
+                        scenario.outputs.interval)
     return SampleRun(
         plant=plant,
         controller=_controller(scenario, _plant(scenario), context.density_estimate, r0, v0),
-        driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed),
+        driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed,
+                          lag=scenario.sensors.driver_lag),
         truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=_scaled(samples, draw))),
         navigation=navigation_track(samples),
         initial_state=_initial_state(plant, draw, r0, v0),
-        schedule=Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
-                          scenario.outputs.interval),
+        schedule=schedule,
         draw=draw,
+        sensors=sensors_for(scenario, draw, plant, schedule),
     )
+
+
+DRAW_SCALARS = ("cd", "accommodation", "epoch_offset_s", "argument_of_latitude_rad", "f107", "f107a", "ap",
+                "density_scale", "wind_scale")
+DRAW_VECTORS = ("com_offset_m", "inertia_error", "residual_dipole_am2", "q_OB", "initial_rate_rad_s")
+
+
+def draw_record(scenario: Scenario, draw: SampleDraw) -> dict:
+    """The sample's draws as ``{"draw_<name>": float or vector}`` (NaN for a draw that does not apply;
+    ``draw_atmosphere_msis21`` is 1 when the sample's truth atmosphere is NRLMSIS 2.1)."""
+    record = {}
+    for name in DRAW_SCALARS:
+        value = getattr(draw, name)
+        record[f"draw_{name}"] = np.nan if value is None else float(value)
+    record["draw_atmosphere_msis21"] = float((draw.atmosphere or scenario.environment.atmosphere) == "nrlmsis2.1")
+    for name in DRAW_VECTORS:
+        record[f"draw_{name}"] = np.asarray(getattr(draw, name), dtype=float)
+    return record
+
+
+def run_sample(scenario: Scenario, index: int, context: EngineContext | None = None):
+    """``(run, result)`` of sample ``index``: the :class:`SampleRun` and its ``closed_loop.RunResult`` (plain
+    arrays; what a batch is assembled from without a dataset per sample)."""
+    run = build_sample(scenario, index, context)
+    return run, run.simulate()
+
+
+def sensors_for(scenario: Scenario, draw: SampleDraw, plant, schedule: Schedule):
+    """The sample's sensors: per-sample biases (σ × the draw's standard normals, fixed slots) and white noise
+    per controller update from the noise stream ``SeedSequence(seed, spawn_key=(index, NOISE_STREAM))``
+    (columns ``sensors.ERROR_COLUMNS``); :class:`PerfectSensors` when every error is zero."""
+    spec = scenario.sensors
+    if spec.perfect:
+        return PerfectSensors()
+    bias_std = np.repeat([spec.attitude_bias, spec.rate_bias, spec.magnetometer_bias], 3)
+    noise_std = np.repeat([spec.attitude_noise, spec.rate_noise, spec.magnetometer_noise], 3)
+    noise = np.zeros((1, 9))
+    if np.any(noise_std > 0.0):
+        updates = schedule.n_steps // schedule.steps("control_period", schedule.control_period) + 1
+        stream = np.random.SeedSequence(scenario.campaign.seed, spawn_key=(int(draw.index), NOISE_STREAM))
+        noise = np.random.default_rng(stream).standard_normal((updates, 9)) * noise_std
+    return Sensors(bias_std * np.asarray(draw.sensor_normals), noise, spec.travel_resolution,
+                   yaw=isinstance(plant, YawPlant))
 
 
 def simulate_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> xr.Dataset:
     """Simulate sample ``index`` of ``scenario``; dims time × (axis | mass), attrs status, reason,
     failure_time, index and the draws (``draw_*``)."""
-    run = build_sample(scenario, index, context)
-    data = result_dataset(run.plant, run.simulate())
+    run, result = run_sample(scenario, index, context)
+    data = result_dataset(run.plant, result)
     data.attrs["index"] = int(index)
-    draw = run.draw
-    for name in ("cd", "accommodation", "epoch_offset_s", "argument_of_latitude_rad", "f107", "f107a", "ap",
-                 "density_scale", "wind_scale"):
-        value = getattr(draw, name)
-        data.attrs[f"draw_{name}"] = np.nan if value is None else float(value)
-    data.attrs["draw_atmosphere_msis21"] = float((draw.atmosphere or scenario.environment.atmosphere) == "nrlmsis2.1")
-    for name in ("com_offset_m", "inertia_error", "residual_dipole_am2"):
-        data.attrs[f"draw_{name}"] = np.asarray(getattr(draw, name), dtype=float)
-    data.attrs["draw_q_OB"] = np.asarray(draw.q_OB, dtype=float)
-    data.attrs["draw_initial_rate_rad_s"] = np.asarray(draw.initial_rate_rad_s, dtype=float)
+    data.attrs.update(draw_record(scenario, run.draw))
     return data

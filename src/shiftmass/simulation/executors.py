@@ -20,10 +20,13 @@ import threading
 import time
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from contextlib import contextmanager
 
 EXECUTORS = ("serial", "processes", "dask")
 DASK_TASK_RETRIES = 2  # re-runs of a task that raised (worker deaths are re-scheduled by Dask itself)
 IN_FLIGHT_PER_WORKER = 2
+FORKSERVER_PRELOAD = "shiftmass.simulation.worker_preload"  # imported once by the forkserver (see that module)
+THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 ORPHAN_CHECK_PERIOD = 0.5  # s between checks by a local worker that the process that started it is alive
 SCHEDULER_TIMEOUT = 10.0  # s to connect to an existing Dask scheduler before giving up
 
@@ -100,11 +103,61 @@ class SerialExecutor:
         self.close()
 
 
+@contextmanager
+def _single_threaded_libraries():
+    """Environment of worker processes started inside: one BLAS/OpenMP thread each (the pool already puts one
+    process on each core; threaded BLAS on top only oversubscribes them: the HWM14 evaluation of a track
+    takes 3× longer on a loaded 2-core machine). Settings the user made win; this process is unaffected."""
+    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
+    for name in THREAD_VARIABLES:
+        os.environ.setdefault(name, "1")
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+_LIVE_POOLS: set = set()
+"""Process executors of this process that are not closed yet (for :func:`terminate_all`)."""
+
+
+def terminate_all() -> None:
+    """Stop the worker processes of every open process executor at once (an interrupted campaign)."""
+    for executor in list(_LIVE_POOLS):
+        executor.terminate()
+
+
+def _die_with_parent() -> None:
+    """Ask the kernel to kill this process when its parent dies (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``).
+    The parent of a worker is the forkserver, which exits as soon as the process that started it is gone,
+    so a worker never outlives the campaign's process — even one busy in compiled code, where a watching
+    thread cannot run."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):
+        return
+
+
 def _worker_setup(owner_pid: int) -> None:
-    """Worker initializer: leave Ctrl-C to the process that started the pool (it stops the campaign and
-    shuts the pool down), and end this worker when that process is gone (killed with SIGKILL, say)
-    instead of waiting forever for tasks that will never come."""
+    """Worker initializer: leave Ctrl-C and SIGHUP to the process that started the pool (it stops the
+    campaign and terminates the workers), and end this worker when that process is gone (killed with
+    SIGKILL, say) instead of computing tasks nobody will collect."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    _die_with_parent()
+    try:
+        os.kill(owner_pid, 0)
+    except (ProcessLookupError, PermissionError):  # gone before the request above took effect
+        os._exit(1)
 
     def watch() -> None:
         while True:
@@ -123,7 +176,9 @@ class ProcessExecutor(SerialExecutor):
     """A pool of ``workers`` local processes (default: all cores) started by forkserver (spawn off Linux).
 
     Neither start method copies this process's threads or state, so it is safe under a running progress
-    display; each worker imports the package once and keeps its per-scenario set-up between tasks.
+    display. The pool starts on first use and stays warm until :meth:`close`; the forkserver imports and
+    warms the package once (:data:`FORKSERVER_PRELOAD`) and every worker forks from it, keeping its
+    per-scenario set-up between tasks.
     Workers ignore Ctrl-C (this process handles it) and exit by themselves if this process dies.
     """
 
@@ -131,17 +186,40 @@ class ProcessExecutor(SerialExecutor):
 
     def __init__(self, workers: int | None = None) -> None:
         self.workers = _worker_count(workers)
-        method = "forkserver" if sys.platform.startswith("linux") else "spawn"
-        self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context(method),
-                                         initializer=_worker_setup, initargs=(os.getpid(),))
+        self._pool = None
+        self._terminated = False
+        _LIVE_POOLS.add(self)
+
+    @property
+    def pool(self) -> ProcessPoolExecutor:
+        """The worker pool, started on first use and kept (warm) until :meth:`close`."""
+        if self._pool is None:
+            method = "forkserver" if sys.platform.startswith("linux") else "spawn"
+            context = multiprocessing.get_context(method)
+            with _single_threaded_libraries():  # inherited by the forkserver (or each spawned worker)
+                if method == "forkserver":  # workers fork from a server that imported and warmed the package once
+                    context.set_forkserver_preload([FORKSERVER_PRELOAD])
+                    from multiprocessing import forkserver
+
+                    forkserver.ensure_running()
+                self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context,
+                                                 initializer=_worker_setup, initargs=(os.getpid(),))
+        return self._pool
 
     def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
+        """As :class:`SerialExecutor`; a single task (a sized ``arguments`` of length 1) on a pool not started
+        yet runs in this process: starting workers (each imports the package) would cost more than the
+        task, and the result is the same bits."""
+        if self._pool is None and hasattr(arguments, "__len__") and len(arguments) == 1:
+            yield from SerialExecutor.imap_unordered(self, function, arguments)
+            return
+        pool = self.pool
         queued = enumerate(arguments)
         pending = {}
 
         def submit_next() -> None:
             for position, args in queued:
-                pending[self._pool.submit(function, *args)] = position
+                pending[pool.submit(function, *args)] = position
                 return
 
         for _ in range(IN_FLIGHT_PER_WORKER * self.workers):
@@ -153,13 +231,31 @@ class ProcessExecutor(SerialExecutor):
                     position = pending.pop(future)
                     submit_next()
                     yield position, future.result()
-        finally:  # on an early exit (error, Ctrl-C): drop the queued tasks, let the running ones finish
-            for future in pending:
-                future.cancel()
-            wait(pending)
+        except BaseException:  # an error, a signal or an abandoned iteration: nobody will collect the rest
+            self.terminate()
+            raise
+
+    def terminate(self) -> None:
+        """Stop the worker processes now (SIGTERM, then SIGKILL after 2 s); the running tasks are lost."""
+        self._terminated = True
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        for process in processes:
+            if process.is_alive():
+                process.terminate()
+        deadline = time.monotonic() + 2.0
+        for process in processes:
+            process.join(timeout=max(0.0, deadline - time.monotonic()))
+            if process.is_alive():
+                process.kill()
+                process.join(timeout=1.0)
+        manager = getattr(self._pool, "_executor_manager_thread", None)
+        if manager is not None and manager.is_alive():  # let it fail the lost tasks before anything cancels them
+            manager.join(timeout=2.0)
 
     def close(self) -> None:
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        _LIVE_POOLS.discard(self)
+        if self._pool is not None:
+            self._pool.shutdown(wait=not self._terminated, cancel_futures=True)
 
 
 class DaskExecutor(SerialExecutor):

@@ -16,6 +16,7 @@ from shiftmass.models.aero.gas import MixtureRule, ReemissionLaw
 from shiftmass.models.environment.atmosphere import MODELS as ATMOSPHERE_MODELS
 from shiftmass.models.environment.track import MAX_STEP_S
 from shiftmass.models.environment.winds import WIND_MODELS
+from shiftmass.simulation.profiles import PROFILES
 from shiftmass.simulation.scenario_values import (
     ACTIVITY_RANGES,
     FRACTION,
@@ -51,9 +52,9 @@ UNSET = "unset"
 
 @dataclass(frozen=True)
 class Derived:
-    """A default computed from other keys: ``rule(document, table)`` returns the value, or None when the key
-    is then required; ``text`` documents it. The rule is skipped when a key under one of the ``depends``
-    paths is itself invalid (that problem is already reported)."""
+    """A default computed from other keys: ``rule(document, table)`` returns the value, None when the key
+    is then required, or UNSET when it then stays unset; ``text`` documents it. The rule is skipped when a
+    key under one of the ``depends`` paths is itself invalid (that problem is already reported)."""
 
     text: str
     rule: Callable[[Mapping, Mapping], object]
@@ -128,7 +129,7 @@ def _sphere_radius_share(divisor: float) -> Derived:
 
 
 def _controller_bandwidth(table):
-    return {"quaternion_feedback": 2.0, "pid_yaw": 4.0}.get(table.get("kind"))
+    return {"quaternion_feedback": 2.0, "pid_yaw": UNSET}.get(table.get("kind"))
 
 
 MAX_SAMPLES = 10**12
@@ -142,6 +143,10 @@ SCHEMA: tuple[Section, ...] = (
     Section("scenario", "Identification of the scenario.", (
         Key("name", Name(), "Short name, used in campaign directories and reports (a safe file name)."),
         Key("description", Text(empty=True), "Free text.", default=""),
+        Key("profile", Choice(("none", *PROFILES)), "Uncertainty profile the scenario starts from "
+            "(simulation/profiles.py, docs/uncertainty.md): its keys fill in what this file does not give; "
+            "\"paper\" is Table 1 in the paper's environment, \"realistic\" adds the environment, mass-property, "
+            "disturbance and sensor uncertainty of the literature.", "", "none"),
     ), required=True),
     Section("host", "The host body (everything but the shifting masses). B0 has its origin at the host CoM.", (
         Key("kind", Choice(("sphere", "box", "mesh")), "Host geometry: the paper's sphere with an internal point "
@@ -243,17 +248,30 @@ SCHEMA: tuple[Section, ...] = (
             "linearisation (paper Eq. 43, 3 DOF, sphere host), the yaw PID of the reduced 1-DOF model (Eqs. 38-42, "
             "sphere host) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box host)."),
         Key("rate_hz", POSITIVE, "Update rate.", "Hz", 1.0),
-        Key("bandwidth_factor", POSITIVE, "Closed-loop bandwidth ω_cl as a multiple of the natural frequency "
-            "of the aerodynamic spring (paper: 2 for quaternion feedback, 4 for the PID).", "",
-            Derived("2 (quaternion_feedback), 4 (pid_yaw)", lambda document, table: _controller_bandwidth(table),
+        Key("bandwidth_factor", POSITIVE, "Quaternion feedback: closed-loop natural frequency ω_cl of Eq. (44) "
+            "as a multiple of the natural frequency ω_n of the aerodynamic spring (paper: 2). pid_yaw: deprecated "
+            "alias of crossover_factor (the paper's \"bandwidth\" of the PID is its loop crossover).", "",
+            Derived("2 (quaternion_feedback); unset (pid_yaw)", lambda document, table: _controller_bandwidth(table),
                     ("controller.kind",)), when(kind=("quaternion_feedback", "pid_yaw"))),
+        Key("crossover_factor", POSITIVE, "Gain crossover of the PID loop C·T (Eq. 39) as a multiple of ω_n "
+            "(paper: 4). The closed-loop −3 dB bandwidth is then ≈ 1.5× higher (30° phase margin).", "", 4.0,
+            when(kind="pid_yaw")),
+        Key("closed_loop_bandwidth_factor", POSITIVE, "Alternative PID target: the closed-loop −3 dB bandwidth "
+            "of CT/(1 + CT) as a multiple of ω_n (the crossover is then solved for).", "", UNSET,
+            when(kind="pid_yaw")),
+        Key("anti_windup", Choice(("back_calculation", "none")), "PID integrator anti-windup at the travel limits: "
+            "back-calculation with T_t = √(T_i T_d), or none.", "", "back_calculation", when(kind="pid_yaw")),
         Key("damping", POSITIVE, "Closed-loop damping ratio ξ (Eq. 44).", "", 0.7,
             when(kind="quaternion_feedback")),
-        Key("roll_actuator", Choice(("ideal", "none")), "Ideal torquer about roll (the shifting masses cannot "
-            "produce torque along the flow), or none.", "", "ideal", when(kind="quaternion_feedback")),
+        Key("roll_actuator", Choice(("ideal", "none", "magnetorquers")), "Ideal torquer about roll (the shifting "
+            "masses cannot produce torque along the flow), none, or magnetorquers (torques ⟂ B from the "
+            "magnetometer field; with three masses the Shift-Mass Sat's actuator set).", "", "ideal",
+            when(kind="quaternion_feedback")),
         Key("max_roll_torque_nm", POSITIVE, "Saturation of the ideal roll torque (default effectively "
             "unlimited: the paper's aerodynamic torques are ~1e-6 N·m).", "N·m", 1.0,
             when(kind="quaternion_feedback", roll_actuator="ideal")),
+        Key("magnetorquer_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod when roll_actuator = "
+            "\"magnetorquers\".", "A·m²", 0.2, when(kind="quaternion_feedback", roll_actuator="magnetorquers")),
         Key("phase_margin_deg", Number(0.0, 90.0, low_open=True, high_open=True), "Phase margin of the PID "
             "design (paper: 30°).", "deg", 30.0, when(kind="pid_yaw")),
         Key("max_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod (COTS 3U class).", "A·m²", 0.2,
@@ -265,7 +283,12 @@ SCHEMA: tuple[Section, ...] = (
             "rate error exceeds this (hysteresis; > schedule_rate_on_deg_s).", "deg/s", 0.286, when(kind="lqr")),
         Key("schedule_angle_on_deg", Number(0.0, 180.0, low_open=True), "Gain schedule: attitude error below "
             "which the on-station gains may take over.", "deg", 10.0, when(kind="lqr")),
-    ), required=True),
+        Key("integral_action", Choice(("integral_feedforward", "none")), "On station: integral of the attitude "
+            "error and feed-forward of the estimated bias torque (CoM offset d × F̂, gravity gradient of products "
+            "of inertia), removing the steady attitude error; or plain state feedback.", "", "integral_feedforward",
+            when(kind="lqr")),
+    ), required=True, groups=(OneOf(("bandwidth_factor", "crossover_factor", "closed_loop_bandwidth_factor"),
+                                    required=False, applies=when(kind="pid_yaw")),)),
     Section("driver", "Mass driver: moves each mass towards the position the controller commands.", (
         Key("kind", Choice(("pid",)), "PID position servo with speed and acceleration limits (paper).", "",
             "pid"),
@@ -353,6 +376,29 @@ SCHEMA = SCHEMA + (
     )),
 )
 
+_NON_NEGATIVE = Number(0.0)
+
+SCHEMA = SCHEMA + (
+    Section("sensors", "What the controller measures (kernels/plugins/sensors.py): each error is a per-sample "
+            "bias (normal, zero mean, this std per axis, drawn in fixed variate slots) and/or white noise (this "
+            "std per axis at every controller update, from the sample's noise stream). All zero: the controller "
+            "sees the truth.", (
+        Key("attitude_noise_arcsec", _NON_NEGATIVE, "Star-tracker attitude noise (rotation about each body "
+            "axis).", "arcsec", 0.0),
+        Key("attitude_bias_arcsec", _NON_NEGATIVE, "Star-tracker attitude bias (alignment), per axis.", "arcsec",
+            0.0),
+        Key("rate_noise_deg_s", _NON_NEGATIVE, "Gyro rate noise per controller sample (angle random walk / "
+            "√period).", "deg/s", 0.0),
+        Key("rate_bias_deg_h", _NON_NEGATIVE, "Gyro rate bias per axis.", "deg/h", 0.0),
+        Key("magnetometer_noise_nt", _NON_NEGATIVE, "Magnetometer noise per axis.", "nT", 0.0),
+        Key("magnetometer_bias_nt", _NON_NEGATIVE, "Magnetometer bias per axis.", "nT", 0.0),
+        Key("travel_resolution_m", _NON_NEGATIVE, "Mass-position measurement step (stepper resolution); the "
+            "controller sees the travel rounded to it.", "m", 0.0),
+        Key("driver_lag_s", _NON_NEGATIVE, "Time constant of a first-order lag between the commanded and the "
+            "followed mass reference (driver electronics).", "s", 0.0),
+    )),
+)
+
 SECTIONS: dict[str, Section] = {section.name: section for section in SCHEMA}
 
 
@@ -437,6 +483,8 @@ class _Reader:
             value = default.rule(self.document, resolved)
             if value is None:
                 self.add(full, f"missing; no default here (default: {default.text})", has_value=False)
+            elif value == UNSET:
+                return
             else:
                 resolved[key.name] = value
         elif default == REQUIRED:

@@ -249,38 +249,50 @@ class PeriodicTask:
 @dataclass(frozen=True)
 class QuaternionFeedbackSpec(PeriodicTask):
     """Quaternion feedback (Eq. 43): ``rate`` (Hz), ω_cl = ``bandwidth_factor`` × ω_n, ``damping`` ξ, roll
-    actuator "ideal" (saturating at ``max_roll_torque`` N·m) or "none"."""
+    actuator "ideal" (saturating at ``max_roll_torque`` N·m), "none" or "magnetorquers" (``max_dipole``
+    A·m² per rod)."""
 
     rate: float
     bandwidth_factor: float
     damping: float
     roll_actuator: str
     max_roll_torque: float | None
+    max_dipole: float | None = None
     kind: str = field(default="quaternion_feedback", init=False)
 
 
 @dataclass(frozen=True)
 class PidYawSpec(PeriodicTask):
-    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), bandwidth ``bandwidth_factor`` × ω_n,
-    ``phase_margin`` (rad)."""
+    """Yaw PID of the reduced model (Eqs. 38-42): ``rate`` (Hz), loop crossover ``crossover_factor`` × ω_n,
+    ``phase_margin`` (rad); ``closed_loop_bandwidth_factor`` (× ω_n) replaces the crossover target by the
+    closed-loop −3 dB bandwidth when set; ``anti_windup`` "back_calculation" or "none"."""
 
     rate: float
-    bandwidth_factor: float
+    crossover_factor: float
     phase_margin: float
+    closed_loop_bandwidth_factor: float | None = None
+    anti_windup: str = "back_calculation"
     kind: str = field(default="pid_yaw", init=False)
+
+    @property
+    def bandwidth_factor(self) -> float:
+        """Deprecated name of ``crossover_factor`` (the scenario key ``bandwidth_factor`` of pid_yaw)."""
+        return self.crossover_factor
 
 
 @dataclass(frozen=True)
 class LqrSpec(PeriodicTask):
     """Gain-scheduled LQR with shifting masses and magnetorquers (the paper's 3U CubeSat): ``rate`` (Hz),
     magnetorquer limit ``max_dipole`` (A·m² per rod), schedule thresholds ``rate_on``/``rate_off`` (rad/s)
-    and ``angle_on`` (rad)."""
+    and ``angle_on`` (rad), on-station ``integral_action`` (integral of the attitude error and feed-forward
+    of the estimated bias torque)."""
 
     rate: float
     max_dipole: float
     rate_on: float
     rate_off: float
     angle_on: float
+    integral_action: bool = True
     kind: str = field(default="lqr", init=False)
 
 
@@ -365,6 +377,29 @@ class DisturbancesSpec:
 
 
 @dataclass(frozen=True)
+class SensorsSpec:
+    """Sensor errors in SI (standard deviations per axis): attitude noise and bias (rad), rate noise (rad/s
+    per controller update) and bias (rad/s), magnetometer noise and bias (T); mass-encoder
+    ``travel_resolution`` (m) and the driver's reference ``driver_lag`` (s)."""
+
+    attitude_noise: float = 0.0
+    attitude_bias: float = 0.0
+    rate_noise: float = 0.0
+    rate_bias: float = 0.0
+    magnetometer_noise: float = 0.0
+    magnetometer_bias: float = 0.0
+    travel_resolution: float = 0.0
+    driver_lag: float = 0.0
+
+    @property
+    def perfect(self) -> bool:
+        """True when the controller sees the truth (every error zero; the driver lag is not a sensor)."""
+        return all(getattr(self, name) == 0.0 for name in ("attitude_noise", "attitude_bias", "rate_noise",
+                                                            "rate_bias", "magnetometer_noise",
+                                                            "magnetometer_bias", "travel_resolution"))
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario; all fields SI. ``source`` names where it came from (file or "<string>"),
     ``resolved_json`` holds the resolved document (see ``to_dict``) and ``given`` the keys as written, to
@@ -385,6 +420,7 @@ class Scenario:
     campaign: CampaignSpec
     dispersions: DispersionsSpec
     disturbances: DisturbancesSpec = DisturbancesSpec()
+    sensors: SensorsSpec = SensorsSpec()
     source: str = field(default="<string>", compare=False)
     resolved_json: str = field(default="{}", repr=False, compare=False)
     given: Mapping = field(default_factory=dict, repr=False, compare=False)
