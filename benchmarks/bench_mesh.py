@@ -24,16 +24,20 @@ def _direct_sweep(flows, v, f, bodies, n, a, c, groups, centre, radius, resoluti
     torque = np.empty(3)
     total = 0.0
     about = np.zeros(3)
+    zbuf = np.empty(resolution * resolution)
+    winner = np.empty(resolution * resolution, dtype=np.int64)
+    fraction, lit_areas, lit = np.empty(a.shape[0]), np.empty(a.shape[0]), np.empty((a.shape[0], 3))
     for d in range(flows.shape[0]):
-        mesh_shadow.shadowed_force_torque(flows[d], v, f, bodies, n, a, c, groups, centre, radius, resolution, True,
-                                          not closed, tolerance, about, 1.0, s, vr, w, force, torque)
+        mesh_shadow.shadowed_force_torque_scratch(flows[d], v, f, bodies, n, a, c, groups, centre, radius,
+                                                  resolution, True, not closed, tolerance, about, 1.0, s, vr, w,
+                                                  force, torque, zbuf, winner, fraction, lit_areas, lit)
         total += force[0] + torque[2]
     return total
 
 
 def mesh_direct():
     """Shadowed Sentman force + torque (occlusion test on every call, atomic oxygen), one core, for 400
-    random flow directions: facets x directions per second."""
+    random flow directions (scratch buffers reused across calls): facets x directions per second."""
     mesh = six_u_with_panels(cells_per_metre=CELLS_PER_METRE)
     rng = np.random.default_rng(5)
     flows = rng.normal(size=(400, 3))

@@ -225,22 +225,43 @@ def group_loads(ix, iy, iz, normals, lit_areas, lit_centroid, group_start, ax, a
 
 
 @njit(cache=True)
+def shadowed_force_torque_scratch(flow, vertices, faces, bodies, normals, areas, centroids, group_start, centre,
+                                  radius, resolution, shadowing, occluders_all, depth_tolerance, about,
+                                  dynamic_pressure, speed_ratios, vr_ratios, weights, force_out, torque_out, zbuf,
+                                  winner, fraction, lit_areas, lit):
+    """:func:`shadowed_force_torque` with caller-owned scratch: ``zbuf`` (N*N,), ``winner`` (N*N,) int64,
+    ``fraction``, ``lit_areas`` (F,), ``lit`` (F, 3) (no allocation per call)."""
+    n = areas.shape[0]
+    if shadowing:
+        _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all,
+                   depth_tolerance, zbuf, winner, fraction, lit, centroids)
+        for f in range(n):
+            lit_areas[f] = areas[f] * fraction[f]
+    else:
+        for f in range(n):
+            lit_areas[f] = areas[f]
+            lit[f, 0] = centroids[f, 0]
+            lit[f, 1] = centroids[f, 1]
+            lit[f, 2] = centroids[f, 2]
+    loads = group_loads(flow[0], flow[1], flow[2], normals, lit_areas, lit, group_start, about[0], about[1],
+                        about[2], dynamic_pressure, speed_ratios, vr_ratios, weights)
+    for c in range(3):
+        force_out[c] = loads[c]
+        torque_out[c] = loads[3 + c]
+
+
+@njit(cache=True)
 def shadowed_force_torque(flow, vertices, faces, bodies, normals, areas, centroids, group_start, centre, radius,
                           resolution, shadowing, occluders_all, depth_tolerance, about,
                           dynamic_pressure, speed_ratios, vr_ratios, weights, force_out, torque_out):
     """Force (N) and torque about ``about`` (N m), body axes, of the shadowed mesh for unit upstream
     direction ``flow``; ``shadowing = False`` skips the occlusion test (exact for convex meshes)."""
     n = areas.shape[0]
-    fraction = np.ones(n)
-    lit = centroids.copy()
-    if shadowing:
-        lit_fractions(flow, vertices, faces, bodies, normals, centroids, centre, radius, resolution, occluders_all,
-                      depth_tolerance, fraction, lit)
-    loads = group_loads(flow[0], flow[1], flow[2], normals, areas * fraction, lit, group_start, about[0],
-                        about[1], about[2], dynamic_pressure, speed_ratios, vr_ratios, weights)
-    for c in range(3):
-        force_out[c] = loads[c]
-        torque_out[c] = loads[3 + c]
+    shadowed_force_torque_scratch(flow, vertices, faces, bodies, normals, areas, centroids, group_start, centre,
+                                  radius, resolution, shadowing, occluders_all, depth_tolerance, about,
+                                  dynamic_pressure, speed_ratios, vr_ratios, weights, force_out, torque_out,
+                                  np.empty(resolution * resolution), np.empty(resolution * resolution, dtype=np.int64),
+                                  np.empty(n), np.empty(n), np.empty((n, 3)))
 
 
 @njit(cache=True, parallel=True)
