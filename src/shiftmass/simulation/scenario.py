@@ -244,7 +244,7 @@ class _Checks:
         from shiftmass.models.aero.mesh import load_mesh
         from shiftmass.models.mass_components import Component, combine
 
-        base = Path(source).parent if source and Path(source).is_file() else Path.cwd()
+        base = source_folder(source)
         parts = []
         for i, entry in enumerate(table["components"]):
             path = f"host.components[{i}]"
@@ -298,7 +298,7 @@ class _Checks:
         campaign's resolved copy finds it), checked and measured; its bounding box bounds the masses."""
         from shiftmass.models.aero.mesh import load_mesh
 
-        base = Path(source).parent if source and Path(source).is_file() else Path.cwd()
+        base = source_folder(source)
         files = {}
         for key in ("mesh_file", "database_file"):
             if key in table:
@@ -550,6 +550,16 @@ def _set(document: dict, path: str, value) -> None:
         node = child
 
 
+OVERRIDES_MARK = " [overrides: "
+
+
+def source_folder(source: str | None) -> Path:
+    """Folder that relative file names in a scenario (mesh, database) are taken from: the scenario file's own
+    (also for a copy with overrides, whose source is ``FILE [overrides: …]``), else the working directory."""
+    name = (source or "").split(OVERRIDES_MARK)[0]
+    return Path(name).parent if name and Path(name).is_file() else Path.cwd()
+
+
 def with_overrides(scenario: Scenario, overrides: Mapping[str, object]) -> Scenario:
     """The scenario with ``{"host.radius_m": 0.1, "masses[0].mass_fraction": 0.05, ...}`` applied to its keys
     as written in the file, validated again. Setting one key of a one-of group (``mass_kg`` /
@@ -558,7 +568,7 @@ def with_overrides(scenario: Scenario, overrides: Mapping[str, object]) -> Scena
     for path, value in overrides.items():
         _set(given, path, value)
     text = ", ".join(f"{path}={show(value)}" for path, value in overrides.items())
-    return parse_scenario(given, source=f"{scenario.source} [overrides: {text}]" if text else scenario.source)
+    return parse_scenario(given, source=f"{scenario.source}{OVERRIDES_MARK}{text}]" if text else scenario.source)
 
 
 def sweep_grid(scenario: Scenario, grid: Mapping[str, Sequence]) -> list[tuple[dict, Scenario]]:
