@@ -210,6 +210,7 @@ class ProcessExecutor(SerialExecutor):
     def __init__(self, workers: int | None = None) -> None:
         self.workers = _worker_count(workers)
         self._pool = None
+        self._inline_single_task = workers is None  # an explicit worker count is honoured even for one task
         self._terminated = False
         _LIVE_POOLS.add(self)
 
@@ -230,10 +231,11 @@ class ProcessExecutor(SerialExecutor):
         return self._pool
 
     def imap_unordered(self, function: Callable, arguments: Iterable[tuple]) -> Iterator[tuple[int, object]]:
-        """As :class:`SerialExecutor`; a single task (a sized ``arguments`` of length 1) on a pool not started
-        yet runs in this process: starting workers (each imports the package) would cost more than the
-        task, and the result is the same bits."""
-        if self._pool is None and hasattr(arguments, "__len__") and len(arguments) == 1:
+        """As :class:`SerialExecutor`. Without an explicit worker count, a single task (a sized ``arguments``
+        of length 1) on a pool not started yet runs in this process: starting workers (each imports the
+        package) would cost more than the task, and the result is the same bits."""
+        if (self._inline_single_task and self._pool is None and hasattr(arguments, "__len__")
+                and len(arguments) == 1):
             yield from SerialExecutor.imap_unordered(self, function, arguments)
             return
         pool = self.pool
