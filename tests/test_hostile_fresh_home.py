@@ -5,6 +5,7 @@ every example scenario (1 sample, a short orbit) runs through the CLI."""
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -44,8 +45,10 @@ def test_every_figure_and_example_runs_with_only_the_package(tmp_path):
     home.mkdir()
     environment = {key: value for key, value in os.environ.items() if key != "SHIFTMASS_DATA_DIR"}
     environment.update(HOME=str(home), XDG_CACHE_HOME=str(home / ".cache"), MPLCONFIGDIR=str(home / ".mpl"))
+    examples = tmp_path / "examples"  # a copy: the mesh example caches its aerodynamic database beside the mesh
+    shutil.copytree(REPO / "examples", examples)
     done = subprocess.run([sys.executable, "-c", SCRIPT, str(tmp_path / "out"), repr(SHORT), ",".join(sorted(FIGURES)),
-                           ",".join(str(path) for path in EXAMPLES)], cwd=tmp_path, env=environment,
+                           ",".join(str(examples / path.name) for path in EXAMPLES)], cwd=home, env=environment,
                           capture_output=True, text=True, timeout=1200)
     assert done.returncode == 0, done.stdout + done.stderr
     assert "Traceback" not in done.stderr, done.stderr

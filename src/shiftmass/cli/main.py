@@ -49,6 +49,9 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_USAGE
     try:
         return int(args.handler(args) or 0)
+    except KeyboardInterrupt:  # outside a campaign (which handles its own signals): nothing to keep
+        print(f"shiftmass {args.command}: interrupted", file=sys.stderr)
+        return 130
     except (ValueError, OSError, MemoryError) as exc:
         from shiftmass.cli.errors import describe
 
