@@ -101,28 +101,12 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
     The compiled loop runs in chunks of ``chunk_steps`` steps, or (default) of about
     :data:`CHUNK_SECONDS` each; the chunk hook (:func:`set_chunk_hook`) and Python's signal handlers run
     between chunks."""
-    end = t_start + schedule.n_steps * schedule.dt
-    for name, track in (("truth", truth), ("navigation", navigation)):
-        if track.t0 > t_start + 1e-9 or track.end < end - 1e-9:
-            raise ValueError(f"{name} track covers [{track.t0}, {track.end}] s but the run needs [{t_start}, {end}] s")
-    n_steps = schedule.n_steps
-    control_every = schedule.steps("control_period", schedule.control_period)
-    drive_every = schedule.steps("drive_period", schedule.drive_period)
-    output_every = schedule.steps("output_interval", schedule.output_interval)
-    width = sum(variable[2] for variable in plant.output_variables())
-    rows = np.full((schedule.n_outputs, width), np.nan)
-    y = np.array(y0, dtype=float)
-    command = np.zeros(plant.input_size())
-    u = np.zeros(plant.input_size())
     if sensors is None:
         sensors = PerfectSensors()
+    run = prepare_run(plant, driver, truth, navigation, y0, schedule, t_start, sensors)
     loop = compiled_loop(plant.derivative, plant.post_step, plant.record, controller.kernel, driver.kernel,
                          sensors.kernel)
-    sensor_p, sensor_state, measured = sensors.parameters(plant.first_travel_index), sensors.state(), y.copy()
-    truth_tuple, nav_tuple = truth.as_kernel_tuple(), navigation.as_kernel_tuple()
-    plant_p, control_p, control_state = plant.parameters(), controller.parameters(), controller.state()
-    drive_p, drive_state = driver.parameters(plant.first_travel_index), driver.state()
-    work = work_buffers(y.shape[0], truth.coefficients.shape[1], navigation.coefficients.shape[1])
+    control_p, control_state = controller.parameters(), controller.state()
     t0, dt = float(t_start), float(schedule.dt)
     fixed = chunk_steps is not None
     size = int(chunk_steps) if fixed else FIRST_CHUNK_STEPS
@@ -130,12 +114,13 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
         raise ValueError(f"chunk_steps = {chunk_steps!r}: expected an integer ≥ 1")
     step, status = 0, 0
     while True:
-        last = min(step + size, n_steps)
+        last = min(step + size, run.n_steps)
         started = time.perf_counter()
-        status, step = loop(y, t0, dt, step, last, n_steps, control_every, drive_every, output_every, truth_tuple,
-                            nav_tuple, plant_p, control_p, control_state, drive_p, drive_state, command, u, rows,
-                            work, sensor_p, sensor_state, measured)
-        if status != 0 or step >= n_steps:
+        status, step = loop(run.y, t0, dt, step, last, run.n_steps, run.control_every, run.drive_every,
+                            run.output_every, run.truth, run.nav, run.plant_p, control_p, control_state, run.drive_p,
+                            run.drive_state, run.command, run.u, run.rows, run.work, run.sensor_p, run.sensor_state,
+                            run.measured)
+        if status != 0 or step >= run.n_steps:
             break
         if not fixed:
             elapsed = time.perf_counter() - started
@@ -144,9 +129,60 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
         hook = _chunk_hook[0]
         if hook is not None:
             hook()
-    times = schedule.dt * output_every * np.arange(schedule.n_outputs)
-    failure_time = np.nan if status == 0 else step * schedule.dt
-    return RunResult(times, rows, int(status), failure_time, y)
+    return run.result(schedule, status, step)
+
+
+@dataclass
+class RunBuffers:
+    """What one closed-loop run hands the compiled loop besides the controller: the step counts of the
+    schedule, the state and output arrays, the kernel tuples of the tracks, the plant, driver and sensor
+    parameters and states, and the loop's work buffers (:func:`prepare_run`)."""
+
+    n_steps: int
+    control_every: int
+    drive_every: int
+    output_every: int
+    y: np.ndarray
+    command: np.ndarray
+    u: np.ndarray
+    rows: np.ndarray
+    work: tuple
+    truth: tuple
+    nav: tuple
+    plant_p: tuple
+    drive_p: tuple
+    drive_state: np.ndarray
+    sensor_p: tuple
+    sensor_state: np.ndarray
+    measured: np.ndarray
+
+    def result(self, schedule: Schedule, status: int, step: int) -> RunResult:
+        """The run's result once the loop stopped with ``status`` at ``step``."""
+        times = schedule.dt * self.output_every * np.arange(schedule.n_outputs)
+        failure_time = np.nan if status == 0 else step * schedule.dt
+        return RunResult(times, self.rows, int(status), failure_time, self.y)
+
+
+def prepare_run(plant, driver, truth: SplineTrack, navigation: SplineTrack, y0: np.ndarray, schedule: Schedule,
+                t_start: float, sensors) -> RunBuffers:
+    """Check that the tracks cover the run and build its buffers (shared by :func:`simulate` and the Python
+    controllers' ``simulate_python``)."""
+    end = t_start + schedule.n_steps * schedule.dt
+    for name, track in (("truth", truth), ("navigation", navigation)):
+        if track.t0 > t_start + 1e-9 or track.end < end - 1e-9:
+            raise ValueError(f"{name} track covers [{track.t0}, {track.end}] s but the run needs [{t_start}, {end}] s")
+    width = sum(variable[2] for variable in plant.output_variables())
+    y = np.array(y0, dtype=float)
+    return RunBuffers(
+        n_steps=schedule.n_steps, control_every=schedule.steps("control_period", schedule.control_period),
+        drive_every=schedule.steps("drive_period", schedule.drive_period),
+        output_every=schedule.steps("output_interval", schedule.output_interval), y=y,
+        command=np.zeros(plant.input_size()), u=np.zeros(plant.input_size()),
+        rows=np.full((schedule.n_outputs, width), np.nan),
+        work=work_buffers(y.shape[0], truth.coefficients.shape[1], navigation.coefficients.shape[1]),
+        truth=truth.as_kernel_tuple(), nav=navigation.as_kernel_tuple(), plant_p=plant.parameters(),
+        drive_p=driver.parameters(plant.first_travel_index), drive_state=driver.state(),
+        sensor_p=sensors.parameters(plant.first_travel_index), sensor_state=sensors.state(), measured=y.copy())
 
 
 def result_dataset(plant, result: RunResult) -> xr.Dataset:

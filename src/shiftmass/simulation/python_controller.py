@@ -20,10 +20,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from shiftmass.kernels.closed_loop import compiled_loop, cubic_evaluate, work_buffers
+from shiftmass.kernels.closed_loop import compiled_loop, cubic_evaluate
 from shiftmass.kernels.plugins import held_command
 from shiftmass.models.control.sensors import PerfectSensors
-from shiftmass.simulation.closed_loop import RunResult, Schedule
+from shiftmass.simulation.closed_loop import RunResult, Schedule, prepare_run
 from shiftmass.simulation.python_function import load_function  # noqa: F401 (part of this module's API)
 from shiftmass.simulation.tracks import SplineTrack
 
@@ -53,44 +53,27 @@ def simulate_python(plant, controller: PythonController, driver, truth: SplineTr
     """``closed_loop.simulate`` with the controller in Python: compiled chunks from one controller step to
     the next; in between the sensors (``sensors``, None: perfect) and then the Python function run, as the
     sensor and controller slots of the compiled loop would."""
-    end = t_start + schedule.n_steps * schedule.dt
-    for name, track in (("truth", truth), ("navigation", navigation)):
-        if track.t0 > t_start + 1e-9 or track.end < end - 1e-9:
-            raise ValueError(f"{name} track covers [{track.t0}, {track.end}] s but the run needs [{t_start}, {end}] s")
-    n_steps = schedule.n_steps
-    control_every = schedule.steps("control_period", schedule.control_period)
-    drive_every = schedule.steps("drive_period", schedule.drive_period)
-    output_every = schedule.steps("output_interval", schedule.output_interval)
-    width = sum(variable[2] for variable in plant.output_variables())
-    rows = np.full((schedule.n_outputs, width), np.nan)
-    y = np.array(y0, dtype=float)
-    command = np.zeros(plant.input_size())
-    u = np.zeros(plant.input_size())
     if sensors is None:
         sensors = PerfectSensors()
+    run = prepare_run(plant, driver, truth, navigation, y0, schedule, t_start, sensors)
     loop = compiled_loop(plant.derivative, plant.post_step, plant.record, controller.kernel, driver.kernel,
                          held_command.measurement)
-    sensor_p, sensor_state, measured = sensors.parameters(plant.first_travel_index), sensors.state(), y.copy()
-    truth_tuple, nav_tuple = truth.as_kernel_tuple(), navigation.as_kernel_tuple()
-    plant_p, held_p, held_state = plant.parameters(), controller.parameters(), np.zeros(0)
-    drive_p, drive_state = driver.parameters(plant.first_travel_index), driver.state()
-    work = work_buffers(y.shape[0], truth.coefficients.shape[1], navigation.coefficients.shape[1])
+    held_p, held_state = controller.parameters(), np.zeros(0)
     function, parameters, state = controller.function, controller.parameters_value, controller.state()
     nav = np.zeros(navigation.coefficients.shape[1])
-    seen = measured.view()
+    seen = run.measured.view()
     seen.flags.writeable = False  # the controller reads the measurements; it cannot change them
     t0, dt = float(t_start), float(schedule.dt)
     step, status = 0, 0
-    while step < n_steps:
+    while step < run.n_steps:
         t = t0 + step * dt
-        cubic_evaluate(nav_tuple[0], nav_tuple[1], nav_tuple[2], nav_tuple[3], t, nav)
-        sensors.kernel(t, y, nav, sensor_p, sensor_state, measured)
-        function(t, seen, nav, parameters, state, command)
-        status, step = loop(y, t0, dt, step, min(step + control_every, n_steps), n_steps, control_every, drive_every,
-                            output_every, truth_tuple, nav_tuple, plant_p, held_p, held_state, drive_p, drive_state,
-                            command, u, rows, work, (0,), np.zeros(0), measured)
+        cubic_evaluate(run.nav[0], run.nav[1], run.nav[2], run.nav[3], t, nav)
+        sensors.kernel(t, run.y, nav, run.sensor_p, run.sensor_state, run.measured)
+        function(t, seen, nav, parameters, state, run.command)
+        status, step = loop(run.y, t0, dt, step, min(step + run.control_every, run.n_steps), run.n_steps,
+                            run.control_every, run.drive_every, run.output_every, run.truth, run.nav, run.plant_p,
+                            held_p, held_state, run.drive_p, run.drive_state, run.command, run.u, run.rows, run.work,
+                            (0,), np.zeros(0), run.measured)
         if status != 0:
             break
-    times = schedule.dt * output_every * np.arange(schedule.n_outputs)
-    failure_time = np.nan if status == 0 else step * schedule.dt
-    return RunResult(times, rows, int(status), failure_time, y)
+    return run.result(schedule, status, step)
