@@ -120,9 +120,16 @@ def magnetic_torque(y, u, env, p):
 @njit(cache=True, error_model="numpy")
 def derivative(t, y, u, env, p, dy):
     """ẏ (Eq. 17) under the panel aerodynamic force and torque, gravity gradient and magnetorquers."""
+    aero_load(y, env, p)
+    loaded_derivative(y, u, env, p, dy)
+
+
+@njit(cache=True, error_model="numpy")
+def loaded_derivative(y, u, env, p, dy):
+    """ẏ (Eq. 17) once the aerodynamic torque and force are in ``p[12]``/``p[13]``: adds gravity gradient,
+    magnetorquers and the environment disturbances (shared by the box and mesh plants)."""
     I0, M0, m, axis, home, In = p[0], p[1], p[2], p[3], p[4], p[5]
     rva, spin, tau, force = p[10], p[11], p[12], p[13]
-    aero_load(y, env, p)
     gx, gy, gz = gravity_gradient(y, env, p)
     mx, my, mz = magnetic_torque(y, u, env, p)
     ex, ey, ez, sx, sy, sz = environment_torque(y, env, p)

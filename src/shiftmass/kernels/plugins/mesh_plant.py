@@ -28,7 +28,6 @@ import math
 from numba import njit
 
 from shiftmass.kernels.mesh_database import database_loads
-from shiftmass.kernels.multibody import slider_derivative
 from shiftmass.kernels.plugins import box_plant
 from shiftmass.kernels.plugins.sphere_plant import record_state
 from shiftmass.kernels.rotations import quat_rotate_xyz
@@ -58,19 +57,8 @@ def aero_load(y, env, p):
 @njit(cache=True, error_model="numpy")
 def derivative(t, y, u, env, p, dy):
     """ẏ (Eq. 17) under the database aerodynamics, gravity gradient, magnetorquers and disturbances."""
-    I0, M0, m, axis, home, In = p[0], p[1], p[2], p[3], p[4], p[5]
-    rva, spin, tau, force = p[10], p[11], p[12], p[13]
     aero_load(y, env, p)
-    gx, gy, gz = box_plant.gravity_gradient(y, env, p)
-    mx, my, mz = box_plant.magnetic_torque(y, u, env, p)
-    ex, ey, ez, sx, sy, sz = box_plant.environment_torque(y, env, p)
-    tau[0] += gx + mx + ex
-    tau[1] += gy + my + ey
-    tau[2] += gz + mz + ez
-    force[0] += sx
-    force[1] += sy
-    force[2] += sz
-    slider_derivative(y, u, tau, force, I0, M0, m, axis, home, In, rva, spin, dy)
+    box_plant.loaded_derivative(y, u, env, p, dy)
 
 
 @njit(cache=True, error_model="numpy")
