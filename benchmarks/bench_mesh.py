@@ -6,6 +6,7 @@ Meshes are the 6U bus with two swept panels of ``models/aero/mesh_examples.py`` 
 
 from __future__ import annotations
 
+import sys
 import time
 
 import numpy as np
@@ -19,36 +20,42 @@ CELLS_PER_METRE = 75.0
 
 
 @njit(cache=True)
-def _direct_sweep(flows, v, f, bodies, n, a, c, groups, centre, radius, resolution, closed, tolerance, s, vr, w):
+def _direct_sweep(flows, geometry, s, vr, w, scratch):
     force = np.empty(3)
     torque = np.empty(3)
     total = 0.0
     about = np.zeros(3)
-    zbuf = np.empty(resolution * resolution)
-    winner = np.empty(resolution * resolution, dtype=np.int64)
-    fraction, lit_areas, lit = np.empty(a.shape[0]), np.empty(a.shape[0]), np.empty((a.shape[0], 3))
     for d in range(flows.shape[0]):
-        mesh_shadow.shadowed_force_torque_scratch(flows[d], v, f, bodies, n, a, c, groups, centre, radius,
-                                                  resolution, True, not closed, tolerance, about, 1.0, s, vr, w,
-                                                  force, torque, zbuf, winner, fraction, lit_areas, lit)
+        mesh_shadow.shadowed_force_torque_scratch(flows[d], geometry, True, about, 1.0, s, vr, w, force, torque,
+                                                  scratch)
         total += force[0] + torque[2]
     return total
 
 
 def mesh_direct():
     """Shadowed Sentman force + torque (occlusion test on every call, atomic oxygen), one core, for 400
-    random flow directions (scratch buffers reused across calls): facets x directions per second."""
+    random flow directions (scratch buffers reused across calls): facets x directions per second (best of 3;
+    the CPU time per call is printed to stderr as a check on a loaded machine)."""
     mesh = six_u_with_panels(cells_per_metre=CELLS_PER_METRE)
     rng = np.random.default_rng(5)
     flows = rng.normal(size=(400, 3))
     flows /= np.linalg.norm(flows, axis=1)[:, None]
     s = np.array([7.9])
     vr = np.full((len(mesh.materials), 1), 0.234)
-    args = (flows, mesh.vertices, mesh.faces, mesh.bodies, mesh.normals, mesh.areas, mesh.centroids, mesh.group_start,
-            mesh.centre, mesh.radius, mesh.resolution, mesh.closed, mesh.depth_tolerance, s, vr, np.ones(1))
+    geometry = mesh.kernel_geometry
+    args = (flows, geometry, s, vr, np.ones(1), mesh_shadow.evaluation_scratch(geometry))
     _direct_sweep(*args)
-    best = min(_timed(lambda: _direct_sweep(*args)) for _ in range(3))
+    best, cpu = min(_timed_cpu(lambda: _direct_sweep(*args)) for _ in range(3))
+    print(f"aero.mesh_direct: {1e3 * cpu / flows.shape[0]:.3g} ms CPU per direction ({mesh.faces.shape[0]} facets)",
+          file=sys.stderr)
     return mesh.faces.shape[0] * flows.shape[0] / best, "facets*directions/s"
+
+
+def _timed_cpu(function) -> tuple[float, float]:
+    """(wall, CPU) seconds of one call."""
+    start, cpu = time.perf_counter(), time.process_time()
+    function()
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def _timed(function) -> float:
@@ -84,7 +91,9 @@ def mesh_4orbit():
     scenario = load_scenario(Path(__file__).resolve().parents[1] / "examples" / "mesh_6u.toml")
     run = engine.build_sample(scenario, 0)
     run.simulate()
-    return min(_timed(run.simulate) for _ in range(3)), "s"
+    best, cpu = min(_timed_cpu(run.simulate) for _ in range(3))
+    print(f"engine.mesh_4orbit: {cpu:.3g} s CPU", file=sys.stderr)
+    return best, "s"
 
 
 BENCHMARKS["engine.mesh_4orbit"] = mesh_4orbit

@@ -40,6 +40,8 @@ from numba import njit, prange
 from shiftmass.kernels.sentman import panel_loads
 
 
+SWEEP_BLOCK = 8
+"""Flow directions per parallel task of :func:`sweep_lit` (each task allocates one depth buffer)."""
 INSIDE_MARGIN = 1e-9
 """Barycentric margin of the sub-pixel point test (a point this close to an outline is not covered)."""
 
@@ -83,23 +85,51 @@ def _covers(faces, g, pu, pw, ph, u, w, height):
 
 
 @njit(cache=True)
-def _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all, depth_tolerance,
-               zbuf, winner, fraction, lit_centroid, centroids):
+def raster_scratch(resolution, n_vertices, n_faces, n_bodies):
+    """Scratch of :func:`rasterise` for a mesh: ``(zbuf (N*N,), winner (N*N,) int64, counts (2, F) int64,
+    body_box (n_bodies, 4) int64, projected (3, V), touched (4,) int64)``, the depth buffer clean (-inf, no
+    facet). Reuse it across calls (each call leaves only the pixels it wrote to clean up at the next)."""
+    zbuf = np.full(resolution * resolution, -np.inf)
+    winner = np.full(resolution * resolution, -1, dtype=np.int64)
+    touched = np.array([0, -1, 0, -1], dtype=np.int64)
+    return (zbuf, winner, np.zeros((2, n_faces), dtype=np.int64), np.zeros((n_bodies, 4), dtype=np.int64),
+            np.empty((3, n_vertices)), touched)
+
+
+@njit(cache=True, inline="always")
+def _pixel_range(lo, hi, radius, inv_dx, n_px):
+    """First and last pixel index (clipped to the buffer) whose centre lies in [lo, hi] (plane coordinate)."""
+    return (max(0, int(math.ceil((lo + radius) * inv_dx - 0.5))),
+            min(n_px - 1, int(math.floor((hi + radius) * inv_dx - 0.5))))
+
+
+@njit(cache=True)
+def rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all, depth_tolerance,
+              scratch, fraction, lit_centroid, centroids):
     """Both passes for one flow direction ``flow`` (unit i_F): writes ``fraction`` (F,) and ``lit_centroid``
-    (F, 3); ``zbuf`` (N*N,) and ``winner`` (N*N,) are scratch (upstream-most height and its facet per pixel)."""
+    (F, 3); ``scratch`` from :func:`raster_scratch` (depth buffer = upstream-most height and its facet per
+    pixel, the per-facet pixel counts, the per-body pixel boxes, the projected vertices).
+
+    Pass 1 also counts, per occluding facet, the pixel centres it covers and those it wins (is upstream-most
+    at). Pass 2 skips, as wholly lit, every facet that wins all the pixel centres it covers (the test of pass
+    2 would find each visible: the same height against itself) and every leeward facet whose pixel box meets
+    no other body's occluders (only other bodies hide it); both shortcuts give the bits of the full test."""
+    zbuf, winner, counts, body_box, projected, touched = scratch
     ix, iy, iz = flow[0], flow[1], flow[2]
     e1x, e1y, e1z, e2x, e2y, e2z = plane_basis(ix, iy, iz)
     n_px = resolution
     dx = 2.0 * radius / n_px
     inv_dx = 1.0 / dx
-    for k in range(n_px * n_px):
-        zbuf[k] = -np.inf
-        winner[k] = -1
-    n_vertices = vertices.shape[0]
-    pu = np.empty(n_vertices)
-    pw = np.empty(n_vertices)
-    ph = np.empty(n_vertices)
-    for v in range(n_vertices):
+    # clean what the previous call wrote
+    for a in range(touched[0], touched[1] + 1):
+        for k in range(a * n_px + touched[2], a * n_px + touched[3] + 1):
+            zbuf[k] = -np.inf
+            winner[k] = -1
+    touched[0], touched[1], touched[2], touched[3] = n_px, -1, n_px, -1
+    for g in range(body_box.shape[0]):
+        body_box[g, 0], body_box[g, 1], body_box[g, 2], body_box[g, 3] = n_px, -1, n_px, -1
+    pu, pw, ph = projected[0], projected[1], projected[2]
+    for v in range(vertices.shape[0]):
         x = vertices[v, 0] - centre[0]
         y = vertices[v, 1] - centre[1]
         z = vertices[v, 2] - centre[2]
@@ -107,17 +137,25 @@ def _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolutio
         pw[v] = x * e2x + y * e2y + z * e2z
         ph[v] = x * ix + y * iy + z * iz
     n_faces = faces.shape[0]
+    n_cover_of, n_win_of = counts[0], counts[1]
     several_bodies = False
     for f in range(n_faces):
+        n_cover_of[f] = 0
+        n_win_of[f] = 0
         if bodies[f] != bodies[0]:
             several_bodies = True
-            break
     for p in range(2):
         for f in range(n_faces):
             gamma = ix * normals[f, 0] + iy * normals[f, 1] + iz * normals[f, 2]
             windward = gamma > 0.0
-            if p == 0 and not (occluders_all or windward):
+            occluder = occluders_all or windward
+            if p == 0 and not occluder:
                 continue
+            v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
+            u0, u1, u2 = pu[v0], pu[v1], pu[v2]
+            w0, w1, w2 = pw[v0], pw[v1], pw[v2]
+            a_lo, a_hi = _pixel_range(min(u0, min(u1, u2)), max(u0, max(u1, u2)), radius, inv_dx, n_px)
+            b_lo, b_hi = _pixel_range(min(w0, min(w1, w2)), max(w0, max(w1, w2)), radius, inv_dx, n_px)
             if p == 1:
                 fraction[f] = 1.0
                 lit_centroid[f, 0] = centroids[f, 0]
@@ -125,9 +163,20 @@ def _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolutio
                 lit_centroid[f, 2] = centroids[f, 2]
                 if not (windward or several_bodies):
                     continue
-            v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
-            u0, u1, u2 = pu[v0], pu[v1], pu[v2]
-            w0, w1, w2 = pw[v0], pw[v1], pw[v2]
+                if n_cover_of[f] > 0 and n_win_of[f] == n_cover_of[f]:
+                    continue  # wins every pixel centre it covers: wholly lit
+                if not windward:
+                    # hidden by other bodies only: lit unless another body's occluders reach its pixel box
+                    # (widened by a pixel for the centroid test of a sub-pixel facet)
+                    reached = False
+                    for g in range(body_box.shape[0]):
+                        if (g != bodies[f] and body_box[g, 1] >= 0 and body_box[g, 0] <= a_hi + 1
+                                and a_lo - 1 <= body_box[g, 1]
+                                and body_box[g, 2] <= b_hi + 1 and b_lo - 1 <= body_box[g, 3]):
+                            reached = True
+                            break
+                    if not reached:
+                        continue
             h0, h1, h2 = ph[v0], ph[v1], ph[v2]
             det = (u1 - u0) * (w2 - w0) - (u2 - u0) * (w1 - w0)
             n_cover = 0
@@ -135,11 +184,13 @@ def _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolutio
             s1 = 0.0
             s2 = 0.0
             if det != 0.0:
+                if p == 0 and a_lo <= a_hi and b_lo <= b_hi:
+                    touched[0], touched[1] = min(touched[0], a_lo), max(touched[1], a_hi)
+                    touched[2], touched[3] = min(touched[2], b_lo), max(touched[3], b_hi)
+                    box = body_box[bodies[f]]
+                    box[0], box[1] = min(box[0], a_lo), max(box[1], a_hi)
+                    box[2], box[3] = min(box[2], b_lo), max(box[3], b_hi)
                 inv = 1.0 / det
-                a_lo = max(0, int(math.ceil((min(u0, min(u1, u2)) + radius) * inv_dx - 0.5)))
-                a_hi = min(n_px - 1, int(math.floor((max(u0, max(u1, u2)) + radius) * inv_dx - 0.5)))
-                b_lo = max(0, int(math.ceil((min(w0, min(w1, w2)) + radius) * inv_dx - 0.5)))
-                b_hi = min(n_px - 1, int(math.floor((max(w0, max(w1, w2)) + radius) * inv_dx - 0.5)))
                 # barycentrics are affine in the pixel centre: b = c + du * a + dw * b
                 c1u, c1w = (w2 - w0) * inv, -(u2 - u0) * inv
                 c2u, c2w = -(w1 - w0) * inv, (u1 - u0) * inv
@@ -157,9 +208,13 @@ def _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolutio
                         h = b0 * h0 + b1 * h1 + b2 * h2
                         k = a * n_px + b
                         if p == 0:
+                            n_cover += 1
                             if h > zbuf[k]:
+                                if winner[k] >= 0:
+                                    n_win_of[winner[k]] -= 1
                                 zbuf[k] = h
                                 winner[k] = f
+                                n_win_of[f] += 1
                         else:
                             n_cover += 1
                             # leeward facets are hidden by other bodies only (module docstring)
@@ -168,6 +223,7 @@ def _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolutio
                                 s1 += b1
                                 s2 += b2
             if p == 0:
+                n_cover_of[f] = n_cover
                 continue
             if n_cover == 0:
                 # sub-pixel facet: point test of its centroid against the facet that won the centroid's pixel
@@ -189,14 +245,81 @@ def _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolutio
                         lit_centroid[f, c] = m0 * vertices[v0, c] + m1 * vertices[v1, c] + m2 * vertices[v2, c]
 
 
+GEOMETRY = ("vertices", "faces", "bodies", "normals", "areas", "centroids", "centre", "radius", "resolution",
+            "occluders_all", "depth_tolerance", "facet_panel", "panel_normals", "panel_group_start")
+"""Fields of the ``geometry`` tuple the kernels below take (``MeshBody.kernel_geometry``): the mesh (m, body
+axes), its bounding sphere, the rasterisation settings, and its *panels*: facets of one material group with
+the same normal (to 1e-12) merged, ``facet_panel`` (F,) the panel of each facet, ``panel_normals`` (P, 3),
+``panel_group_start`` (G + 1,) the panel offsets of the groups. A flat face cut into many triangles carries
+one uniform Sentman load per unit area, so the load of its lit triangles is exactly the load of one panel of
+their summed lit area at their area-weighted lit centroid: the panel sum evaluates the Sentman
+coefficients once per panel instead of once per facet."""
+
+
 @njit(cache=True)
-def lit_fractions(flow, vertices, faces, bodies, normals, centroids, centre, radius, resolution, occluders_all,
-                  depth_tolerance, fraction, lit_centroid):
+def evaluation_scratch(geometry):
+    """Scratch of :func:`shadowed_force_torque_scratch` for ``geometry``: (raster scratch, fraction (F,),
+    lit areas (F,), lit centroids (F, 3), panel areas (P,), panel centroids (P, 3))."""
+    vertices, faces, bodies, resolution, panel_normals = geometry[0], geometry[1], geometry[2], geometry[8], geometry[12]
+    n_bodies = 1
+    for f in range(bodies.shape[0]):
+        n_bodies = max(n_bodies, bodies[f] + 1)
+    n, n_panels = faces.shape[0], panel_normals.shape[0]
+    return (raster_scratch(resolution, vertices.shape[0], n, n_bodies), np.empty(n), np.empty(n), np.empty((n, 3)),
+            np.empty(n_panels), np.empty((n_panels, 3)))
+
+
+@njit(cache=True)
+def lit_geometry(flow, geometry, shadowing, raster, fraction, lit_areas, lit):
+    """Lit area (F,) and lit-part centroid (F, 3) of every facet for unit upstream direction ``flow``
+    (``shadowing`` False: every facet wholly lit)."""
+    vertices, faces, bodies, normals, areas, centroids, centre, radius, resolution, occluders_all, tolerance = (
+        geometry[0], geometry[1], geometry[2], geometry[3], geometry[4], geometry[5], geometry[6], geometry[7],
+        geometry[8], geometry[9], geometry[10])
+    n = areas.shape[0]
+    if shadowing:
+        rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all, tolerance,
+                  raster, fraction, lit, centroids)
+        for f in range(n):
+            lit_areas[f] = areas[f] * fraction[f]
+    else:
+        for f in range(n):
+            lit_areas[f] = areas[f]
+            lit[f, 0] = centroids[f, 0]
+            lit[f, 1] = centroids[f, 1]
+            lit[f, 2] = centroids[f, 2]
+
+
+@njit(cache=True)
+def lit_fractions(flow, geometry, fraction, lit_centroid):
     """Lit fraction (F,) and lit-part centroid (F, 3, m) of every facet for unit upstream direction ``flow``."""
-    zbuf = np.empty(resolution * resolution)
-    winner = np.empty(resolution * resolution, dtype=np.int64)
-    _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all, depth_tolerance,
-               zbuf, winner, fraction, lit_centroid, centroids)
+    vertices, faces, bodies, normals, centroids, centre, radius, resolution, occluders_all, tolerance = (
+        geometry[0], geometry[1], geometry[2], geometry[3], geometry[5], geometry[6], geometry[7], geometry[8],
+        geometry[9], geometry[10])
+    rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all, tolerance,
+              evaluation_scratch(geometry)[0], fraction, lit_centroid, centroids)
+
+
+@njit(cache=True, inline="always")
+def merge_panels(facet_panel, lit_areas, lit_centroid, panel_areas, panel_centroids):
+    """Summed lit area (P,) and area-weighted lit centroid (P, 3) of every panel (module ``GEOMETRY``); a
+    wholly dark panel keeps a zero area (its centroid is then irrelevant)."""
+    for i in range(panel_areas.shape[0]):
+        panel_areas[i] = 0.0
+        panel_centroids[i, 0] = panel_centroids[i, 1] = panel_centroids[i, 2] = 0.0
+    for f in range(facet_panel.shape[0]):
+        i = facet_panel[f]
+        area = lit_areas[f]
+        panel_areas[i] += area
+        panel_centroids[i, 0] += area * lit_centroid[f, 0]
+        panel_centroids[i, 1] += area * lit_centroid[f, 1]
+        panel_centroids[i, 2] += area * lit_centroid[f, 2]
+    for i in range(panel_areas.shape[0]):
+        if panel_areas[i] > 0.0:
+            inverse = 1.0 / panel_areas[i]
+            panel_centroids[i, 0] *= inverse
+            panel_centroids[i, 1] *= inverse
+            panel_centroids[i, 2] *= inverse
 
 
 @njit(cache=True, error_model="numpy")
@@ -205,7 +328,7 @@ def group_loads(ix, iy, iz, normals, lit_areas, lit_centroid, group_start, ax, a
     """Force and torque (fx, fy, fz, tx, ty, tz) summed over material groups, each through the shared
     Sentman panel sum ``kernels.sentman.panel_loads`` on the lit areas and lit centroids.
 
-    Facets ``group_start[g] : group_start[g + 1]`` form material group g; ``vr_ratios`` (G, K) holds the
+    Panels ``group_start[g] : group_start[g + 1]`` form material group g; ``vr_ratios`` (G, K) holds the
     re-emission ratio of mixture term k on group g (its accommodation and wall temperature);
     ``speed_ratios`` (K,) and ``weights`` (K,) are shared by all groups.
     """
@@ -225,68 +348,52 @@ def group_loads(ix, iy, iz, normals, lit_areas, lit_centroid, group_start, ax, a
 
 
 @njit(cache=True)
-def shadowed_force_torque_scratch(flow, vertices, faces, bodies, normals, areas, centroids, group_start, centre,
-                                  radius, resolution, shadowing, occluders_all, depth_tolerance, about,
-                                  dynamic_pressure, speed_ratios, vr_ratios, weights, force_out, torque_out, zbuf,
-                                  winner, fraction, lit_areas, lit):
-    """:func:`shadowed_force_torque` with caller-owned scratch: ``zbuf`` (N*N,), ``winner`` (N*N,) int64,
-    ``fraction``, ``lit_areas`` (F,), ``lit`` (F, 3) (no allocation per call)."""
-    n = areas.shape[0]
-    if shadowing:
-        _rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution, occluders_all,
-                   depth_tolerance, zbuf, winner, fraction, lit, centroids)
-        for f in range(n):
-            lit_areas[f] = areas[f] * fraction[f]
-    else:
-        for f in range(n):
-            lit_areas[f] = areas[f]
-            lit[f, 0] = centroids[f, 0]
-            lit[f, 1] = centroids[f, 1]
-            lit[f, 2] = centroids[f, 2]
-    loads = group_loads(flow[0], flow[1], flow[2], normals, lit_areas, lit, group_start, about[0], about[1],
-                        about[2], dynamic_pressure, speed_ratios, vr_ratios, weights)
+def shadowed_force_torque_scratch(flow, geometry, shadowing, about, dynamic_pressure, speed_ratios, vr_ratios,
+                                  weights, force_out, torque_out, scratch):
+    """:func:`shadowed_force_torque` with caller-owned ``scratch`` (:func:`evaluation_scratch`; no allocation
+    per call)."""
+    raster, fraction, lit_areas, lit, panel_areas, panel_centroids = scratch
+    lit_geometry(flow, geometry, shadowing, raster, fraction, lit_areas, lit)
+    merge_panels(geometry[11], lit_areas, lit, panel_areas, panel_centroids)
+    loads = group_loads(flow[0], flow[1], flow[2], geometry[12], panel_areas, panel_centroids, geometry[13],
+                        about[0], about[1], about[2], dynamic_pressure, speed_ratios, vr_ratios, weights)
     for c in range(3):
         force_out[c] = loads[c]
         torque_out[c] = loads[3 + c]
 
 
 @njit(cache=True)
-def shadowed_force_torque(flow, vertices, faces, bodies, normals, areas, centroids, group_start, centre, radius,
-                          resolution, shadowing, occluders_all, depth_tolerance, about,
-                          dynamic_pressure, speed_ratios, vr_ratios, weights, force_out, torque_out):
+def shadowed_force_torque(flow, geometry, shadowing, about, dynamic_pressure, speed_ratios, vr_ratios, weights,
+                          force_out, torque_out):
     """Force (N) and torque about ``about`` (N m), body axes, of the shadowed mesh for unit upstream
     direction ``flow``; ``shadowing = False`` skips the occlusion test (exact for convex meshes)."""
-    n = areas.shape[0]
-    shadowed_force_torque_scratch(flow, vertices, faces, bodies, normals, areas, centroids, group_start, centre,
-                                  radius, resolution, shadowing, occluders_all, depth_tolerance, about,
-                                  dynamic_pressure, speed_ratios, vr_ratios, weights, force_out, torque_out,
-                                  np.empty(resolution * resolution), np.empty(resolution * resolution, dtype=np.int64),
-                                  np.empty(n), np.empty(n), np.empty((n, 3)))
+    shadowed_force_torque_scratch(flow, geometry, shadowing, about, dynamic_pressure, speed_ratios, vr_ratios,
+                                  weights, force_out, torque_out, evaluation_scratch(geometry))
 
 
 @njit(cache=True, parallel=True)
-def sweep_lit(flows, vertices, faces, bodies, normals, centroids, centre, radius, resolution, occluders_all,
-              depth_tolerance, lit_areas_out, lit_centroid_out, areas):
-    """Lit areas (D, F) and lit centroids (D, F, 3) for D flow directions, in parallel over directions."""
-    for d in prange(flows.shape[0]):
-        zbuf = np.empty(resolution * resolution)
-        winner = np.empty(resolution * resolution, dtype=np.int64)
-        fraction = np.empty(faces.shape[0])
-        _rasterise(flows[d], vertices, faces, bodies, normals, centre, radius, resolution, occluders_all,
-                   depth_tolerance, zbuf, winner, fraction, lit_centroid_out[d], centroids)
-        for f in range(faces.shape[0]):
-            lit_areas_out[d, f] = areas[f] * fraction[f]
+def sweep_lit(flows, geometry, lit_areas_out, lit_centroid_out):
+    """Lit areas (D, F) and lit centroids (D, F, 3) for D flow directions, in parallel over blocks of
+    ``SWEEP_BLOCK`` directions (one scratch per block)."""
+    n_blocks = (flows.shape[0] + SWEEP_BLOCK - 1) // SWEEP_BLOCK
+    for block in prange(n_blocks):
+        scratch = evaluation_scratch(geometry)
+        for d in range(block * SWEEP_BLOCK, min(flows.shape[0], (block + 1) * SWEEP_BLOCK)):
+            lit_geometry(flows[d], geometry, True, scratch[0], scratch[1], lit_areas_out[d], lit_centroid_out[d])
 
 
 @njit(cache=True, parallel=True)
-def sweep_loads(flows, normals, lit_areas, lit_centroid, group_start, about, speed_ratios, vr_ratios, weights,
-                out):
+def sweep_loads(flows, geometry, lit_areas, lit_centroid, about, speed_ratios, vr_ratios, weights, out):
     """Force and torque coefficients per unit dynamic pressure, ``out`` (D, C, 6): direction d, condition c
     (``speed_ratios`` (C, K), ``vr_ratios`` (C, G, K), ``weights`` (C, K)), on precomputed lit geometry."""
+    n_panels = geometry[12].shape[0]
     for d in prange(flows.shape[0]):
+        panel_areas = np.empty(n_panels)
+        panel_centroids = np.empty((n_panels, 3))
+        merge_panels(geometry[11], lit_areas[d], lit_centroid[d], panel_areas, panel_centroids)
         for c in range(speed_ratios.shape[0]):
-            loads = group_loads(flows[d, 0], flows[d, 1], flows[d, 2], normals, lit_areas[d], lit_centroid[d],
-                                group_start, about[0], about[1], about[2], 1.0, speed_ratios[c], vr_ratios[c],
+            loads = group_loads(flows[d, 0], flows[d, 1], flows[d, 2], geometry[12], panel_areas, panel_centroids,
+                                geometry[13], about[0], about[1], about[2], 1.0, speed_ratios[c], vr_ratios[c],
                                 weights[c])
             for j in range(6):
                 out[d, c, j] = loads[j]

@@ -102,11 +102,13 @@ class MeshPlant(BoxPlant):
         """Mesh origin in B0 (m): −(host CoM in mesh axes)."""
         return np.asarray(self.system.host.reference_point, dtype=float)
 
-    @property
+    @functools.cached_property
     def face_areas(self) -> np.ndarray:
         """Projected areas (m²) of the mesh seen along i, j, k (windward facets, no shadowing)."""
         normals, areas = self.mesh.normals, self.mesh.areas
-        return np.array([float(np.sum(areas * np.clip(normals[:, k], 0.0, None))) for k in range(3)])
+        areas = np.array([float(np.sum(areas * np.clip(normals[:, k], 0.0, None))) for k in range(3)])
+        areas.flags.writeable = False
+        return areas
 
     def _end_on(self):
         """(force, torque about the B0 origin) per unit q, end-on flow (i_F = +i), atomic oxygen, s = 7.9."""
@@ -118,9 +120,10 @@ class MeshPlant(BoxPlant):
 
         return loads
 
-    @property
+    @functools.cached_property
     def centre(self) -> np.ndarray:
-        """Equivalent centre of pressure in B0 for the controller's box model (module docstring)."""
+        """Equivalent centre of pressure in B0 for the controller's box model (module docstring); computed once
+        per plant (ten database evaluations), as every run's parameters need it."""
         loads = self._end_on()
         force, torque = loads(0.0, 0.0)
         drag = -force[0]
@@ -129,6 +132,7 @@ class MeshPlant(BoxPlant):
         yaw = (loads(0.0, h)[1][2] - loads(0.0, -h)[1][2]) / (2 * h)
         centre = np.cross(force, torque) / float(force @ force)
         centre[0] = 0.5 * (pitch - yaw) / drag
+        centre.flags.writeable = False
         return centre
 
     @property
@@ -143,7 +147,7 @@ class MeshPlant(BoxPlant):
         area_centre = (mesh.areas @ mesh.centroids) / mesh.areas.sum() + self.origin
         return box[:16] + (np.ascontiguousarray(mesh.normals), np.ascontiguousarray(mesh.areas), centroids,
                            box[19], area_centre, self.database.coefficients, np.array([self.database.step]),
-                           self.origin.copy())
+                           self.origin.copy(), np.zeros((16, 6)), np.full(2 + self.database.coefficients.shape[2], np.nan))
 
     def truth_values(self, samples: EnvironmentSamples, interaction: SurfaceInteraction = DEFAULT_INTERACTION,
                      drag_coefficient=None) -> np.ndarray:

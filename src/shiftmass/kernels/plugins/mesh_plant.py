@@ -18,7 +18,9 @@ the torque about the host CoM (the B0 origin) is ``T_o + o x F`` with ``o`` the 
 
 Parameters ``p``: entries 0-20 as ``box_plant`` (``normals``, ``areas``, ``centroids`` are the mesh facets in
 B0, used for the lit cross-section of the solar pressure; ``centre`` the point the solar force acts at),
-then ``coeffs`` (database coefficients), ``step`` (rad, a (1,) array) and ``origin`` (mesh origin in B0, m).
+then ``coeffs`` (database coefficients), ``step`` (rad, a (1,) array), ``origin`` (mesh origin in B0, m) and
+the stencil scratch ``nodes`` (16, 6), ``key`` (2 + M,) of ``database_loads_kept`` (NaN-filled at the start
+of a run).
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ import math
 
 from numba import njit
 
-from shiftmass.kernels.mesh_database import database_loads
+from shiftmass.kernels.mesh_database import database_loads_kept
 from shiftmass.kernels.plugins import box_plant
 from shiftmass.kernels.plugins.sphere_plant import record_state
 from shiftmass.kernels.rotations import quat_rotate_xyz
@@ -42,11 +44,12 @@ post_step = box_plant.post_step
 @njit(cache=True, error_model="numpy", inline="always")
 def aero_load(y, env, p):
     """Interpolated aerodynamic force (N, into ``p[13]``) and torque about the host CoM (N·m, into ``p[12]``)."""
-    tau, force, coeffs, step, origin = p[12], p[13], p[21], p[22], p[23]
+    tau, force, coeffs, step, origin, nodes, key = p[12], p[13], p[21], p[22], p[23], p[24], p[25]
     vx, vy, vz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[V_REL], env[V_REL + 1], env[V_REL + 2])
     speed = math.sqrt(vx * vx + vy * vy + vz * vz)
     q = env[DYNAMIC_PRESSURE]
-    fx, fy, fz, tx, ty, tz = database_loads(vx / speed, vy / speed, vz / speed, coeffs, step[0], env[WEIGHTS:])
+    fx, fy, fz, tx, ty, tz = database_loads_kept(vx / speed, vy / speed, vz / speed, coeffs, step[0], env[WEIGHTS:],
+                                                 nodes, key)
     fx, fy, fz = q * fx, q * fy, q * fz
     force[0], force[1], force[2] = fx, fy, fz
     tau[0] = q * tx + origin[1] * fz - origin[2] * fy

@@ -37,6 +37,8 @@ ZERO_AREA = 1e-12
 """Facet area below ``ZERO_AREA * extent^2`` counts as zero (degenerate)."""
 DEFAULT_RESOLUTION = 256
 """Default rasterisation resolution (pixels across the mesh's bounding diameter)."""
+PANEL_NORMAL_TOLERANCE = 1e-12
+"""Facets of one material group whose unit normals agree to this (per component) form one Sentman panel."""
 CONVEXITY_TOLERANCE = 1e-9
 """Allowed protrusion of a vertex beyond a facet plane, relative to the extent, for the convex path."""
 
@@ -195,6 +197,16 @@ class MeshBody:
         object.__setattr__(self, "radius", radius)
         object.__setattr__(self, "extent", extent)
         object.__setattr__(self, "convex", convex)
+        # panels: facets of one group with the same normal (to PANEL_NORMAL_TOLERANCE), see kernels/mesh_shadow
+        group = np.repeat(np.arange(len(self.group_start) - 1), np.diff(self.group_start))
+        key = np.column_stack([group, np.round(normals / PANEL_NORMAL_TOLERANCE)])
+        _, first, facet_panel = np.unique(key, axis=0, return_index=True, return_inverse=True)
+        panel_group_start = np.searchsorted(group[first], np.arange(len(self.group_start)))
+        for name, value in (("facet_panel", facet_panel.ravel().astype(np.int64)),
+                            ("panel_normals", normals[first]), ("panel_group_start", panel_group_start.astype(np.int64))):
+            value = np.ascontiguousarray(value)
+            value.flags.writeable = False
+            object.__setattr__(self, name, value)
 
     @classmethod
     def from_arrays(cls, vertices, faces, groups=None, materials=None, watertight: bool = True,
@@ -242,6 +254,13 @@ class MeshBody:
                         self.source, int(resolution), self.face_index, self.bodies)
 
     @property
+    def kernel_geometry(self) -> tuple:
+        """The mesh as the ``geometry`` tuple of ``kernels/mesh_shadow.py`` (field order ``GEOMETRY``)."""
+        return (self.vertices, self.faces, self.bodies, self.normals, self.areas, self.centroids, self.centre,
+                float(self.radius), int(self.resolution), not self.closed, float(self.depth_tolerance),
+                self.facet_panel, self.panel_normals, self.panel_group_start)
+
+    @property
     def pixel_size(self) -> float:
         """Side of one rasterisation pixel (m)."""
         return 2.0 * self.radius / self.resolution
@@ -257,8 +276,7 @@ class MeshBody:
         flow = _unit(flow_dir)
         fraction = np.ones(self.areas.shape[0])
         lit = np.array(self.centroids)
-        mesh_shadow.lit_fractions(flow, self.vertices, self.faces, self.bodies, self.normals, self.centroids, self.centre,
-                                  self.radius, self.resolution, not self.closed, self.depth_tolerance, fraction, lit)
+        mesh_shadow.lit_fractions(flow, self.kernel_geometry, fraction, lit)
         return self.areas * fraction, lit
 
     def vr_table(self, speed, gas_constants, accommodation: float, wall_temperature: float, law_code: int):
@@ -279,9 +297,8 @@ class MeshBody:
         shadow = (not self.convex) if shadowing is None else bool(shadowing)
         force, torque = np.empty(3), np.empty(3)
         mesh_shadow.shadowed_force_torque(
-            flow, self.vertices, self.faces, self.bodies, self.normals, self.areas, self.centroids, self.group_start,
-            self.centre, self.radius, self.resolution, shadow, not self.closed, self.depth_tolerance,
-            np.asarray(about, dtype=float), float(dynamic_pressure), np.ascontiguousarray(speed_ratios, dtype=float),
+            flow, self.kernel_geometry, shadow, np.asarray(about, dtype=float), float(dynamic_pressure),
+            np.ascontiguousarray(speed_ratios, dtype=float),
             np.ascontiguousarray(vr_by_group, dtype=float), np.ascontiguousarray(weights, dtype=float), force, torque)
         return force, torque
 

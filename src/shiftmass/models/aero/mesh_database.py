@@ -211,6 +211,7 @@ def build(mesh: MeshBody, step_deg: float = 5.0, speed_ratios=DEFAULT_SPEED_RATI
     cond_w = np.ones((n_c, 1))
     out = np.empty((flows.shape[0], n_c, 6))
     n_f = mesh.faces.shape[0]
+    geometry = mesh.kernel_geometry
     for lo in range(0, flows.shape[0], chunk):
         block = np.ascontiguousarray(flows[lo:lo + chunk])
         lit_areas = np.empty((block.shape[0], n_f))
@@ -219,11 +220,9 @@ def build(mesh: MeshBody, step_deg: float = 5.0, speed_ratios=DEFAULT_SPEED_RATI
             lit_areas[:] = mesh.areas
             lit_centroid[:] = mesh.centroids
         else:
-            mesh_shadow.sweep_lit(block, mesh.vertices, mesh.faces, mesh.bodies, mesh.normals, mesh.centroids, mesh.centre,
-                                  mesh.radius, mesh.resolution, not mesh.closed, mesh.depth_tolerance, lit_areas,
-                                  lit_centroid, mesh.areas)
-        mesh_shadow.sweep_loads(block, mesh.normals, lit_areas, lit_centroid, mesh.group_start, np.zeros(3),
-                                cond_s, cond_vr, cond_w, out[lo:lo + chunk])
+            mesh_shadow.sweep_lit(block, geometry, lit_areas, lit_centroid)
+        mesh_shadow.sweep_loads(block, geometry, lit_areas, lit_centroid, np.zeros(3), cond_s, cond_vr, cond_w,
+                                out[lo:lo + chunk])
         if progress is not None:
             progress(min(lo + chunk, flows.shape[0]), flows.shape[0])
     out = out.reshape(n_a, n_b, speeds.size, 1 + n_p, 6)
