@@ -217,7 +217,8 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
         function = load_function(spec.function)
         if spec.parameters_from == "none":
             return PythonController(function)
-        defaults = {"quaternion_feedback": QuaternionFeedbackSpec(spec.rate, 2.0, 0.7, "ideal", None),
+        roll = "none" if isinstance(plant, BoxPlant) else "ideal"  # box and mesh plants: no ideal torquer
+        defaults = {"quaternion_feedback": QuaternionFeedbackSpec(spec.rate, 2.0, 0.7, roll, None),
                     "lqr": LqrSpec(spec.rate, 0.2, RATE_ON, RATE_OFF, ANGLE_ON)}[spec.parameters_from]
         design = _controller(dataclasses.replace(scenario, controller=defaults), plant, density, r0, v0)
         return PythonController(function, design.parameters(), design.state())
@@ -239,15 +240,20 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
     drag = drag_scale * speed**2
     if isinstance(spec, QuaternionFeedbackSpec):
+        # box and mesh plants: the estimate's centre of pressure is the plant's (box centre, the mesh's
+        # equivalent centre), d_p its distance behind the CoM; their magnetorquers take the dipole
+        box_like = isinstance(plant, BoxPlant)
+        centre = plant.centre if box_like else host.reference_point
         inertia = plant.system.inertia_about_com(np.zeros(plant.n_masses))
-        omega_n = aerodynamic_natural_frequency(drag, host.d_c, max(inertia[1, 1], inertia[2, 2]))
+        omega_n = aerodynamic_natural_frequency(drag, -float(centre[0]) if box_like else host.d_c,
+                                                max(inertia[1, 1], inertia[2, 2]))
         kp, kd = gains_from_bandwidth(spec.bandwidth_factor * omega_n, spec.damping)  # Eq. (44)
         if spec.roll_actuator in ("none", "magnetorquers"):
             roll_limit = 0.0
         else:
             roll_limit = math.inf if spec.max_roll_torque is None else spec.max_roll_torque
         dipole = spec.max_dipole if spec.roll_actuator == "magnetorquers" else 0.0
-        return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit, dipole)
+        return QuaternionFeedback(plant.system, kp, kd, centre, drag_scale, roll_limit, dipole, box_like)
     mass = plant.system.masses[0]
     model = YawModel.from_paper(host.inertia[2, 2], host.mass, mass.mass, mass.home[0], mass.home[1], drag, host.d_c)
     if spec.closed_loop_bandwidth_factor is None:

@@ -387,9 +387,15 @@ class _Checks:
         kind = table["kind"]
         if kind == "lqr" and not isinstance(host, BoxHostSpec):
             self.add("controller.kind", "\"lqr\" (magnetorquers, panel aerodynamics) needs host.kind = \"box\" or \"mesh\"", kind)
-        if kind not in ("lqr", "python") and isinstance(host, BoxHostSpec):
-            self.add("controller.kind", "a box or mesh host flies with \"lqr\"; \"quaternion_feedback\" and \"pid_yaw\" "
-                     "need host.kind = \"sphere\"", kind)
+        if kind == "pid_yaw" and isinstance(host, BoxHostSpec):
+            self.add("controller.kind", "\"pid_yaw\" flies the 1-DOF yaw model of a spherical host (Eq. 35: yaw "
+                     "only, the sphere's attitude-independent drag) and needs host.kind = \"sphere\"; a box or mesh "
+                     "host, whose panel aerodynamics couple all three axes, flies with \"lqr\" or "
+                     "\"quaternion_feedback\"", kind)
+        if kind == "quaternion_feedback" and isinstance(host, BoxHostSpec) and table["roll_actuator"] == "ideal":
+            self.add("controller.roll_actuator", "an ideal roll torquer exists on the sphere plant only; a box or "
+                     "mesh host acts through its masses and magnetorquers: set roll_actuator = \"magnetorquers\" "
+                     "(or \"none\", masses only)", "ideal")
         if kind != "pid_yaw" and len(masses) > MAX_MASSES:
             self.add("masses", f"{len(masses)} shifting masses: the steering of \"{kind}\" handles at most "
                      f"{MAX_MASSES}", len(masses))
@@ -405,8 +411,6 @@ class _Checks:
                            table["integral_action"] == "integral_feedforward")
         if kind == "python":
             design = table["parameters_from"]
-            if design == "quaternion_feedback" and isinstance(host, BoxHostSpec):
-                self.add("controller.parameters_from", "\"quaternion_feedback\" needs host.kind = \"sphere\"", design)
             if design == "lqr" and not isinstance(host, BoxHostSpec):
                 self.add("controller.parameters_from", "\"lqr\" needs host.kind = \"box\" or \"mesh\"", design)
             try:

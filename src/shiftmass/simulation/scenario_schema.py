@@ -245,8 +245,9 @@ SCHEMA: tuple[Section, ...] = (
     )),
     Section("controller", "Attitude controller (discrete, zero-order hold).", (
         Key("kind", Choice(("quaternion_feedback", "pid_yaw", "lqr", "python")), "Quaternion feedback with partial feedback "
-            "linearisation (paper Eq. 43, 3 DOF, sphere host), the yaw PID of the reduced 1-DOF model (Eqs. 38-42, "
-            "sphere host) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box host), or a Python function (`function`)."),
+            "linearisation (paper Eq. 43, 3 DOF; sphere, box or mesh host), the yaw PID of the reduced 1-DOF model "
+            "(Eqs. 38-42, sphere host only) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box or "
+            "mesh host), or a Python function (`function`)."),
         Key("rate_hz", POSITIVE, "Update rate.", "Hz", 1.0),
         Key("bandwidth_factor", POSITIVE, "Quaternion feedback: closed-loop natural frequency ω_cl of Eq. (44) "
             "as a multiple of the natural frequency ω_n of the aerodynamic spring (paper: 2). pid_yaw: deprecated "
@@ -265,7 +266,8 @@ SCHEMA: tuple[Section, ...] = (
             when(kind="quaternion_feedback")),
         Key("roll_actuator", Choice(("ideal", "none", "magnetorquers")), "Ideal torquer about roll (the shifting "
             "masses cannot produce torque along the flow), none, or magnetorquers (torques ⟂ B from the "
-            "magnetometer field; with three masses the Shift-Mass Sat's actuator set).", "", "ideal",
+            "magnetometer field; with three masses the Shift-Mass Sat's actuator set). A box or mesh host has no ideal "
+            "torquer: \"magnetorquers\" or \"none\".", "", "ideal",
             when(kind="quaternion_feedback")),
         Key("max_roll_torque_nm", POSITIVE, "Saturation of the ideal roll torque (default effectively "
             "unlimited: the paper's aerodynamic torques are ~1e-6 N·m).", "N·m", 1.0,

@@ -11,11 +11,13 @@ within the travel limits (bounded least squares); the ideal roll actuator takes 
 masses do not deliver, including the roll torque they create themselves.
 
 Parameters ``p = (inertia, kp, kd, centre, drag_scale, total_mass, influence, home_moment, s_min, s_max,
-roll_limit, r_ib, r_ob, q_err, scratch, max_dipole)``: ``influence`` (3, N) = [m_n u_n] (kg);
+roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, dipole_command)``: ``influence`` (3, N) = [m_n u_n] (kg);
 ``home_moment`` = Σ m_n home_n; ``roll_limit`` the ideal roll actuator's torque limit (0 disables it);
 ``r_ib``, ``r_ob``, ``q_err`` and ``scratch`` (5, max(N, 3)) are scratch; ``max_dipole`` > 0 (A·m² per
 rod) replaces the roll actuator by magnetorquers (torques ⟂ B, the field from the navigation channels
-``nav[6:9]``), whose torque m × B_B is the commanded actuator torque. Command ``[s_ref (N), τ_act (3)]``.
+``nav[6:9]``), whose torque m × B_B is the commanded actuator torque. Command ``[s_ref (N), τ_act (3)]``;
+with ``dipole_command`` true, ``[s_ref (N), m (3)]``: the dipole itself, for the box and mesh plants, whose
+magnetorquers apply m × B of the true field.
 """
 
 from __future__ import annotations
@@ -76,9 +78,12 @@ def step(t, y, nav, p, state, command):
         largest = max(abs(mx), abs(my), abs(mz))
         shrink = max_dipole / largest if largest > max_dipole else 1.0
         mx, my, mz = shrink * mx, shrink * my, shrink * mz
-        command[n_masses] = my * bz - mz * by
-        command[n_masses + 1] = mz * bx - mx * bz
-        command[n_masses + 2] = mx * by - my * bx
+        if p[16]:  # the plant's magnetorquers take the dipole
+            command[n_masses], command[n_masses + 1], command[n_masses + 2] = mx, my, mz
+        else:
+            command[n_masses] = my * bz - mz * by
+            command[n_masses + 1] = mz * bx - mx * bz
+            command[n_masses + 2] = mx * by - my * bx
     else:
         axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
         complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE

@@ -32,7 +32,9 @@ class QuaternionFeedback:
     ``inertia``: the controller's system inertia (kg·m²); ``kp`` (1/s²), ``kd`` (1/s); ``centre``: sphere
     centre (torque-wise CoP) in B0 (m); ``drag_scale`` = ½ ρ̂ Ĉ_D A_ref (kg/m); ``roll_limit``: ideal roll
     actuator torque limit (N·m; 0 = no roll actuator); ``max_dipole`` > 0 (A·m² per rod): magnetorquers
-    instead of the roll actuator, the magnetometer reading the IGRF field of the navigation channels.
+    instead of the roll actuator, the magnetometer reading the IGRF field of the navigation channels;
+    ``dipole_command``: command the dipole m (the box and mesh plants' magnetorquer input) instead of its
+    torque m × B (the sphere plant's ideal torque input).
     """
 
     system: MassSystem
@@ -42,6 +44,7 @@ class QuaternionFeedback:
     drag_scale: float
     roll_limit: float
     max_dipole: float = 0.0
+    dipole_command: bool = False
 
     def __post_init__(self):
         check.positive("controller.kp", self.kp, "1/s²")
@@ -74,7 +77,7 @@ class QuaternionFeedback:
         return (np.ascontiguousarray(inertia), float(self.kp), float(self.kd), self.centre.copy(),
                 float(self.drag_scale), float(self.system.total_mass), influence, home_moment, s_min, s_max,
                 float(self.roll_limit), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
-                np.zeros((5, max(len(masses), 3))), float(self.max_dipole))
+                np.zeros((5, max(len(masses), 3))), float(self.max_dipole), bool(self.dipole_command))
 
     def state(self) -> np.ndarray:
         return np.zeros(0)
