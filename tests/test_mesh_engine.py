@@ -4,6 +4,7 @@ exact panel sum), and the 6U example scenario validates."""
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 from pathlib import Path
 
@@ -40,12 +41,20 @@ def _write(document: dict, path: Path) -> Path:
     return path
 
 
-@pytest.fixture(scope="module")
-def box_and_mesh(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("mesh_host")
+QF_MAGNETORQUERS = {"kind": "quaternion_feedback", "rate_hz": 1.0, "roll_actuator": "magnetorquers"}
+
+
+def _box_and_mesh(folder: Path, orbits: float, dispersions: dict, controller: dict | None = None,
+                  output_interval_s: float | None = None):
+    """The CubeSat example as a box host and as a box-shaped mesh host (same mass model), optionally with
+    another controller and output interval."""
     document = tomllib.loads((EXAMPLES / "lqr_cubesat.toml").read_text())
-    document["orbit"]["duration_orbits"] = 0.25
-    document["dispersions"] = {"initial_attitude": "uniform_so3", "initial_rate_deg_s": 0.3}
+    document["orbit"]["duration_orbits"] = orbits
+    document["dispersions"] = dispersions
+    if controller is not None:
+        document["controller"] = controller
+    if output_interval_s is not None:
+        document["outputs"] = {"interval_s": output_interval_s}
     box_file = _write(document, folder / "box.toml")
     trimesh.creation.box(document["host"]["size_m"]).export(folder / "cubesat.obj")
     host = document["host"]
@@ -53,6 +62,12 @@ def box_and_mesh(tmp_path_factory):
                         "inertia_kg_m2": host["inertia_kg_m2"], "com_m": host["com_offset_m"]}
     mesh_file = _write(document, folder / "mesh.toml")
     return load_scenario(box_file), load_scenario(mesh_file)
+
+
+@pytest.fixture(scope="module")
+def box_and_mesh(tmp_path_factory):
+    return _box_and_mesh(tmp_path_factory.mktemp("mesh_host"), 0.25,
+                         {"initial_attitude": "uniform_so3", "initial_rate_deg_s": 0.3})
 
 
 def test_box_shaped_mesh_flies_like_the_box_host(box_and_mesh):
@@ -137,3 +152,97 @@ def test_host_components_give_mass_com_and_inertia(tmp_path):
     path.write_text(text)
     with pytest.raises(ScenarioError, match="host.mass_kg = 7.*not both"):
         load_scenario(path)
+
+
+def _tilted_draw(scenario, angle_deg: float, axis):
+    """Sample 0 of ``scenario`` started ``angle_deg`` off the orbit frame about ``axis``, at rest in it."""
+    from shiftmass.simulation.dispersions import draw_sample
+
+    axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    half = 0.5 * math.radians(angle_deg)
+    q_ob = (math.cos(half), *(math.sin(half) * axis))
+    return dataclasses.replace(draw_sample(scenario, 0), q_OB=q_ob, initial_rate_rad_s=(0.0, 0.0, 0.0))
+
+
+def test_box_shaped_mesh_under_quaternion_feedback_flies_like_the_box_host(tmp_path):
+    box, mesh = _box_and_mesh(tmp_path, 1.0, {}, QF_MAGNETORQUERS, output_interval_s=10.0)
+    runs = [engine.build_sample(scenario, 0, draw=_tilted_draw(scenario, 25.0, (0.3, -0.5, 0.8)))
+            for scenario in (box, mesh)]
+    # each host's design takes its estimate from its plant: the box centre, the mesh's equivalent centre;
+    # both command the dipole of the plant's magnetorquers
+    np.testing.assert_array_equal(runs[0].controller.centre, runs[0].plant.centre)
+    np.testing.assert_array_equal(runs[1].controller.centre, runs[1].plant.centre)
+    assert runs[0].controller.dipole_command and runs[1].controller.dipole_command
+    same_controller = dataclasses.replace(runs[1], controller=runs[0].controller)
+    nudged = runs[0].initial_state.copy()
+    nudged[4] += 1e-12  # rad/s
+    box_nudged = dataclasses.replace(runs[0], initial_state=nudged)
+    results = [result_dataset(run.plant, run.simulate()) for run in (runs[0], same_controller, runs[1], box_nudged)]
+    assert [r.attrs["status"] for r in results] == [0, 0, 0, 0]
+    box_euler, mesh_euler, own_euler, nudged_euler = (np.degrees(r.euler.values) for r in results)
+    times = results[0].time.values
+    early = times <= 60.0
+    gap_early = np.abs(mesh_euler - box_euler)[early].max()
+    moved = np.abs(box_euler[early] - box_euler[0]).max()
+    nudged_gap = np.abs(nudged_euler - box_euler).max()
+    quarter = len(times) // 4
+    settled = [np.abs(e[-quarter:]).max() for e in (box_euler, mesh_euler, own_euler)]
+    means = [e[-quarter:].mean(axis=0) for e in (box_euler, own_euler)]
+    print(f"QF box vs box-shaped mesh, same controller: {gap_early:.2g} deg apart over the first 60 s (the box "
+          f"turns {moved:.3g} deg); a 1e-12 rad/s nudge of the box host alone ends {nudged_gap:.2g} deg apart; "
+          f"settled to {settled[0]:.3g} (box) / {settled[1]:.3g} (mesh) / {settled[2]:.3g} (mesh, own design) deg "
+          f"from 25 deg; last-quarter means box {means[0].round(2)}, mesh own {means[1].round(2)} deg")
+    # the same quaternion feedback on both plants: apart only by the database's interpolation error while the
+    # loop is smooth; then the steering switches (masses at their speed and travel limits) and amplifies any
+    # difference, as the nudge shows, so the rest is compared by where each settles
+    assert moved > 0.5 and gap_early < 2e-3
+    assert max(settled) < 3.0
+    np.testing.assert_allclose(means[1], means[0], atol=1.0)
+
+
+def test_six_u_example_holds_attitude_under_quaternion_feedback(tmp_path):
+    # the 6U weathervanes strongly (swept panels: centre of pressure ~10 cm behind the CoM); the feedback
+    # linearisation of Eq. (43) cancels that aerodynamic spring, so the masses (2 mm of CoM authority) would
+    # have to rebuild (w_cl/w_n)^2 - 1 of it: at w_cl = w_n they only damp (docs/engine.md)
+    document = tomllib.loads((EXAMPLES / "mesh_6u.toml").read_text())
+    document["host"]["mesh_file"] = str(EXAMPLES / "mesh_6u" / "six_u.stl")
+    document["orbit"]["duration_orbits"] = 3.0
+    lqr = load_scenario(_write(document, tmp_path / "lqr.toml"))
+    document["controller"] = dict(QF_MAGNETORQUERS, bandwidth_factor=1.0)
+    qf = load_scenario(_write(document, tmp_path / "qf.toml"))
+    results = [engine.simulate_sample(scenario, 0) for scenario in (qf, lqr)]
+    assert [r.attrs["status"] for r in results] == [0, 0]  # the LQR for reference (still settling here)
+    euler = [np.degrees(r.euler.values) for r in results]
+    last = [e[-len(e) // 3:] for e in euler]  # the third orbit
+    print(f"6U, random start {np.abs(euler[0][0]).max():.3g} deg: third orbit max |roll, pitch, yaw| "
+          f"{np.abs(last[0]).max(axis=0).round(2)} deg under QF, {np.abs(last[1]).max(axis=0).round(2)} deg under "
+          "the example's LQR")
+    assert np.abs(euler[0][0]).max() > 60.0
+    assert np.abs(last[0]).max() < 8.0
+
+
+def test_python_controller_with_quaternion_feedback_parameters_flies_a_mesh_host(tmp_path, monkeypatch):
+    # the worked Python example of the quaternion feedback, handed the compiled design's parameters (roll
+    # actuator "none" on a mesh host), gives the compiled kernel's trajectory
+    monkeypatch.syspath_prepend(str(EXAMPLES / "controllers"))
+    _, compiled = _box_and_mesh(tmp_path, 0.1, {"initial_attitude": "uniform_so3"},
+                                {"kind": "quaternion_feedback", "rate_hz": 1.0, "roll_actuator": "none"})
+    _, python = _box_and_mesh(tmp_path, 0.1, {"initial_attitude": "uniform_so3"},
+                              {"kind": "python", "rate_hz": 1.0, "function": "qf_python:step",
+                               "parameters_from": "quaternion_feedback"})
+    results = [engine.simulate_sample(scenario, 0) for scenario in (compiled, python)]
+    assert [r.attrs["status"] for r in results] == [0, 0]
+    np.testing.assert_allclose(results[1].euler.values, results[0].euler.values, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(results[1].travel.values, results[0].travel.values, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("controller, key, phrase", [
+    ({"kind": "quaternion_feedback"}, "controller.roll_actuator", "ideal roll torquer exists on the sphere plant only"),
+    ({"kind": "pid_yaw"}, "controller.kind", "1-DOF yaw model of a spherical host"),
+])
+def test_controllers_a_mesh_host_cannot_fly_are_named_with_the_reason(tmp_path, controller, key, phrase):
+    document = tomllib.loads((EXAMPLES / "mesh_6u.toml").read_text())
+    document["host"]["mesh_file"] = str(EXAMPLES / "mesh_6u" / "six_u.stl")
+    document["controller"] = controller
+    with pytest.raises(ScenarioError, match=f"{key}.*{phrase}"):
+        load_scenario(_write(document, tmp_path / "bad.toml"))

@@ -399,7 +399,8 @@ class _Checks:
         if kind != "pid_yaw" and len(masses) > MAX_MASSES:
             self.add("masses", f"{len(masses)} shifting masses: the steering of \"{kind}\" handles at most "
                      f"{MAX_MASSES}", len(masses))
-        if kind == "pid_yaw" and (len(masses) != 1 or not np.allclose(masses[0].axis, (0.0, 1.0, 0.0))):
+        if (kind == "pid_yaw" and not isinstance(host, BoxHostSpec)
+                and (len(masses) != 1 or not np.allclose(masses[0].axis, (0.0, 1.0, 0.0)))):
             self.add("controller.kind", "\"pid_yaw\" (1-DOF yaw model) needs exactly one mass with axis [0, 1, 0]",
                      kind)
         if kind == "lqr":
