@@ -151,11 +151,6 @@ def rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution
             occluder = occluders_all or windward
             if p == 0 and not occluder:
                 continue
-            v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
-            u0, u1, u2 = pu[v0], pu[v1], pu[v2]
-            w0, w1, w2 = pw[v0], pw[v1], pw[v2]
-            a_lo, a_hi = _pixel_range(min(u0, min(u1, u2)), max(u0, max(u1, u2)), radius, inv_dx, n_px)
-            b_lo, b_hi = _pixel_range(min(w0, min(w1, w2)), max(w0, max(w1, w2)), radius, inv_dx, n_px)
             if p == 1:
                 fraction[f] = 1.0
                 lit_centroid[f, 0] = centroids[f, 0]
@@ -165,6 +160,12 @@ def rasterise(flow, vertices, faces, bodies, normals, centre, radius, resolution
                     continue
                 if n_cover_of[f] > 0 and n_win_of[f] == n_cover_of[f]:
                     continue  # wins every pixel centre it covers: wholly lit
+            v0, v1, v2 = faces[f, 0], faces[f, 1], faces[f, 2]
+            u0, u1, u2 = pu[v0], pu[v1], pu[v2]
+            w0, w1, w2 = pw[v0], pw[v1], pw[v2]
+            a_lo, a_hi = _pixel_range(min(u0, min(u1, u2)), max(u0, max(u1, u2)), radius, inv_dx, n_px)
+            b_lo, b_hi = _pixel_range(min(w0, min(w1, w2)), max(w0, max(w1, w2)), radius, inv_dx, n_px)
+            if p == 1:
                 if not windward:
                     # hidden by other bodies only: lit unless another body's occluders reach its pixel box
                     # (widened by a pixel for the centroid test of a sub-pixel facet)
