@@ -98,15 +98,15 @@ def test_small_angle_torque_is_restoring_for_positive_d_p():
 
 @pytest.mark.parametrize("build, match", [
     (lambda: EstimatedAero(mean_density=-1e-12, reference_area=0.03, centre_of_pressure=(0, 0, 0)),
-     r"mean_density = -1e-12 kg/m\^3"),
+     r"mean_density = -1e-12: must be > 0 kg/m\^3"),
     (lambda: EstimatedAero(mean_density=1e-12, reference_area=0.0, centre_of_pressure=(0, 0, 0)),
-     r"reference_area = 0\.0 m\^2"),
+     r"reference_area = 0\.0: must be > 0 m\^2"),
     (lambda: EstimatedAero(mean_density=1e-12, reference_area=0.03, centre_of_pressure=(0, 0)),
      r"centre_of_pressure = \(0, 0\)"),
-    (lambda: SurfaceInteraction(accommodation=1.5), r"accommodation = 1\.5 .*\[0\.0, 1\.0\]"),
-    (lambda: SurfaceInteraction(accommodation=0.9, wall_temperature=-3.0), r"wall_temperature = -3\.0 K"),
+    (lambda: SurfaceInteraction(accommodation=1.5), r"accommodation = 1\.5: allowed range is \[0, 1\]"),
+    (lambda: SurfaceInteraction(accommodation=0.9, wall_temperature=-3.0), r"wall_temperature = -3\.0: must be > 0 K"),
     (lambda: SurfaceInteraction(accommodation=0.9, mixture="median"), r"mixture = 'median'"),
-    (lambda: SphereBody(radius=0.0), r"radius = 0\.0 m"),
+    (lambda: SphereBody(radius=0.0), r"radius = 0\.0: must be > 0 m"),
     (lambda: TruthAero(body="sphere", interaction=SurfaceInteraction(0.9)), r"body = 'sphere'"),
 ])
 def test_model_construction_rejects_bad_input(build, match):
@@ -116,12 +116,12 @@ def test_model_construction_rejects_bad_input(build, match):
 
 def test_truth_rejects_bad_state():
     truth = TruthAero(SphereBody(0.1), SurfaceInteraction(accommodation=0.9))
-    with pytest.raises(ValueError, match=r"\|v_rel_body\| = 0\.0 m/s"):
+    with pytest.raises(ValueError, match=r"\|v_rel_body\| = 0\.0: must be > 0 m/s"):
         truth.force_torque([0.0, 0.0, 0.0], STATE)
     negative = AtmosphereState(mass_density=np.float64(-1e-12), temperature=STATE.temperature,
                                number_density=STATE.number_density)
-    with pytest.raises(ValueError, match=r"mass_density = -1e-12 kg/m\^3"):
+    with pytest.raises(ValueError, match=r"mass_density = -1e-12: must be >= 0 kg/m\^3"):
         truth.force_torque(V_REL, negative)
     cold = dataclasses.replace(STATE, temperature=np.float64(-10.0))
-    with pytest.raises(ValueError, match=r"temperature = -10\.0 K"):
+    with pytest.raises(ValueError, match=r"temperature = -10\.0: must be > 0 K"):
         truth.force_torque(V_REL, cold)

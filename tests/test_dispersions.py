@@ -21,7 +21,7 @@ from shiftmass.simulation.dispersions import (
     uniform_quaternion,
 )
 from shiftmass.simulation.scenario import parse_scenario, sweep_grid, with_overrides
-from shiftmass.simulation.scenario_sections import Normal
+from shiftmass.simulation.scenario.sections import Normal
 
 BASE = {
     "scenario": {"name": "draws"},

@@ -10,7 +10,7 @@ import pytest
 
 from shiftmass.simulation.profiles import PROFILES, profile_toml, table_markdown
 from shiftmass.simulation.scenario import ScenarioError, parse_scenario, scenario_hash, with_overrides
-from shiftmass.simulation.scenario_sections import LogNormal, Normal
+from shiftmass.simulation.scenario.sections import LogNormal, Normal
 
 REPO = Path(__file__).resolve().parents[1]
 BASE = {

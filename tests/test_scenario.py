@@ -35,7 +35,7 @@ from shiftmass.simulation.scenario import (
     sweep_grid,
     with_overrides,
 )
-from shiftmass.simulation.scenario_sections import Normal
+from shiftmass.simulation.scenario.sections import Normal
 
 EXAMPLES = sorted((Path(__file__).resolve().parents[1] / "examples").glob("*.toml"))
 

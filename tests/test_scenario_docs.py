@@ -4,15 +4,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from shiftmass.simulation.scenario_docs import main, render
-from shiftmass.simulation.scenario_schema import SCHEMA
+from shiftmass.simulation.scenario.docs import main, render
+from shiftmass.simulation.scenario.schema import SCHEMA
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "scenario.md"
 
 
 def test_committed_reference_equals_the_generated_text():
     assert DOC.read_text(encoding="utf-8") == render(), (
-        "docs/scenario.md is stale: run `python -m shiftmass.simulation.scenario_docs > docs/scenario.md`")
+        "docs/scenario.md is stale: run `python -m shiftmass.simulation.scenario.docs > docs/scenario.md`")
 
 
 def test_every_section_and_key_is_documented():

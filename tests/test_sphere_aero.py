@@ -124,12 +124,12 @@ def test_mixture_rules_and_single_species():
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    ({"accommodation": 1.2}, r"accommodation = 1\.2 .*\[0\.0, 1\.0\]"),
-    ({"accommodation": -0.1}, r"accommodation = -0\.1 .*\[0\.0, 1\.0\]"),
-    ({"wall_temperature": 0.0}, r"wall_temperature = 0\.0 K .*> 0"),
-    ({"speed": -7000.0}, r"speed = -7000\.0 m/s .*> 0"),
-    ({"temperature": -5.0}, r"temperature = -5\.0 K .*> 0"),
-    ({"number_densities": [1e14, -1.0] + [0.0] * 7}, r"number_densities = -1\.0 m\^-3 .*>= 0"),
+    ({"accommodation": 1.2}, r"accommodation = 1\.2: allowed range is \[0, 1\]"),
+    ({"accommodation": -0.1}, r"accommodation = -0\.1: allowed range is \[0, 1\]"),
+    ({"wall_temperature": 0.0}, r"wall_temperature = 0\.0: must be > 0 K"),
+    ({"speed": -7000.0}, r"speed = -7000\.0: must be > 0 m/s"),
+    ({"temperature": -5.0}, r"temperature = -5\.0: must be > 0 K"),
+    ({"number_densities": [1e14, -1.0] + [0.0] * 7}, r"number_densities\[\d\] = -1\.0: must be >= 0 m\^-3"),
     ({"number_densities": [1e14] * 8}, r"number_densities has shape \(8,\)"),
     ({"law": "specular"}, r"law = 'specular' .*koppenwallner"),
 ])

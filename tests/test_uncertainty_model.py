@@ -18,7 +18,7 @@ from shiftmass.simulation.dispersions import DRAW_SLOTS, draw_sample, uniform_di
 from shiftmass.simulation.engine import build_sample, simulate_sample
 from shiftmass.simulation.plants import aerodynamic_force_eci
 from shiftmass.simulation.scenario import ScenarioError, build_mass_system, build_orbit, parse_scenario
-from shiftmass.simulation.scenario_sections import LogNormal, Normal, Uniform
+from shiftmass.simulation.scenario.sections import LogNormal, Normal, Uniform
 from shiftmass.simulation.tracks import body_quaternion
 
 BASE = {

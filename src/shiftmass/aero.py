@@ -14,7 +14,7 @@ import numpy as np
 
 from shiftmass.kernels import sentman
 from shiftmass.models.aero import gas
-from shiftmass.models.aero.validation import require_nonnegative, require_positive
+from shiftmass.models import validation as check
 
 __all__ = ["load_mesh", "mesh_force_torque", "sentman_sphere_cd", "sphere_cd"]
 
@@ -33,8 +33,8 @@ def sentman_sphere_cd(speed_ratio, vr_over_vinf):
     Returns a float64 array (or scalar) of the broadcast shape. Raises ValueError for s <= 0 or
     vr_over_vinf < 0.
     """
-    require_positive("speed_ratio", speed_ratio, "(dimensionless)")
-    require_nonnegative("vr_over_vinf", vr_over_vinf, "(dimensionless)")
+    check.positive_array("speed_ratio", speed_ratio)
+    check.non_negative_array("vr_over_vinf", vr_over_vinf)
     return sentman.sphere_drag_coefficient_ufunc(np.asarray(speed_ratio, dtype=float),
                                                  np.asarray(vr_over_vinf, dtype=float))
 
@@ -101,16 +101,15 @@ def mesh_force_torque(mesh, flow_direction_body, speed_m_s, density_kg_m3, tempe
 
     Returns ``(force, torque)``, two arrays of shape (3,).
     """
-    from shiftmass.models.aero.validation import require_vector
 
     interaction = gas.SurfaceInteraction(accommodation=accommodation, wall_temperature=wall_temperature, law=law)
-    require_positive("speed_m_s", speed_m_s, "m/s")
-    require_nonnegative("density_kg_m3", density_kg_m3, "kg/m^3")
-    require_positive("temperature_k", temperature_k, "K")
-    direction = require_vector("flow_direction_body", flow_direction_body, "(unit vector)")
+    check.positive_array("speed_m_s", speed_m_s, "m/s")
+    check.non_negative_array("density_kg_m3", density_kg_m3, "kg/m^3")
+    check.positive_array("temperature_k", temperature_k, "K")
+    direction = check.vector3("flow_direction_body", flow_direction_body)
     norm = float(np.linalg.norm(direction))
-    require_positive("|flow_direction_body|", norm, "(unit vector)")
-    point = require_vector("point", point, "m")
+    check.positive_array("|flow_direction_body|", norm)
+    point = check.vector3("point", point, "m")
     if number_densities is None:
         densities = np.zeros(len(gas.SPECIES))
         densities[list(gas.SPECIES).index("O")] = 1.0

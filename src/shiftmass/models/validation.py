@@ -1,12 +1,14 @@
-"""Input checks shared by the model objects.
+"""The one input-validation module: checks shared by the model objects, the environment and aerodynamic models.
 
-Every failure raises ``ValueError`` whose message names the field, the offending value and what is
-allowed, so a user can fix a scenario file without reading code.
+Every failure raises ``ValueError`` whose message names the field (with the index of the first offending entry
+for arrays), the offending value and what is allowed, so a user can fix a scenario file or a call without
+reading code. Scalar checks return a float, array checks a float64 array, before anything is computed.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 
 import numpy as np
 
@@ -41,13 +43,16 @@ def in_range(name: str, value, low: float, high: float, unit: str = "") -> float
     return number
 
 
-def vector3(name: str, value) -> np.ndarray:
+def vector3(name: str, value, unit: str = "") -> np.ndarray:
     """A finite 3-vector as a float array."""
-    array = np.asarray(value, dtype=float)
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r}: expected 3 real components{_unit(unit)}") from None
     if array.shape != (3,):
-        raise ValueError(f"{name} = {value!r}: expected 3 components")
+        raise ValueError(f"{name} = {value!r}: expected 3 components{_unit(unit)}")
     if not np.all(np.isfinite(array)):
-        raise ValueError(f"{name} = {value!r}: components must be finite")
+        raise ValueError(f"{name} = {value!r}: components must be finite{_unit(unit)}")
     return array
 
 
@@ -80,3 +85,63 @@ def inertia_tensor(name: str, value) -> np.ndarray:
             "(each must be ≤ the sum of the other two)"
         )
     return array
+
+
+# ------------------------------------------------------------------------------------------------ arrays
+
+
+def _describe(name: str, array: np.ndarray, bad: np.ndarray) -> str:
+    index = tuple(int(i) for i in np.argwhere(bad)[0])
+    where = f"{name}[{', '.join(map(str, index))}]" if array.ndim else name
+    return f"{where} = {float(array[index])!r}"
+
+
+def finite_array(name: str, value, unit: str = "") -> np.ndarray:
+    """``value`` as a float64 array whose entries are all finite."""
+    try:
+        array = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} = {value!r}: expected real numbers{_unit(unit)}") from None
+    bad = ~np.isfinite(array)
+    if bad.any():
+        raise ValueError(f"{_describe(name, array, bad)}: must be finite{_unit(unit)}")
+    return array
+
+
+def array_in_range(name: str, value, low: float, high: float, unit: str = "") -> np.ndarray:
+    """``value`` as a float64 array with every entry in the closed interval [low, high]."""
+    array = finite_array(name, value, unit)
+    bad = (array < low) | (array > high)
+    if bad.any():
+        raise ValueError(f"{_describe(name, array, bad)}: allowed range is [{low:g}, {high:g}]{_unit(unit)}")
+    return array
+
+
+def positive_array(name: str, value, unit: str = "") -> np.ndarray:
+    """``value`` as a float64 array with every entry finite and > 0."""
+    array = finite_array(name, value, unit)
+    bad = array <= 0.0
+    if bad.any():
+        raise ValueError(f"{_describe(name, array, bad)}: must be > 0{_unit(unit)}")
+    return array
+
+
+def non_negative_array(name: str, value, unit: str = "") -> np.ndarray:
+    """``value`` as a float64 array with every entry finite and >= 0."""
+    array = finite_array(name, value, unit)
+    bad = array < 0.0
+    if bad.any():
+        raise ValueError(f"{_describe(name, array, bad)}: must be >= 0{_unit(unit)}")
+    return array
+
+
+def choice(name: str, value, allowed: Iterable[str]) -> str:
+    """``value`` if it is one of ``allowed`` (exact string match)."""
+    options = tuple(allowed)
+    if not isinstance(value, str) or value not in options:
+        raise ValueError(f"{name} = {value!r}: unknown; choose one of {list(options)}")
+    return value
+
+
+def _unit(unit: str) -> str:
+    return f" {unit}" if unit else ""

@@ -162,7 +162,7 @@ def table_markdown() -> str:
 
 def profile_toml(name: str) -> str:
     """The profile as a TOML file (``examples/profiles/NAME.toml``)."""
-    from shiftmass.simulation.scenario_sections import toml_value
+    from shiftmass.simulation.scenario.sections import toml_value
 
     lines = [f"# Profile \"{name}\" (generated from src/shiftmass/simulation/profiles.py; do not edit by hand).",
              f"# A scenario starts from it with [scenario] profile = \"{name}\"; its own keys win.", ""]

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shiftmass.kernels import sentman
-from shiftmass.models.aero.validation import require_in_range, require_nonnegative, require_positive
+from shiftmass.models import validation as check
 from shiftmass.models.environment.atmosphere import SPECIES
 
 AVOGADRO = 6.02214076e23
@@ -72,8 +72,8 @@ class SurfaceInteraction:
     mixture: MixtureRule = MixtureRule.MASS_WEIGHTED
 
     def __post_init__(self):
-        require_in_range("accommodation", self.accommodation, 0.0, 1.0)
-        require_positive("wall_temperature", self.wall_temperature, "K")
+        check.array_in_range("accommodation", self.accommodation, 0.0, 1.0)
+        check.positive_array("wall_temperature", self.wall_temperature, "K")
         object.__setattr__(self, "law", _member(ReemissionLaw, "law", self.law))
         object.__setattr__(self, "mixture", _member(MixtureRule, "mixture", self.mixture))
 
@@ -106,11 +106,11 @@ def flow_terms(speed, temperature, number_densities, interaction: SurfaceInterac
     ``shiftmass.environment.atmosphere`` (``SPECIES``). NaN marks a species the atmosphere model does not
     provide (NO in NRLMSISE-00) and counts as absent.
     """
-    require_positive("speed", speed, "m/s")
-    require_positive("temperature", temperature, "K")
+    check.positive_array("speed", speed, "m/s")
+    check.positive_array("temperature", temperature, "K")
     densities = np.asarray(number_densities, dtype=float)
     densities = np.where(np.isnan(densities), 0.0, densities)
-    require_nonnegative("number_densities", densities, "m^-3")
+    check.non_negative_array("number_densities", densities, "m^-3")
     if densities.shape[-1:] != (len(SPECIES),):
         raise ValueError(f"number_densities has shape {densities.shape}; the last axis must hold the "
                          f"{len(SPECIES)} species {SPECIES}")
@@ -118,7 +118,7 @@ def flow_terms(speed, temperature, number_densities, interaction: SurfaceInterac
     temperature = np.asarray(temperature, dtype=float)[..., None]
     mass = densities * (MOLAR_MASSES / AVOGADRO)
     total = np.sum(mass, axis=-1, keepdims=True)
-    require_positive("mass density from number_densities", total, "kg/m^3")
+    check.positive_array("mass density from number_densities", total, "kg/m^3")
     if interaction.mixture is MixtureRule.MASS_WEIGHTED:
         molar_masses = MOLAR_MASSES
         weights = mass / total

@@ -18,7 +18,7 @@ from shiftmass.models.aero import small_angle
 from shiftmass.models.aero.gas import SurfaceInteraction, flow_terms
 from shiftmass.models.aero.panels import PanelBody
 from shiftmass.models.aero.sphere import SphereBody
-from shiftmass.models.aero.validation import require_nonnegative, require_positive, require_vector
+from shiftmass.models import validation as check
 from shiftmass.models.environment.atmosphere import AtmosphereState
 
 NOMINAL_DRAG_COEFFICIENT = 2.2
@@ -26,9 +26,9 @@ NOMINAL_DRAG_COEFFICIENT = 2.2
 
 
 def _speed_and_direction(name: str, velocity):
-    velocity = require_vector(name, velocity, "m/s")
+    velocity = check.vector3(name, velocity, "m/s")
     speed = float(np.linalg.norm(velocity))
-    require_positive(f"|{name}|", speed, "m/s")
+    check.positive_array(f"|{name}|", speed, "m/s")
     return speed, velocity / speed
 
 
@@ -54,10 +54,10 @@ class TruthAero:
         composition sets the species mass fractions of the Sentman mixture.
         """
         speed, flow_dir = _speed_and_direction("v_rel_body", v_rel_body)
-        require_nonnegative("mass_density", atmosphere.mass_density, "kg/m^3")
+        check.non_negative_array("mass_density", atmosphere.mass_density, "kg/m^3")
         terms = flow_terms(speed, atmosphere.temperature, atmosphere.number_density, self.interaction)
         dynamic_pressure = 0.5 * float(atmosphere.mass_density) * speed**2
-        return self.body.force_torque(flow_dir, dynamic_pressure, terms, require_vector("about", about, "m"))
+        return self.body.force_torque(flow_dir, dynamic_pressure, terms, check.vector3("about", about, "m"))
 
 
 @dataclass(frozen=True)
@@ -71,10 +71,10 @@ class EstimatedAero:
     drag_coefficient: float = NOMINAL_DRAG_COEFFICIENT
 
     def __post_init__(self):
-        require_positive("mean_density", self.mean_density, "kg/m^3")
-        require_positive("reference_area", self.reference_area, "m^2")
-        require_positive("drag_coefficient", self.drag_coefficient, "(dimensionless)")
-        centre = require_vector("centre_of_pressure", self.centre_of_pressure, "m")
+        check.positive_array("mean_density", self.mean_density, "kg/m^3")
+        check.positive_array("reference_area", self.reference_area, "m^2")
+        check.positive_array("drag_coefficient", self.drag_coefficient)
+        centre = check.vector3("centre_of_pressure", self.centre_of_pressure, "m")
         object.__setattr__(self, "centre_of_pressure", tuple(float(c) for c in centre))
 
     @classmethod
@@ -91,7 +91,7 @@ class EstimatedAero:
 
     def drag(self, speed) -> float:
         """Estimated drag D (N) at inertial speed ``speed`` (m/s), Eq. (21)."""
-        require_positive("speed", speed, "m/s")
+        check.positive_array("speed", speed, "m/s")
         return 0.5 * self.mean_density * np.asarray(speed, dtype=float) ** 2 * self.reference_area \
             * self.drag_coefficient
 
@@ -101,7 +101,7 @@ class EstimatedAero:
         speed, flow_dir = _speed_and_direction("v_inertial_body", v_inertial_body)
         force = np.empty(3)
         torque = np.empty(3)
-        lever = np.asarray(self.centre_of_pressure) - require_vector("about", about, "m")
+        lever = np.asarray(self.centre_of_pressure) - check.vector3("about", about, "m")
         sentman.sphere_force_torque(flow_dir, float(self.drag(speed)), lever, force, torque)
         return force, torque
 

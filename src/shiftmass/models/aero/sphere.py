@@ -15,7 +15,7 @@ import numpy as np
 
 from shiftmass.kernels import sentman
 from shiftmass.models.aero.gas import FlowTerms, sphere_drag_coefficient
-from shiftmass.models.aero.validation import require_positive, require_vector
+from shiftmass.models import validation as check
 
 _QUAD_OPTIONS = {"epsabs": 1e-13, "epsrel": 1e-13, "limit": 400}
 
@@ -58,7 +58,7 @@ def surface_elements(radius: float, centre, n_polar: int, n_azimuth: int):
     sum to ``4 pi R^2`` exactly. Fed to ``kernels.sentman.panel_force_torque`` this integrates the local
     element forces (lift and shear included) over the sphere, an independent check of Eqs. (29)-(32).
     """
-    require_positive("radius", radius, "m")
+    check.positive_array("radius", radius, "m")
     mu, w = np.polynomial.legendre.leggauss(n_polar)
     azimuth = (np.arange(n_azimuth) + 0.5) * (2.0 * np.pi / n_azimuth)
     mu, azimuth = np.meshgrid(mu, azimuth, indexing="ij")
@@ -76,8 +76,8 @@ class SphereBody:
     centre: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
     def __post_init__(self):
-        require_positive("radius", self.radius, "m")
-        centre = require_vector("centre", self.centre, "m")
+        check.positive_array("radius", self.radius, "m")
+        centre = check.vector3("centre", self.centre, "m")
         object.__setattr__(self, "centre", tuple(float(c) for c in centre))
 
     @classmethod

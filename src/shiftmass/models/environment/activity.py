@@ -11,7 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from shiftmass.models.environment.checks import choice, non_negative_array
+from shiftmass.models.validation import choice, non_negative_array
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shiftmass.models.environment.activity import SolarActivity
-from shiftmass.models.environment.checks import array_in_range, choice, finite_array, non_negative_array
+from shiftmass.models.validation import array_in_range, choice, finite_array, non_negative_array
 from shiftmass.models.environment.time import utc
 
 SPECIES: tuple[str, ...] = ("N2", "O2", "O", "He", "H", "Ar", "N", "O_anomalous", "NO")

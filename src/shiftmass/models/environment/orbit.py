@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shiftmass.models.environment.checks import array_in_range, choice, finite_array
+from shiftmass.models.validation import array_in_range, choice, finite_array
 from shiftmass.models.environment.constants import (
     J2_EARTH,
     MU_EARTH,

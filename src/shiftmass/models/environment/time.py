@@ -12,7 +12,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from shiftmass.models.environment.checks import finite_array
+from shiftmass.models.validation import finite_array
 
 TT_MINUS_UTC_S = 69.184
 """TT − UTC (s) assumed for every date (37 s leap seconds + 32.184 s)."""

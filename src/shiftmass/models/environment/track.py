@@ -17,7 +17,7 @@ import numpy as np
 from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients
 from shiftmass.models.environment.activity import SolarActivity, solar_activity
 from shiftmass.models.environment.atmosphere import MODELS, SPECIES, atmosphere_si
-from shiftmass.models.environment.checks import array_in_range, choice, finite_array
+from shiftmass.models.validation import array_in_range, choice, finite_array
 from shiftmass.models.environment.flow import flow_angles, relative_velocity_orbit
 from shiftmass.models.environment.frames import (
     earth_angular_velocity_eci,

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shiftmass.models.environment.checks import choice
+from shiftmass.models.validation import choice
 from shiftmass.models.environment.frames import enu_basis, rotate, transpose
 from shiftmass.models.environment.hwm14 import hwm14
 from shiftmass.models.environment.time import day_of_year, ut_seconds

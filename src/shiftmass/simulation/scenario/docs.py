@@ -1,6 +1,6 @@
 """Generate the scenario-file reference ``docs/scenario.md`` from the schema.
 
-``python -m shiftmass.simulation.scenario_docs > docs/scenario.md``; a test checks that the committed file
+``python -m shiftmass.simulation.scenario.docs > docs/scenario.md``; a test checks that the committed file
 equals :func:`render`, so the reference and the code never drift apart.
 """
 
@@ -8,15 +8,15 @@ from __future__ import annotations
 
 from shiftmass.simulation.dispersions import DRAW_ORDER, DRAW_SLOTS
 from shiftmass.simulation.scenario import CROSS_KEY_RULES
-from shiftmass.simulation.scenario_schema import REQUIRED, SCHEMA, UNSET, Derived, Key, Section
-from shiftmass.simulation.scenario_sections import toml_value
-from shiftmass.simulation.scenario_values import AXIS_TOLERANCE, DISTRIBUTION_PARAMETERS
+from shiftmass.simulation.scenario.schema import REQUIRED, SCHEMA, UNSET, Derived, Key, Section
+from shiftmass.simulation.scenario.sections import toml_value
+from shiftmass.simulation.scenario.values import AXIS_TOLERANCE, DISTRIBUTION_PARAMETERS
 
 INTRODUCTION = f"""\
 # Scenario file reference
 
-<!-- Generated from src/shiftmass/simulation/scenario_schema.py by
-     `python -m shiftmass.simulation.scenario_docs > docs/scenario.md`; do not edit by hand. -->
+<!-- Generated from src/shiftmass/simulation/scenario/schema.py by
+     `python -m shiftmass.simulation.scenario.docs > docs/scenario.md`; do not edit by hand. -->
 
 A scenario is a TOML file describing one design point: host, shifting masses, orbit, truth environment and
 aerodynamics, on-board estimate, controller, mass driver, integrator, outputs, campaign and dispersions.

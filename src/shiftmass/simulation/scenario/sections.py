@@ -18,7 +18,7 @@ import numpy as np
 from shiftmass.models.aero.gas import SurfaceInteraction
 from shiftmass.models.environment.activity import SolarActivity
 from shiftmass.models.mass import RigidHost, ShiftingMass, SphereHost
-from shiftmass.simulation.scenario_values import Number
+from shiftmass.simulation.scenario.values import Number
 
 _SMALLEST_PROBABILITY = 2.0**-53
 """Inverse-CDF probabilities are kept in [2⁻⁵³, 1 − 2⁻⁵³] (a uniform variate of 0 would map to −∞)."""

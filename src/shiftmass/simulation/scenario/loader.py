@@ -1,6 +1,6 @@
 """Scenario files (TOML): typed, validated scenario objects, overrides and sweeps, builders to the models.
 
-A scenario file is checked key by key against ``scenario_schema.SCHEMA`` (unknown keys, types, ranges,
+A scenario file is checked key by key against ``scenario.schema.SCHEMA`` (unknown keys, types, ranges,
 defaults), then across keys here (travel inside the body, the step dividing the task periods, ...). Every
 problem is reported as a ``ScenarioError`` naming the key path, the value and what is allowed; all
 problems of a file are collected and reported together. The file's units (km, deg, h, Hz, days) are
@@ -43,8 +43,8 @@ from shiftmass.models.environment.time import after
 from shiftmass.models.mass import MassSystem
 from shiftmass.simulation.profiles import apply_profile, profile_keys
 from shiftmass.simulation.python_function import load_function
-from shiftmass.simulation.scenario_schema import SECTIONS, read_document
-from shiftmass.simulation.scenario_sections import (
+from shiftmass.simulation.scenario.schema import SECTIONS, read_document
+from shiftmass.simulation.scenario.sections import (
     AerodynamicsSpec,
     BoxHostSpec,
     CampaignSpec,
@@ -73,7 +73,7 @@ from shiftmass.simulation.scenario_sections import (
     Uniform,
     distribution_from_file,
 )
-from shiftmass.simulation.scenario_values import (
+from shiftmass.simulation.scenario.values import (
     ACTIVITY_RANGES,
     FRACTION,
     POSITIVE,
