@@ -19,6 +19,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import psutil
+
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "quick_sphere.toml"
 
 
@@ -51,17 +53,10 @@ def check_large() -> tuple[float, str]:
 
 
 def _children(pid: int) -> list[int]:
-    found, queue = [], [pid]
-    while queue:
-        parent = queue.pop()
-        try:
-            tasks = Path(f"/proc/{parent}/task").iterdir()
-            children = [int(c) for task in tasks for c in (task / "children").read_text().split()]
-        except OSError:
-            continue
-        found += children
-        queue += children
-    return found
+    try:
+        return [child.pid for child in psutil.Process(pid).children(recursive=True)]
+    except psutil.NoSuchProcess:
+        return []
 
 
 def interrupt_latency() -> tuple[float, str]:

@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import psutil
 import xarray as xr
 
 from shiftmass.simulation.scenario import load_scenario, with_overrides
@@ -47,18 +48,11 @@ def shiftmass_command(*arguments: str) -> list[str]:
 
 
 def descendants(pid: int) -> list[int]:
-    """PIDs of every process below ``pid`` (Linux /proc)."""
-    found, queue = [], [pid]
-    while queue:
-        parent = queue.pop()
-        try:
-            tasks = Path(f"/proc/{parent}/task").iterdir()
-            children = [int(c) for task in tasks for c in (task / "children").read_text().split()]
-        except (FileNotFoundError, ProcessLookupError):
-            continue
-        found.extend(children)
-        queue.extend(children)
-    return found
+    """PIDs of every live process below ``pid`` (psutil's recursive children; [] once ``pid`` is gone)."""
+    try:
+        return [child.pid for child in psutil.Process(pid).children(recursive=True)]
+    except psutil.NoSuchProcess:
+        return []
 
 
 def wait_until(condition, timeout: float, period: float = 0.005) -> bool:

@@ -22,6 +22,7 @@ from shiftmass.simulation.dispersions import (
 )
 from shiftmass.simulation.scenario import parse_scenario, sweep_grid, with_overrides
 from shiftmass.simulation.scenario.sections import Normal
+from scenario_support import PAPER_DISPERSIONS as ALL_DISPERSED
 
 BASE = {
     "scenario": {"name": "draws"},
@@ -33,22 +34,10 @@ BASE = {
     "campaign": {"seed": 20240621, "samples": 10},
 }
 
-ALL_DISPERSED = {
-    "cd": {"distribution": "normal", "mean": 2.2, "std": 0.22},
-    "epoch_offset_days": {"distribution": "uniform", "low": -30.0, "high": 30.0},
-    "orbit_phase_deg": {"distribution": "uniform", "low": 0.0, "high": 360.0},
-    "f107": {"distribution": "normal", "mean": 140.0, "std": 30.0},
-    "ap": {"distribution": "uniform", "low": 0.0, "high": 50.0},
-    "initial_attitude": "uniform_so3",
-    "initial_rate_deg_s": {"distribution": "uniform", "low": 0.0, "high": 0.5},
-}
 
 
 def scenario_with(dispersions: dict, **sections):
-    document = copy.deepcopy(BASE)
-    document["dispersions"] = dispersions
-    document.update(sections)
-    return parse_scenario(document)
+    return parse_scenario({**copy.deepcopy(BASE), "dispersions": dispersions, **sections})
 
 
 def rotation_angle(q) -> np.ndarray:

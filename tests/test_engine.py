@@ -18,31 +18,15 @@ from shiftmass.simulation.engine import prepare, simulate_sample
 from shiftmass.simulation.plants import aerodynamic_force_eci
 from shiftmass.simulation.scenario import build_orbit, parse_scenario
 from shiftmass.simulation.tracks import body_quaternion
+from scenario_support import TWO_MASS_SPHERE, document_with, scenario_from
 
-BASE = {
-    "scenario": {"name": "engine-test"},
-    "host": {"kind": "sphere", "radius_m": 0.1, "d_p_over_radius": 0.03},
-    "masses": [
-        {"name": "pitch", "mass_fraction": 0.03, "axis": [0.0, 1.0, 0.0], "travel_over_radius": [-0.5, 0.5]},
-        {"name": "yaw", "mass_fraction": 0.03, "axis": [0.0, 0.0, 1.0], "travel_over_radius": [-0.5, 0.5]},
-    ],
-    "orbit": {"altitude_km": 300.0, "duration_s": 600.0},
-    "environment": {"wind": "corotation"},
-    "aerodynamics": {"model": "fixed_cd"},
-    "estimate": {"density": 2e-11},
-    "controller": {"kind": "quaternion_feedback", "rate_hz": 1.0},
-    "driver": {"rate_hz": 1.0},
-    "integrator": {"dt_s": 1.0},
-    "outputs": {"interval_s": 60.0},
-    "campaign": {"samples": 8, "seed": 11},
-}
+
+
+BASE = document_with(TWO_MASS_SPHERE, scenario={"name": "engine-test"})
 
 
 def scenario_with(**sections):
-    document = copy.deepcopy(BASE)
-    for section, values in sections.items():
-        document.setdefault(section, {}).update(values)
-    return parse_scenario(document)
+    return scenario_from(BASE, **sections)
 
 
 def expected_aero_torque(scenario, draw, cd):

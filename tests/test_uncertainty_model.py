@@ -20,34 +20,12 @@ from shiftmass.simulation.plants import aerodynamic_force_eci
 from shiftmass.simulation.scenario import ScenarioError, build_mass_system, build_orbit, parse_scenario
 from shiftmass.simulation.scenario.sections import LogNormal, Normal, Uniform
 from shiftmass.simulation.tracks import body_quaternion
+from scenario_support import PAPER_DISPERSIONS as ORIGINAL, TWO_MASS_SPHERE, document_with, scenario_from
 
-BASE = {
-    "scenario": {"name": "uncertainty"},
-    "host": {"kind": "sphere", "radius_m": 0.1, "d_p_over_radius": 0.03},
-    "masses": [
-        {"name": "pitch", "mass_fraction": 0.03, "axis": [0.0, 1.0, 0.0], "travel_over_radius": [-0.5, 0.5]},
-        {"name": "yaw", "mass_fraction": 0.03, "axis": [0.0, 0.0, 1.0], "travel_over_radius": [-0.5, 0.5]},
-    ],
-    "orbit": {"altitude_km": 300.0, "duration_s": 120.0},
-    "environment": {"wind": "hwm14"},
-    "aerodynamics": {"model": "fixed_cd"},
-    "estimate": {"density": 2e-11},
-    "controller": {"kind": "quaternion_feedback", "rate_hz": 1.0},
-    "driver": {"rate_hz": 1.0},
-    "integrator": {"dt_s": 1.0},
-    "outputs": {"interval_s": 60.0},
-    "campaign": {"samples": 8, "seed": 11},
-}
+BASE = document_with(TWO_MASS_SPHERE, scenario={"name": "uncertainty"}, orbit={"duration_s": 120.0},
+                     environment={"wind": "hwm14"})
 
-ORIGINAL = {
-    "cd": {"distribution": "normal", "mean": 2.2, "std": 0.22},
-    "epoch_offset_days": {"distribution": "uniform", "low": -30.0, "high": 30.0},
-    "orbit_phase_deg": {"distribution": "uniform", "low": 0.0, "high": 360.0},
-    "f107": {"distribution": "normal", "mean": 140.0, "std": 30.0},
-    "ap": {"distribution": "uniform", "low": 0.0, "high": 50.0},
-    "initial_attitude": "uniform_so3",
-    "initial_rate_deg_s": {"distribution": "uniform", "low": 0.0, "high": 0.5},
-}
+
 
 NEW = {
     "density_scale": {"distribution": "lognormal", "median": 1.0, "sigma": 0.15},
@@ -68,11 +46,7 @@ FIELDS = {"density_scale": {"density_scale"}, "alternative_atmosphere_fraction":
 
 
 def scenario_with(dispersions=None, **sections):
-    document = copy.deepcopy(BASE)
-    document["dispersions"] = dispersions or {}
-    for name, values in sections.items():
-        document.setdefault(name, {}).update(values)
-    return parse_scenario(document)
+    return scenario_from(BASE, dispersions or {}, **sections)
 
 
 def test_existing_draws_are_bit_identical_to_the_eleven_slot_layout():
