@@ -74,16 +74,30 @@ def _at_altitude(scenario, altitude_km: float):
 
 
 def _estimate(scenario, altitudes: list[float]) -> list[dict]:
-    from shiftmass.simulation.sizing import linear_estimate
+    """Per altitude and mass: the static balance (Eq. 37) and, for the 1-DOF yaw PID on a sphere, the linear
+    closed loop (Eqs. 38–42) over the same nominal flow."""
+    from shiftmass.simulation.scenario import PidYawSpec
+    from shiftmass.simulation.sizing import CLOSED_LOOP_MODEL_ERROR, closed_loop_estimate, linear_estimate, nominal_flow
+
+    def finite(value):
+        return value if math.isfinite(value) else None
 
     rows = []
     for altitude in altitudes:
-        for entry in linear_estimate(_at_altitude(scenario, altitude)):
-            rows.append({"altitude_km": altitude, "mass": entry.mass, "flow_angle": entry.flow_angle,
-                         "com_shift_m": entry.com_shift, "travel_m": entry.travel, "travel_limit_m": entry.travel_limit,
-                         "mass_fraction": entry.mass_fraction,
-                         "min_mass_fraction": entry.min_mass_fraction if math.isfinite(entry.min_mass_fraction)
-                         else None})
+        point = _at_altitude(scenario, altitude)
+        flow = nominal_flow(point)
+        loop = closed_loop_estimate(point, flow) if isinstance(point.controller, PidYawSpec) else None
+        for entry in linear_estimate(point, flow):
+            row = {"altitude_km": altitude, "mass": entry.mass, "flow_angle": entry.flow_angle,
+                   "com_shift_m": entry.com_shift, "travel_m": entry.travel, "travel_limit_m": entry.travel_limit,
+                   "mass_fraction": entry.mass_fraction, "min_mass_fraction": finite(entry.min_mass_fraction)}
+            if loop is not None:
+                row["closed_loop"] = {
+                    "natural_frequency_rad_s": loop.natural_frequency, "crossover_rad_s": finite(loop.crossover),
+                    "gains": list(loop.gains), "max_travel_m": loop.max_travel, "max_pointing_rad": loop.max_pointing,
+                    "rms_pointing_rad": loop.rms_pointing, "saturates": loop.saturates,
+                    "min_mass_fraction": finite(loop.min_mass_fraction), "model_error": CLOSED_LOOP_MODEL_ERROR}
+            rows.append(row)
     return rows
 
 
@@ -165,15 +179,27 @@ def _handle(args: argparse.Namespace) -> int:
         if args.json:
             print(json.dumps({"mode": "estimate", "rows": rows}, indent=2))
             return 0
-        table = Table(title=f"{scenario.name}: static balance (Eq. 37), no dynamics, no dispersions")
-        for header in ("altitude km", "mass", "CoM shift mm", "travel mm", "limit mm", "m/M now", "m/M needed"):
+        from shiftmass.simulation.sizing import CLOSED_LOOP_MODEL_ERROR
+
+        error = CLOSED_LOOP_MODEL_ERROR
+        table = Table(title=f"{scenario.name}: linear estimate on the nominal run, no dispersions: static balance "
+                            f"(Eq. 37) and linear closed loop (Eqs. 38–42; model error ±{100 * error['travel']:g} % "
+                            f"travel, ±{100 * error['pointing']:g} % pointing)")
+        for header in ("altitude km", "mass", "travel mm (Eq. 37)", "travel mm (loop)", "limit mm", "max |ψ| deg (loop)",
+                       "m/M now", "m/M needed (Eq. 37)", "m/M needed (loop)"):
             table.add_column(header, justify="right")
+
+        def fraction(value):
+            return "none (shift > limit)" if value is None else f"{100 * value:.3g} %"
+
         for row in rows:
-            needed = row["min_mass_fraction"]
-            table.add_row(f"{row['altitude_km']:g}", row["mass"], f"{1e3 * row['com_shift_m']:.3g}",
-                          f"{1e3 * row['travel_m']:.3g}", f"{1e3 * row['travel_limit_m']:.3g}",
-                          f"{100 * row['mass_fraction']:.3g} %",
-                          "none (shift > limit)" if needed is None else f"{100 * needed:.3g} %")
+            loop = row.get("closed_loop")
+            table.add_row(f"{row['altitude_km']:g}", row["mass"], f"{1e3 * row['travel_m']:.3g}",
+                          "–" if loop is None else f"{1e3 * loop['max_travel_m']:.3g}",
+                          f"{1e3 * row['travel_limit_m']:.3g}",
+                          "–" if loop is None else f"{math.degrees(loop['max_pointing_rad']):.3g}",
+                          f"{100 * row['mass_fraction']:.3g} %", fraction(row["min_mass_fraction"]),
+                          "–" if loop is None else fraction(loop["min_mass_fraction"]))
         console.print(table)
         return 0
     rows = _search(scenario, args, altitudes)

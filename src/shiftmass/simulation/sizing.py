@@ -18,6 +18,7 @@ Two ways to an answer:
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -26,10 +27,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shiftmass.simulation.statistics import CONFIDENCE, COVERAGE, RequirementCheck, requirement_met
-
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # the estimate path (``shiftmass size --estimate``) imports neither statistics nor xarray
     import xarray as xr
+
+    from shiftmass.simulation.statistics import RequirementCheck
+
+COVERAGE = 0.99
+CONFIDENCE = 0.95
+"""Defaults of ``--coverage`` / ``--confidence`` (the same as ``statistics.COVERAGE`` / ``CONFIDENCE``)."""
 
 UNITS = {"": 1.0, "rad": 1.0, "deg": float(np.pi / 180.0), "m": 1.0, "cm": 1e-2, "mm": 1e-3, "s": 1.0,
          "min": 60.0, "h": 3600.0, "N m s": 1.0}
@@ -98,22 +103,42 @@ class LinearEstimate:
     min_mass_fraction: float
 
 
-def linear_estimate(scenario, context=None) -> list[LinearEstimate]:
-    """Static torque balance (Eq. 37) of each shifting mass over the scenario's nominal environment track.
+NOMINAL_FLOW_STEP_S = 30.0
+"""Grid (s) of the nominal flow the estimates read: the air models' grid of the environment track
+(``track.MODEL_STEP_S``), evaluated directly (no splines, no compiled kernels: the estimate path stays light)."""
+
+
+def nominal_flow(scenario, step: float = NOMINAL_FLOW_STEP_S):
+    """The truth environment of the nominal orbit (epoch, activity, wind, atmosphere of the scenario) every
+    ``step`` s over the run: ``EnvironmentSamples`` with the flow angles, speed and density."""
+    from shiftmass.models.environment.track import evaluate_environment
+    from shiftmass.simulation.scenario import build_orbit
+
+    duration = scenario.orbit.duration
+    t = np.linspace(0.0, duration, max(4, int(np.ceil(duration / step)) + 1))
+    return evaluate_environment(build_orbit(scenario), t, scenario.environment.activity, scenario.environment.wind,
+                                scenario.environment.atmosphere, channels=frozenset())
+
+
+def _sphere_host(scenario, what: str):
+    from shiftmass.simulation.scenario import SphereHostSpec
+
+    if not isinstance(scenario.host, SphereHostSpec):
+        raise ValueError(f"the {what} needs a sphere host (d_p along the flow); this scenario's host is "
+                         f"{type(scenario.host).__name__}")
+    return scenario.host
+
+
+def linear_estimate(scenario, flow=None) -> list[LinearEstimate]:
+    """Static torque balance (Eq. 37) of each shifting mass over the scenario's nominal environment
+    (:func:`nominal_flow`, or ``flow`` given).
 
     With the attitude held at the orbit frame, a flow at sideslip ψ_f (pitch θ_f) gives a yaw (pitch) torque
     F d_p sin ψ_f about the system CoM, cancelled when the CoM moves by d_p tan ψ_f across the flow: a mass m
     on body j (k) moves it by m s / M_total, so |s| = |d_p| max|tan ψ_f| M_total / m. For a travel limit
     s_max the mass needed is m = a (M_total − m)/(s_max − a), a = |d_p| max|tan ψ_f|."""
-    from shiftmass.simulation.engine import prepare
-    from shiftmass.simulation.scenario import SphereHostSpec
-
-    host = scenario.host
-    if not isinstance(host, SphereHostSpec):
-        raise ValueError("the linear estimate needs a sphere host (d_p along the flow); this scenario's host is "
-                         f"{type(host).__name__}")
-    context = prepare(scenario) if context is None else context
-    samples = context.nominal_track.samples
+    host = _sphere_host(scenario, "linear estimate")
+    samples = nominal_flow(scenario) if flow is None else flow
     host_mass = host.mass
     total = host_mass + sum(mass.mass for mass in scenario.masses)
     results = []
@@ -131,6 +156,151 @@ def linear_estimate(scenario, context=None) -> list[LinearEstimate]:
                                       travel_limit=limit, mass_fraction=mass.mass / host_mass,
                                       min_mass_fraction=needed / host_mass))
     return results
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Linear closed loop (Eqs. 38-42 with the yaw PID)
+
+
+CLOSED_LOOP_MODEL_ERROR = {"travel": 0.03, "pointing": 0.05}
+"""Stated model error of :func:`closed_loop_estimate` (relative, on max |travel| and max |ψ| of the nominal
+run; measured against the full simulation in tests/test_sizing.py): what the linear loop leaves out — the
+mass driver's servo and rate limits, the 1 Hz sampling of the PID, the mass's own dynamics and the
+geometric nonlinearity (sin/cos of the flow angles, the inertia change with travel)."""
+
+
+@dataclass(frozen=True)
+class ClosedLoopEstimate:
+    """The linear closed loop of Eqs. (38)–(42) under the yaw PID the engine designs, driven by the nominal
+    flow: design ``natural_frequency`` ω_n and ``crossover`` (rad/s), PID ``gains`` (k_p, k_i, k_d), the
+    run's ``max_travel`` (m, unlimited rails), ``max_pointing`` and ``rms_pointing`` (rad), the Eq. (37)
+    ``static_travel`` (m), whether the unlimited travel exceeds the rails (``saturates``) and the smallest
+    mass fraction m/M_host whose linear travel fits within them (NaN: none)."""
+
+    mass: str
+    natural_frequency: float
+    crossover: float
+    gains: tuple[float, float, float]
+    max_travel: float
+    max_pointing: float
+    rms_pointing: float
+    static_travel: float
+    travel_limit: float
+    mass_fraction: float
+    min_mass_fraction: float
+
+    @property
+    def saturates(self) -> bool:
+        return self.max_travel > self.travel_limit
+
+
+def pid_yaw_model(scenario, density: float, speed: float):
+    """(YawModel, (k_p, k_i, k_d), crossover) of the scenario's yaw PID as the engine designs it: Eqs. (40)–(42)
+    on the on-board estimate (ρ̂ ``density``, Ĉ_D, the inertial ``speed`` at the start, A = π R²)."""
+    from shiftmass.models.control.pid_yaw import YawModel, closed_loop_bandwidth, design_pid, design_pid_for_bandwidth
+    from shiftmass.simulation.scenario import PidYawSpec, build_mass_system
+
+    spec = scenario.controller
+    if not isinstance(spec, PidYawSpec):
+        raise ValueError(f"the linear closed-loop estimate needs controller.kind = \"pid_yaw\" (Eqs. 38-42); this "
+                         f"scenario's is {spec.kind!r}")
+    host = _sphere_host(scenario, "linear closed-loop estimate")
+    system = build_mass_system(scenario)
+    mass = system.masses[0]
+    drag = 0.5 * density * scenario.estimate.cd * np.pi * host.radius**2 * speed**2
+    model = YawModel.from_paper(system.host.inertia[2, 2], system.host.mass, mass.mass, mass.home[0], mass.home[1],
+                                drag, system.host.d_c)
+    if spec.closed_loop_bandwidth_factor is None:
+        crossover = spec.crossover_factor * model.natural_frequency
+        gains = design_pid(model, crossover, spec.phase_margin)
+    else:
+        gains = design_pid_for_bandwidth(model, spec.closed_loop_bandwidth_factor * model.natural_frequency,
+                                         spec.phase_margin)
+        crossover = math.nan
+    return model, gains, crossover
+
+
+def linear_closed_loop(model_of_drag: Callable[[float], object], gains, t: np.ndarray, drag: np.ndarray,
+                       psi_flow: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(ψ(t), y(t)) of the linearised yaw loop from rest: ``I' ψ̈ = k (ψ_f − ψ) + b y`` (Eq. 37 with ψ' = ψ_f − ψ;
+    k, b of Eqs. 41–42 at the truth drag D(t); ``model_of_drag(D)`` → YawModel at drag D (N)) under the PID
+    ``y = −(k_p ψ + k_i ∫ψ + k_d ψ̇)``. D and ψ_f are given at the uniform times ``t``; over each interval they
+    are held at their mean and the state advanced exactly (matrix exponential of the augmented system,
+    through the eigen-decomposition of all intervals at once)."""
+    kp, ki, kd = gains
+    unit = model_of_drag(1.0)  # k and b are proportional to the drag: their values per newton
+    h = float(t[1] - t[0])
+    d = 0.5 * (drag[1:] + drag[:-1])
+    flow = 0.5 * (psi_flow[1:] + psi_flow[:-1])
+    n = len(d)
+    k, b = d * unit.stiffness / unit.inertia, d * unit.gain / unit.inertia
+    system = np.zeros((n, 4, 4))  # state (ψ, ψ̇, ∫ψ), input ψ_f
+    system[:, 0, 1] = 1.0
+    system[:, 1, 0] = -k - b * kp
+    system[:, 1, 1] = -b * kd
+    system[:, 1, 2] = -b * ki
+    system[:, 1, 3] = k
+    system[:, 2, 0] = 1.0
+    values, vectors = np.linalg.eig(system * h)
+    step = np.real(vectors @ (np.exp(values)[:, :, None] * np.linalg.inv(vectors)))
+    states = np.zeros((n + 1, 3))
+    state = np.zeros(3)
+    for i in range(n):
+        state = step[i, :3, :3] @ state + step[i, :3, 3] * flow[i]
+        states[i + 1] = state
+    psi = states[:, 0]
+    return psi, -(kp * psi + ki * states[:, 2] + kd * states[:, 1])
+
+
+def closed_loop_estimate(scenario, flow=None) -> ClosedLoopEstimate:
+    """The linear closed loop (Eqs. 38–42, the engine's PID design) over the nominal run from the ideal
+    attitude: the travel and pointing error the dispersion-free run would show without rail limits, and the
+    smallest mass fraction whose travel fits within the rails (the PID gains scale with M/μ, so the loop —
+    hence ψ(t) — hardly changes with the mass while the travel scales with M_total/m; solved by a few
+    re-evaluations). Model error: :data:`CLOSED_LOOP_MODEL_ERROR`."""
+    from shiftmass.models.control.pid_yaw import YawModel
+    from shiftmass.simulation.scenario import build_mass_system, estimated_density, with_overrides
+
+    host = _sphere_host(scenario, "linear closed-loop estimate")
+    if len(scenario.masses) != 1:
+        raise ValueError(f"the linear closed-loop estimate is the 1-DOF yaw loop of one mass; this scenario has "
+                         f"{len(scenario.masses)}")
+    samples = nominal_flow(scenario) if flow is None else flow
+    density = estimated_density(scenario)
+    speed = float(np.linalg.norm(samples.v_eci[0]))
+    truth_cd = scenario.aerodynamics.cd if scenario.aerodynamics.model == "fixed_cd" else scenario.estimate.cd
+    drag = 0.5 * samples.density * truth_cd * np.pi * host.radius**2 * samples.speed**2  # truth D(t), nominal
+
+    def run(point):
+        system = build_mass_system(point)
+        mass = system.masses[0]
+        model, gains, crossover = pid_yaw_model(point, density, speed)
+
+        def model_of_drag(d):
+            return YawModel.from_paper(system.host.inertia[2, 2], system.host.mass, mass.mass, mass.home[0],
+                                       mass.home[1], d, system.host.d_c)
+
+        psi, travel = linear_closed_loop(model_of_drag, gains, samples.t_s, drag, samples.psi_flow)
+        return model, gains, crossover, psi, float(np.abs(travel).max())
+
+    model, gains, crossover, psi, max_travel = run(scenario)
+    mass = scenario.masses[0]
+    host_mass = host.mass
+    limit = min(abs(mass.s_min), abs(mass.s_max))
+    needed, travel_at = mass.mass, max_travel
+    for _ in range(3):  # travel ≈ c (M + m)/m: solve for the limit, re-evaluate, repeat
+        c = travel_at * needed / (host_mass + needed)
+        if not limit > c:
+            needed = math.nan
+            break
+        needed = c * host_mass / (limit - c)
+        travel_at = run(with_overrides(scenario, {"masses[0].mass_fraction": needed / host_mass}))[4]
+    (static,) = linear_estimate(scenario, samples)
+    return ClosedLoopEstimate(mass=mass.name, natural_frequency=model.natural_frequency, crossover=crossover,
+                              gains=tuple(float(g) for g in gains), max_travel=max_travel,
+                              max_pointing=float(np.abs(psi).max()), rms_pointing=float(np.sqrt(np.mean(psi**2))),
+                              static_travel=static.travel, travel_limit=limit, mass_fraction=mass.mass / host_mass,
+                              min_mass_fraction=needed / host_mass)
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -254,7 +424,7 @@ def campaign_evaluator(scenario, key: str, requirements: Sequence[Requirement], 
     the limits in more than 1 − coverage of its runs is rejected at once."""
     from shiftmass.simulation.campaign import SUMMARY_VARIABLES, design_point_name, load_campaign, run_campaign
     from shiftmass.simulation.scenario import with_overrides
-    from shiftmass.simulation.statistics import samples_needed
+    from shiftmass.simulation.statistics import requirement_met, samples_needed
 
     start = max(scenario.campaign.samples, samples_needed(coverage, confidence))
     ceiling = 4 * start if max_samples is None else max(int(max_samples), start)
