@@ -14,8 +14,11 @@ from shiftmass.cli.main import main
 from shiftmass.simulation.campaign import SUMMARY_VARIABLES, load_campaign, read_sweep, run_sweep
 from shiftmass.simulation.engine import prepare
 from shiftmass.simulation.scenario import parse_scenario, with_overrides
-from shiftmass.simulation.sizing import (Evaluation, campaign_evaluator, linear_estimate, monotone_search,
-                                         parse_requirement)
+from shiftmass.simulation import statistics
+from shiftmass.simulation.engine import build_sample, simulate_sample
+from shiftmass.simulation.sizing import (CLOSED_LOOP_MODEL_ERROR, Evaluation, campaign_evaluator, closed_loop_estimate,
+                                         linear_closed_loop, linear_estimate, monotone_search, nominal_flow,
+                                         parse_requirement, pid_yaw_model)
 from shiftmass.simulation.statistics import RequirementCheck, requirement_met
 
 
@@ -30,10 +33,10 @@ def test_linear_estimate_is_the_static_balance_of_the_paper_10cm_case():
     (estimate,) = linear_estimate(scenario)
     assert estimate.flow_angle == "psi_flow" and estimate.mass_fraction == pytest.approx(0.03)
     assert round(100.0 * estimate.travel / RADIUS, 1) == 7.7
-    psi = prepare(scenario).nominal_track.samples.psi_flow
+    psi = prepare(scenario).nominal_track.samples.psi_flow  # the engine's track: 1 s grid, splined air models
     shift = scenario.host.d_p * np.abs(np.tan(psi)).max()
-    assert estimate.com_shift == pytest.approx(shift, rel=1e-12)
-    assert estimate.travel == pytest.approx(shift * (1 + 0.03) / 0.03, rel=1e-12)  # M_total / m
+    assert estimate.com_shift == pytest.approx(shift, rel=1e-3)  # the estimate reads the flow every 30 s
+    assert estimate.travel == pytest.approx(estimate.com_shift * (1 + 0.03) / 0.03, rel=1e-12)  # M_total / m
     resized = with_overrides(scenario, {"masses[0].mass_fraction": estimate.min_mass_fraction})
     (again,) = linear_estimate(resized)
     assert again.travel == pytest.approx(estimate.travel_limit, rel=1e-9)
@@ -180,3 +183,63 @@ def test_a_flat_margin_is_not_a_monotonicity_violation():
     evaluate, calls = synthetic(0.0, margins)
     result = monotone_search(grid, evaluate)
     assert result.monotone and not result.used_grid and result.answer == 1.0 and calls == [5.0, 1.0]
+
+
+def test_defaults_are_the_statistics_defaults():
+    from shiftmass.simulation import sizing
+
+    assert (sizing.COVERAGE, sizing.CONFIDENCE) == (statistics.COVERAGE, statistics.CONFIDENCE)
+
+
+def test_linear_closed_loop_equals_python_control_at_constant_drag():
+    """At constant drag the loop is LTI: ψ/ψ_f = k/(I's² + k + b C(s)) (Eqs. 38–42, C the PID), y = −C ψ;
+    python-control's forced_response of the same transfer functions (an independent solver) on the paper's
+    300 km design, driven by a ψ_f with the orbit's period plus a step."""
+    control = pytest.importorskip("control")
+    scenario = paper_point()
+    flow = nominal_flow(scenario)
+    model, gains, _ = pid_yaw_model(scenario, 2e-11, float(np.linalg.norm(flow.v_eci[0])))
+    kp, ki, kd = gains
+    drag = model.stiffness / scenario.host.d_p  # D of the design (x0 = 0: k = D d_c)
+    t = np.arange(0.0, 4 * 5400.0 + 1.0, 10.0)
+    psi_flow = np.radians(0.2) * np.sin(2 * np.pi * t / 5400.0) + np.radians(0.05) * (t > 3000.0)
+
+    def model_of_drag(d):
+        return type(model)(model.inertia, model.stiffness * d / drag, model.gain * d / drag)
+
+    psi, travel = linear_closed_loop(model_of_drag, gains, t, np.full_like(t, drag), psi_flow)
+    s = control.tf("s")
+    pid = kp + ki / s + kd * s
+    plant = model.stiffness / (model.inertia * s**2 + model.stiffness)
+    to_psi = control.feedback(plant, pid * (model.gain / model.stiffness))
+    reference = control.forced_response(to_psi, t, psi_flow).outputs
+    travel_ref = control.forced_response(control.minreal(-pid * to_psi, verbose=False), t, psi_flow).outputs
+    assert np.abs(psi - reference).max() < 2e-3 * np.abs(reference).max()
+    assert np.abs(travel - travel_ref).max() < 2e-3 * np.abs(travel_ref).max()
+
+
+def test_closed_loop_estimate_agrees_with_the_simulation_on_the_paper_10cm_case():
+    """Issue 14: the paper's 10 cm case at 300 km, m/M = 3 %, d_p = 3 % R, paper profile, the dispersion-free
+    run (C_D = Ĉ_D = 2.2): the linear closed loop predicts the simulated max |travel| and max |ψ| within the
+    stated model error; the static balance is the hand calculation (7.7 % of R). The PID it analyses is the
+    engine's (same gains). Its smallest mass fraction for the ±0.9 R rails is the simulated answer: 3 % more
+    mass keeps the travel inside the rails, 3 % less runs it into them."""
+    document = scenario_document(300.0, 0.03, 0.03, 1, 1.0)
+    document["dispersions"] = {}
+    scenario = parse_scenario(document, source="test_sizing")
+    estimate = closed_loop_estimate(scenario)
+    assert round(100.0 * estimate.static_travel / RADIUS, 1) == 7.7
+    controller = build_sample(scenario, 0).controller
+    assert estimate.gains == pytest.approx((controller.kp, controller.ki, controller.kd), rel=1e-12)
+    run = simulate_sample(scenario, 0)
+    travel = float(np.abs(run.travel.values).max())
+    pointing = float(np.abs(run.euler.sel(axis="yaw").values).max())
+    assert abs(estimate.max_travel / travel - 1.0) < CLOSED_LOOP_MODEL_ERROR["travel"], (estimate.max_travel, travel)
+    assert abs(estimate.max_pointing / pointing - 1.0) < CLOSED_LOOP_MODEL_ERROR["pointing"], (estimate, pointing)
+    assert round(100.0 * travel / RADIUS, 1) == 7.6  # the loop's travel: 2 % below the static balance
+    limit = estimate.travel_limit
+    for factor, inside in ((1.0 + CLOSED_LOOP_MODEL_ERROR["travel"], True),
+                           (1.0 - CLOSED_LOOP_MODEL_ERROR["travel"], False)):
+        point = with_overrides(scenario, {"masses[0].mass_fraction": factor * estimate.min_mass_fraction})
+        reached = float(np.abs(simulate_sample(point, 0).travel.values).max())
+        assert (reached < limit * (1.0 - 1e-6)) == inside and reached > 0.9 * limit, (factor, reached, limit)
