@@ -309,11 +309,13 @@ def closed_loop_estimate(scenario, flow=None) -> ClosedLoopEstimate:
 
 @dataclass(frozen=True)
 class Evaluation:
-    """One evaluated design: the variable's ``value``, the per-requirement checks and whether all hold."""
+    """One evaluated design: the variable's ``value`` (and the second variable's, ``second``, in a
+    two-variable search), the per-requirement checks and whether all hold."""
 
     value: float
     checks: tuple[RequirementCheck, ...]
     directory: str = ""
+    second: float | None = None
 
     @property
     def feasible(self) -> bool:
@@ -350,13 +352,15 @@ monotonicity (e.g. the pointing error of a controller that commands the CoM shif
 
 
 def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluation],
-                    margin_tolerance: float = MARGIN_TOLERANCE) -> SearchResult:
+                    margin_tolerance: float = MARGIN_TOLERANCE, start: int | None = None) -> SearchResult:
     """Smallest value of the ascending ``grid`` whose design is feasible, assuming feasibility grows with the
     value (more mass, more travel, …). Bisection over the grid indices (the top first: if it fails nothing
-    does); then the evaluated points are checked for a monotone pattern — infeasible below, feasible above,
-    and the worst relative margin non-decreasing within ``margin_tolerance`` — and on a violation every grid
-    point is evaluated and the smallest feasible one is the answer. Each value is evaluated once
-    (``evaluate`` is called with grid values)."""
+    does); with ``start`` (the grid index a linear estimate predicts) that index first, then its lower
+    neighbour — if it fails and ``start`` passes, that is the answer in two evaluations — and bisection on
+    the side the two point to. Then the evaluated points are checked for a monotone pattern — infeasible
+    below, feasible above, and the worst relative margin non-decreasing within ``margin_tolerance`` — and on
+    a violation every grid point is evaluated and the smallest feasible one is the answer. Each value is
+    evaluated once (``evaluate`` is called with grid values)."""
     grid = [float(value) for value in grid]
     if not grid or any(b <= a for a, b in zip(grid, grid[1:])):
         raise ValueError(f"grid {grid}: needs at least one value, strictly increasing")
@@ -367,21 +371,29 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
             done[index] = evaluate(grid[index])
         return done[index]
 
-    notes = []
-    top = len(grid) - 1
-    if at(top).feasible:
-        low, high = -1, top
-        if at(0).feasible:
-            high = 0
-        else:
-            low = 0
+    def bisect(low: int, high: int) -> int:  # low infeasible (or −1), high feasible
         while high - low > 1:
             middle = (low + high) // 2
             if at(middle).feasible:
                 high = middle
             else:
                 low = middle
-        answer_index = high
+        return high
+
+    notes = []
+    top = len(grid) - 1
+    answer_index: int | None
+    if start is not None:
+        first = min(max(int(start), 0), top)
+        if at(first).feasible:
+            if first == 0 or not at(first - 1).feasible:
+                answer_index = first
+            else:
+                answer_index = 0 if at(0).feasible else bisect(0, first - 1)
+        else:
+            answer_index = bisect(first, top) if first < top and at(top).feasible else None
+    elif at(top).feasible:
+        answer_index = 0 if at(0).feasible else bisect(0, top)
     else:
         answer_index = None
     monotone = _is_monotone(done, margin_tolerance)
@@ -401,6 +413,122 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
                         monotone=monotone and _is_monotone(done, margin_tolerance), used_grid=used_grid, notes=notes)
 
 
+@dataclass
+class FrontierResult:
+    """Two design variables: the ``answer`` (first, second) — the feasible grid point of least ``objective``,
+    ties to the smaller first then second value; None if none — the ``frontier`` (for every second value,
+    the smallest feasible first value or None), every evaluation, and the monotonicity findings."""
+
+    answer: tuple[float, float] | None
+    objective: float | None
+    frontier: list[tuple[float, float | None]]
+    evaluations: list[Evaluation]
+    monotone: bool
+    used_grid: bool
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def best(self) -> Evaluation:
+        return max(self.evaluations, key=lambda e: e.worst_margin)
+
+
+def refinement_order(count: int) -> list[int]:
+    """Indices 0 … count − 1 coarse to fine: the last, the first, then the middles of the intervals left
+    (breadth first), so every index is bracketed by evaluated neighbours when its turn comes."""
+    order = [count - 1] + ([0] if count > 1 else [])
+    intervals = [(0, count - 1)]
+    while intervals:
+        following = []
+        for low, high in intervals:
+            if high - low > 1:
+                middle = (low + high) // 2
+                order.append(middle)
+                following += [(low, middle), (middle, high)]
+        intervals = following
+    return order
+
+
+def frontier_search(first: Sequence[float], second: Sequence[float], evaluate: Callable[[float, float], Evaluation],
+                    objective: Callable[[float, float], float] | None = None,
+                    margin_tolerance: float = MARGIN_TOLERANCE) -> FrontierResult:
+    """The feasible point of least ``objective`` (default: the first value) on the grid ``first`` × ``second``
+    (both ascending), assuming feasibility grows with each variable. The grid is refined around the frontier:
+    the columns (second values) are taken coarse to fine (:func:`refinement_order`); in each, the first
+    values not yet implied by an evaluated design — a feasible design makes every design above and to the
+    right feasible, an infeasible one every design below and to the left infeasible — are bisected, so the
+    frontier of the columns already done brackets the next. Every grid point is decided this way; the
+    evaluated pairs are then checked for monotonicity (feasibility and, within ``margin_tolerance``, the
+    worst margin never fall from a design to one that is larger in both variables), and on a violation the
+    whole grid is evaluated. The answer is evaluated if only implied (its margins are reported)."""
+    first, second = [float(v) for v in first], [float(v) for v in second]
+    for name, grid in (("first", first), ("second", second)):
+        if not grid or any(b <= a for a, b in zip(grid, grid[1:])):
+            raise ValueError(f"{name} grid {grid}: needs at least one value, strictly increasing")
+    objective = objective or (lambda a, b: a)
+    done: dict[tuple[int, int], Evaluation] = {}
+
+    def at(i: int, j: int) -> Evaluation:
+        if (i, j) not in done:
+            done[(i, j)] = evaluate(first[i], second[j])
+        return done[(i, j)]
+
+    def implied(i: int, j: int) -> bool | None:
+        for (a, b), evaluation in done.items():
+            if evaluation.feasible and a <= i and b <= j:
+                return True
+            if not evaluation.feasible and a >= i and b >= j:
+                return False
+        return None
+
+    n1, n2 = len(first), len(second)
+    notes = []
+    if at(n1 - 1, n2 - 1).feasible:
+        for j in refinement_order(n2):
+            while True:
+                unknown = [i for i in range(n1) if implied(i, j) is None]
+                if not unknown:
+                    break
+                at(unknown[len(unknown) // 2], j)
+    monotone = _is_monotone_2d(done, margin_tolerance)
+    used_grid = not monotone
+    if used_grid:
+        notes.append("non-monotone response: feasibility or margin falls from a design to a larger one at the "
+                     "evaluated points; evaluated the whole grid")
+        for i in range(n1):
+            for j in range(n2):
+                at(i, j)
+
+    def feasible(i: int, j: int) -> bool:
+        return done[(i, j)].feasible if used_grid else bool(implied(i, j))
+
+    frontier = [(second[j], next((first[i] for i in range(n1) if feasible(i, j)), None)) for j in range(n2)]
+    candidates = [(objective(first[i], second[j]), first[i], second[j], i, j)
+                  for i in range(n1) for j in range(n2) if feasible(i, j)]
+    answer, value = None, None
+    if candidates:
+        value, a, b, i, j = min(candidates)
+        at(i, j)
+        answer = (a, b)
+    else:
+        notes.append("no design within the ranges meets every requirement")
+    evaluations = [done[key] for key in sorted(done)]
+    return FrontierResult(answer=answer, objective=value, frontier=frontier, evaluations=evaluations,
+                          monotone=monotone and _is_monotone_2d(done, margin_tolerance), used_grid=used_grid,
+                          notes=notes)
+
+
+def _is_monotone_2d(done: dict[tuple[int, int], Evaluation], tolerance: float) -> bool:
+    for (a, b), low in done.items():
+        for (c, d), high in done.items():
+            if (a, b) != (c, d) and a <= c and b <= d:
+                if low.feasible and not high.feasible:
+                    return False
+                m, n = low.worst_margin, high.worst_margin
+                if n < m - tolerance and not (np.isinf(m) and np.isinf(n)):
+                    return False
+    return True
+
+
 def _is_monotone(done: dict[int, Evaluation], tolerance: float) -> bool:
     ordered = [done[index] for index in sorted(done)]
     feasible = [evaluation.feasible for evaluation in ordered]
@@ -410,24 +538,57 @@ def _is_monotone(done: dict[int, Evaluation], tolerance: float) -> bool:
     return pattern_ok and margins_ok
 
 
-def campaign_evaluator(scenario, key: str, requirements: Sequence[Requirement], out_dir: Path,
+SYMMETRIC_TRAVEL_KEYS = ("travel_m", "travel_over_radius")
+"""Interval keys a sizing variable may name with one number v: the travel becomes [−v, v]."""
+FIRST_STAGE_FRACTION = 0.125
+"""A design first runs this fraction of its sample count: exceedances in it that no count up to the ceiling
+could absorb reject it at once (common random numbers: those runs are the first runs of every larger count)."""
+
+
+def design_overrides(keys: Sequence[str], values: Sequence[float]) -> dict:
+    """The scenario overrides of one design: ``{key: value}``, with a symmetric interval [−v, v] for a
+    ``masses[i].travel_m`` / ``travel_over_radius`` key given one number."""
+    overrides = {}
+    for key, value in zip(keys, values):
+        interval = key.rsplit(".", 1)[-1] in SYMMETRIC_TRAVEL_KEYS
+        overrides[key] = [-float(value), float(value)] if interval else float(value)
+    return overrides
+
+
+def allowed_exceedances(n: int, coverage: float, confidence: float) -> int:
+    """Most runs above the limit among ``n`` with which the one-sided bound can still hold (−1: n is too
+    small for any bound): n − r, r the order of the Wilks bound (``statistics.tolerance_order``)."""
+    from shiftmass.simulation.statistics import samples_needed, tolerance_order
+
+    if n < samples_needed(coverage, confidence):
+        return -1
+    return n - tolerance_order(n, coverage, confidence)
+
+
+def campaign_evaluator(scenario, key: str | Sequence[str], requirements: Sequence[Requirement], out_dir: Path,
                        executor="serial", coverage: float = COVERAGE, confidence: float = CONFIDENCE,
-                       workers: int | None = None, max_samples: int | None = None) -> Callable[[float], Evaluation]:
-    """``evaluate(value)``: the campaign of ``scenario`` with ``key`` = value, run (or resumed) in a
-    sub-directory of ``out_dir`` with the scenario's seed (common random numbers across designs: sample i has
-    the same draws in every design), and its requirement checks on the per-sample metrics.
+                       workers: int | None = None, max_samples: int | None = None) -> Callable[..., Evaluation]:
+    """``evaluate(value)`` (or ``evaluate(first, second)`` for two keys): the campaign of ``scenario`` with
+    the key(s) set (:func:`design_overrides`), run (or resumed) in a sub-directory of ``out_dir`` with the
+    scenario's seed (common random numbers across designs: sample i has the same draws in every design), and
+    its requirement checks on the per-sample metrics. ``executor``: a name or an executor object shared by
+    every design (left open).
 
     Samples are spent where the decision needs them: a design starts with the scenario's sample count, raised
-    to the :func:`statistics.samples_needed` of the bound; while a requirement fails only because the sample
-    is too small — its observed exceedance fraction is within 1 − coverage, so more samples could let the
-    bound pass — the count is doubled, up to ``max_samples`` (default 4 × the start). A design that exceeds
-    the limits in more than 1 − coverage of its runs is rejected at once."""
+    to the :func:`statistics.samples_needed` of the bound, after a first stage of
+    :data:`FIRST_STAGE_FRACTION` of it that rejects the design when it already holds more runs above a limit
+    than the largest count allowed (``max_samples``, default 4 × the start) could absorb
+    (:func:`allowed_exceedances`). While a requirement fails but could still pass at the ceiling, the count
+    is doubled. Each count is its own campaign directory ``…/KEY=VALUE/samples=N``."""
     from shiftmass.simulation.campaign import SUMMARY_VARIABLES, design_point_name, load_campaign, run_campaign
     from shiftmass.simulation.scenario import with_overrides
     from shiftmass.simulation.statistics import requirement_met, samples_needed
 
+    keys = (key,) if isinstance(key, str) else tuple(key)
     start = max(scenario.campaign.samples, samples_needed(coverage, confidence))
     ceiling = 4 * start if max_samples is None else max(int(max_samples), start)
+    absorbable = allowed_exceedances(ceiling, coverage, confidence)
+    first_stage = max(1, int(np.ceil(FIRST_STAGE_FRACTION * start)))
 
     def checks_of(directory: Path):
         metrics = load_campaign(directory)[SUMMARY_VARIABLES].load()
@@ -435,17 +596,24 @@ def campaign_evaluator(scenario, key: str, requirements: Sequence[Requirement], 
         return tuple(requirement_met(requirement.values(metrics), requirement.limit, coverage, confidence, failed)
                      for requirement in requirements)
 
-    def evaluate(value: float) -> Evaluation:
-        point = with_overrides(scenario, {key: value})
-        samples = start
-        while True:
-            directory = Path(out_dir) / design_point_name(0, {key: value})[4:] / f"samples={samples}"
+    def evaluate(*values: float) -> Evaluation:
+        if len(values) != len(keys):
+            raise ValueError(f"evaluate: {len(keys)} value(s) for {list(keys)}, got {list(values)}")
+        overrides = design_overrides(keys, values)
+        point = with_overrides(scenario, overrides)
+        name = design_point_name(0, dict(zip(keys, values)))[4:]
+        counts = ([first_stage] if first_stage < start else []) + [start]
+        while counts[-1] * 2 <= ceiling:
+            counts.append(counts[-1] * 2)
+        for samples in counts:
+            directory = Path(out_dir) / name / f"samples={samples}"
             run_campaign(point, directory, executor=executor, samples=samples, progress=False, workers=workers)
             checks = checks_of(directory)
-            undecided = [c for c in checks if not c.met and c.n_exceeding <= (1.0 - coverage) * c.n]
-            if not undecided or 2 * samples > ceiling:
-                return Evaluation(value=float(value), checks=checks, directory=str(directory))
-            samples *= 2
+            hopeless = any(c.n_exceeding > absorbable for c in checks)
+            if hopeless or (samples >= start and all(c.met for c in checks)):
+                break
+        return Evaluation(value=float(values[0]), checks=checks, directory=str(directory),
+                          second=float(values[1]) if len(values) > 1 else None)
 
     return evaluate
 
