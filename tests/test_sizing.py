@@ -168,8 +168,11 @@ def test_cli_search_writes_the_evaluated_designs_and_answers_infeasible_with_exi
                  "--out", str(tmp_path / "easy")]) == 0
     (row,) = json.loads(capsys.readouterr().out)["rows"]
     assert row["answer"] == 0.01 and row["monotone"] and len(row["requirements"]) == 2
+    # the linear closed loop predicts the smallest value (its travel fits, |ψ| ≪ 90°): evaluated first, and
+    # nothing below it exists, so it is the only design run
+    assert row["linear"]["predicted_grid_value"] == 0.01 and [e["value"] for e in row["evaluated"]] == [0.01]
     with xr.open_dataset(tmp_path / "easy" / "size.nc", engine="h5netcdf") as data:
-        assert data.value.values.tolist() == [0.01, 0.03] and data.feasible.values.all()
+        assert data.value.values.tolist() == [0.01] and data.feasible.values.all()
         assert data.requirement.values.tolist() == ["max_abs_travel[y]", "max_abs_euler[yaw]"]
         assert float(data.answer.sel(altitude=300.0)) == 0.01
     assert (tmp_path / "easy" / "size.png").stat().st_size > 10_000

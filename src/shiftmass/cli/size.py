@@ -24,9 +24,12 @@ def register(subparsers) -> None:
     parser.add_argument("scenario", type=Path, help="scenario file (TOML)")
     parser.add_argument("--require", action="append", default=[], metavar="'METRIC <= VALUE UNIT'",
                         help="e.g. 'max_abs_euler[yaw] <= 0.5 deg' (repeatable; units rad deg m cm mm s min h)")
-    parser.add_argument("--vary", metavar="KEY=LOW..HIGH", help="design variable and its range, e.g. "
-                        "masses[0].mass_fraction=0.005..0.1 (feasibility must grow with it)")
-    parser.add_argument("--steps", type=positive_int, default=9, help="grid values over the range (default 9)")
+    parser.add_argument("--vary", metavar="KEY=LOW..HIGH", action="append", default=[],
+                        help="design variable and its range, e.g. masses[0].mass_fraction=0.005..0.1 (feasibility "
+                        "must grow with it); twice for two variables (the first is the objective's, e.g. "
+                        "masses[0].travel_over_radius=0.2..0.9 as the second: a symmetric travel ±v)")
+    parser.add_argument("--steps", default="9", metavar="N[,N2]",
+                        help="grid values over each range (default 9; one per variable as N1,N2)")
     parser.add_argument("--altitudes", metavar="KM,KM,…", help="altitudes (km) to size at (default: the scenario's)")
     parser.add_argument("--coverage", type=float, default=0.99, help="fraction of runs (default 0.99)")
     parser.add_argument("--confidence", type=float, default=0.95, help="confidence of the bound (default 0.95)")
@@ -101,60 +104,167 @@ def _estimate(scenario, altitudes: list[float]) -> list[dict]:
     return rows
 
 
-def _search(scenario, args, altitudes: list[float]) -> list[dict]:
+def _steps(text: str, count: int) -> list[int]:
+    """``--steps N`` (every variable) or ``N1,N2`` (one per variable), each ≥ 2."""
+    try:
+        values = [int(value) for value in str(text).split(",")]
+    except ValueError:
+        values = []
+    if len(values) == 1:
+        values = values * count
+    if len(values) != count or any(value < 2 for value in values):
+        raise ValueError(f"--steps {text!r}: expected one integer ≥ 2 or one per --vary ({count}), e.g. 9 or 9,5")
+    return values
+
+
+def _grid(low: float, high: float, steps: int) -> list[float]:
     import numpy as np
 
-    from shiftmass.analyses.common import write_dataset
-    from shiftmass.simulation.scenario import with_overrides
-    from shiftmass.simulation.sizing import (campaign_evaluator, evaluations_dataset, linear_estimate, monotone_search,
-                                             parse_requirement, plot_design_space)
+    return [float(f"{value:.12g}") for value in np.linspace(low, high, steps)]  # 0.01, not 0.010000000000000002
+
+
+def _predicted_index(grid: list[float], estimate, requirements) -> int | None:
+    """The grid index the linear closed loop predicts as the answer for a ``masses[0].mass_fraction``
+    variable: the smallest fraction whose linear travel fits the rails and every travel requirement, provided
+    its pointing meets every yaw requirement (None: no prediction, the bisection starts at the top)."""
+    from shiftmass.simulation.sizing import CLOSED_LOOP_MODEL_ERROR, linear_travel_map
+
+    limit = estimate.travel_limit
+    for requirement in requirements:
+        if requirement.metric == "max_abs_travel":
+            limit = min(limit, requirement.limit)
+        elif requirement.metric == "max_abs_euler" and requirement.component == "yaw":
+            if estimate.max_pointing * (1.0 + CLOSED_LOOP_MODEL_ERROR["pointing"]) > requirement.limit:
+                return None
+        else:
+            return None
+    travel = linear_travel_map({0.0: estimate}, grid)[0]
+    fitting = [index for index, value in enumerate(travel) if value <= limit]
+    return fitting[0] if fitting else None
+
+
+def _search(scenario, args, altitudes: list[float]) -> list[dict]:
+    from shiftmass.analyses.sizing import write_design_space
+    from shiftmass.simulation.executors import make_executor
+    from shiftmass.simulation.scenario import PidYawSpec, with_overrides
+    from shiftmass.simulation.sizing import (campaign_evaluator, closed_loop_estimate, design_overrides,
+                                             evaluations_dataset, frontier_search, linear_estimate, monotone_search,
+                                             nominal_flow, parse_requirement)
 
     if not args.require:
         raise ValueError("give at least one --require 'METRIC <= VALUE UNIT' (or --estimate)")
     if not args.vary:
         raise ValueError("give the design variable: --vary KEY=LOW..HIGH (or --estimate)")
+    if len(args.vary) > 2:
+        raise ValueError(f"--vary given {len(args.vary)} times: one or two design variables")
     for name, value in (("--coverage", args.coverage), ("--confidence", args.confidence)):
         if not 0.0 < value < 1.0:
             raise ValueError(f"{name} {value!r}: must lie strictly between 0 and 1")
     requirements = [parse_requirement(text) for text in args.require]
-    key, low, high = parse_range(args.vary)
+    ranges = [parse_range(text) for text in args.vary]
+    keys = [key for key, _, _ in ranges]
+    if len(set(keys)) != len(keys):
+        raise ValueError(f"--vary: the same key twice ({keys[0]}); give two different design variables")
     if args.samples is not None:
         scenario = with_overrides(scenario, {"campaign.samples": args.samples})
-    with_overrides(scenario, {key: low})  # a bad key or value fails here, before any run
-    grid = [float(f"{value:.12g}") for value in np.linspace(low, high, args.steps)]  # 0.01, not 0.010000000000000002
+    with_overrides(scenario, design_overrides(keys, [low for _, low, _ in ranges]))  # a bad key fails here
+    grids = [_grid(low, high, steps) for (_, low, high), steps in zip(ranges, _steps(args.steps, len(ranges)))]
     root = args.out if args.out is not None else DEFAULT_ROOT / f"{scenario.name}-size"
-    rows, results, estimate = [], {}, {}
-    mass_index = _mass_fraction_index(key)
-    for altitude in altitudes:
-        point = _at_altitude(scenario, altitude)
-        if mass_index is not None and mass_index < len(point.masses):
-            try:
-                estimate[altitude] = linear_estimate(point)[mass_index].min_mass_fraction
-            except ValueError:  # not a sphere host: no static-balance line on the chart
-                pass
-        evaluate = campaign_evaluator(point, key, requirements, root / f"altitude={altitude:g}km",
-                                      executor=args.executor, coverage=args.coverage, confidence=args.confidence,
-                                      workers=args.workers, max_samples=args.max_samples)
-        result = results[altitude] = monotone_search(grid, evaluate)
-        chosen = next((e for e in result.evaluations if e.value == result.answer), result.best)
-        rows.append({
-            "altitude_km": altitude, "variable": key, "answer": result.answer, "feasible": result.answer is not None,
-            "monotone": result.monotone, "used_grid": result.used_grid, "notes": result.notes,
-            "design": chosen.value, "worst_margin": chosen.worst_margin if math.isfinite(chosen.worst_margin) else None,
-            "requirements": [{"requirement": r.text, "bound": c.bound if math.isfinite(c.bound) else None,
-                              "limit": c.limit, "met": c.met, "n": c.n, "n_needed": c.n_needed,
-                              "n_exceeding": c.n_exceeding, "confidence_achieved": c.confidence_achieved}
-                             for r, c in zip(requirements, chosen.checks)],
-            "evaluated": [{"value": e.value, "feasible": e.feasible,
-                           "worst_margin": e.worst_margin if math.isfinite(e.worst_margin) else None,
-                           "samples": e.checks[0].n, "directory": e.directory} for e in result.evaluations],
-        })
-    data = evaluations_dataset(results, key, requirements, args.coverage, args.confidence)
-    netcdf = write_dataset(data, root / "size.nc")
-    plot_design_space(data, root / "size.png", estimate)
+    rows, results, estimates, static = [], {}, {}, {}
+    mass_index = _mass_fraction_index(keys[0])
+    executor = make_executor(args.executor, args.workers, quiet=True)
+    try:
+        for altitude in altitudes:
+            point = _at_altitude(scenario, altitude)
+            start = None
+            if mass_index == 0 and len(point.masses) >= 1:
+                try:
+                    flow = nominal_flow(point)
+                    static[altitude] = linear_estimate(point, flow)[0].min_mass_fraction
+                    if isinstance(point.controller, PidYawSpec) and len(point.masses) == 1:
+                        estimates[altitude] = closed_loop_estimate(point, flow)
+                        start = _predicted_index(grids[0], estimates[altitude], requirements)
+                except ValueError:  # not a sphere host: no linear estimate on the chart, no guided start
+                    pass
+            evaluate = campaign_evaluator(point, keys, requirements, root / f"altitude={altitude:g}km",
+                                          executor=executor, coverage=args.coverage, confidence=args.confidence,
+                                          max_samples=args.max_samples)
+            if len(keys) == 1:
+                result = monotone_search(grids[0], evaluate, start=start)
+                chosen = next((e for e in result.evaluations if e.value == result.answer), result.best)
+                objective = None
+            else:
+                def total_mass(first, second, point=point):
+                    return sum(mass.mass for mass in with_overrides(point, design_overrides(keys, (first, second))).masses)
+
+                result = frontier_search(grids[0], grids[1], evaluate, objective=total_mass)
+                chosen = next((e for e in result.evaluations if (e.value, e.second) == result.answer), result.best)
+                objective = result.objective
+            results[altitude] = result
+            rows.append(_row(altitude, keys, result, chosen, requirements, objective, estimates.get(altitude), start,
+                             grids))
+    finally:
+        if executor is not None:
+            executor.close()
+    caption = _caption(scenario, args, keys, grids, requirements)
+    data = evaluations_dataset(results, keys, requirements, args.coverage, args.confidence, grids, estimates or None,
+                               static or None, caption, "total shifting mass (kg)" if len(keys) == 2 else keys[0])
+    png, netcdf = write_design_space(data, root)
     for row in rows:
-        row["files"] = [str(netcdf), str(root / "size.png")]
+        row["files"] = [str(netcdf), str(png)]
     return rows
+
+
+def _finite(value):
+    return value if value is not None and math.isfinite(value) else None
+
+
+def _row(altitude, keys, result, chosen, requirements, objective, estimate, start, grids) -> dict:
+    row = {
+        "altitude_km": altitude, "variables": keys, "answer": None if result.answer is None else (
+            result.answer if len(keys) == 1 else list(result.answer)),
+        "feasible": result.answer is not None, "monotone": result.monotone, "used_grid": result.used_grid,
+        "notes": result.notes, "design": chosen.value if len(keys) == 1 else [chosen.value, chosen.second],
+        "worst_margin": _finite(chosen.worst_margin),
+        "requirements": [{"requirement": r.text, "bound": _finite(c.bound), "limit": c.limit, "met": c.met, "n": c.n,
+                          "n_needed": c.n_needed, "n_exceeding": c.n_exceeding,
+                          "confidence_achieved": c.confidence_achieved} for r, c in zip(requirements, chosen.checks)],
+        "evaluated": [{"value": e.value, **({"second": e.second} if e.second is not None else {}),
+                       "feasible": e.feasible, "worst_margin": _finite(e.worst_margin), "samples": e.checks[0].n,
+                       "directory": e.directory} for e in result.evaluations],
+    }
+    if len(keys) == 2:
+        row["objective_total_shifting_mass_kg"] = objective
+        row["frontier"] = [{"second": second, "smallest_first": first} for second, first in result.frontier]
+    if estimate is not None:
+        row["linear"] = {"min_mass_fraction": _finite(estimate.min_mass_fraction),
+                         "max_pointing_rad": estimate.max_pointing, "max_travel_m": estimate.max_travel,
+                         "predicted_grid_value": None if start is None else grids[0][start]}
+    return row
+
+
+def _caption(scenario, args, keys, grids, requirements) -> str:
+    from shiftmass.simulation.sizing import CLOSED_LOOP_MODEL_ERROR
+
+    grid_text = "; ".join(f"{key} ∈ {{{', '.join(f'{v:g}' for v in grid)}}}" for key, grid in zip(keys, grids))
+    orbit = scenario.orbit
+    profile = dict(scenario.given.get("scenario", {})).get("profile", "none")
+    objective = ("objective: the smallest value of the variable" if len(keys) == 1 else
+                 "objective: total shifting mass (kg), ties to the smaller first then second variable")
+    return (f"What was run: `shiftmass size` on scenario {scenario.name!r} (profile {profile!r}), "
+            f"{orbit.duration / orbit.period:g} orbits per run from the scenario's initial conditions; requirements "
+            f"{'; '.join(r.text for r in requirements)} for {100 * args.coverage:g} % of the runs with "
+            f"{100 * args.confidence:g} % confidence (one-sided Wilks bound; failed samples count as violations); "
+            f"{grid_text}; {objective}.\n"
+            f"Samples: every design is a campaign with the scenario's seed (common random numbers), "
+            f"≥ {max(scenario.campaign.samples, 1)} samples raised to what the bound needs, a first stage of 1/8 that "
+            f"rejects hopeless designs, doubling while undecided up to "
+            f"{args.max_samples or 'four times the start'}; monotone search (bisection / frontier refinement) with "
+            f"its monotonicity checked on the evaluated designs.\n"
+            f"Linear estimates on the nominal (dispersion-free) run: static balance of Eq. 37 and the linear closed "
+            f"loop of Eqs. 38–42 under the engine's PID design (stated model error ±"
+            f"{100 * CLOSED_LOOP_MODEL_ERROR['travel']:g} % travel, ±{100 * CLOSED_LOOP_MODEL_ERROR['pointing']:g} % "
+            f"pointing); contours: its travel, scaled with M_total/m.")
 
 
 def _mass_fraction_index(key: str) -> int | None:
@@ -207,16 +317,29 @@ def _handle(args: argparse.Namespace) -> int:
         print(json.dumps({"mode": "search", "coverage": args.coverage, "confidence": args.confidence, "rows": rows},
                          indent=2))
         return 0
-    table = Table(title=f"{scenario.name}: smallest {rows[0]['variable']} meeting "
-                        f"{'; '.join(args.require)} for {100 * args.coverage:g} % of runs, "
-                        f"{100 * args.confidence:g} % confidence")
-    for header in ("altitude km", "answer", "worst margin (rel.)", "confidence reached", "designs run", "note"):
+    keys = rows[0]["variables"]
+    goal = (f"smallest {keys[0]}" if len(keys) == 1 else
+            f"least total shifting mass over {keys[0]} × {keys[1]}")
+    table = Table(title=f"{scenario.name}: {goal} meeting {'; '.join(args.require)} for {100 * args.coverage:g} % "
+                        f"of runs, {100 * args.confidence:g} % confidence")
+    for header in ("altitude km", "answer (design)", "worst margin (rel.)", "confidence reached", "samples",
+                   "designs run", "linear estimate", "note"):
         table.add_column(header, justify="right")
+
+    def show(value):
+        return f"{value:.4g}" if not isinstance(value, list) else ", ".join(f"{v:.4g}" for v in value)
+
     for row in rows:
         reached = min(entry["confidence_achieved"] for entry in row["requirements"])
-        answer = f"{row['answer']:.4g}" if row["feasible"] else f"none (best {row['design']:.4g})"
-        margin = "failed sample" if row["worst_margin"] is None else f"{row['worst_margin']:.3g}"
-        table.add_row(f"{row['altitude_km']:g}", answer, margin, f"{100 * reached:.3g} %", str(len(row["evaluated"])),
+        answer = show(row["answer"]) if row["feasible"] else f"none (best {show(row['design'])})"
+        if len(keys) == 2 and row["feasible"]:
+            answer += f" ({1e3 * row['objective_total_shifting_mass_kg']:.4g} g)"
+        margin = "no bound (failed or too few samples)" if row["worst_margin"] is None else f"{row['worst_margin']:.3g}"
+        linear = row.get("linear")
+        linear_text = "–" if linear is None or linear["min_mass_fraction"] is None else (
+            f"m/M ≥ {linear['min_mass_fraction']:.4g}, |ψ| {math.degrees(linear['max_pointing_rad']):.3g}°")
+        table.add_row(f"{row['altitude_km']:g}", answer, margin, f"{100 * reached:.3g} %",
+                      str(row["requirements"][0]["n"]), str(len(row["evaluated"])), linear_text,
                       "; ".join(row["notes"]) or "monotone")
     console.print(table)
     console.print(f"evaluated designs: {rows[0]['files'][0]}; chart: {rows[0]['files'][1]}")

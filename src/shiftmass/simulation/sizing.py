@@ -618,11 +618,31 @@ def campaign_evaluator(scenario, key: str | Sequence[str], requirements: Sequenc
     return evaluate
 
 
-def evaluations_dataset(results: dict[float, SearchResult], key: str, requirements: Sequence[Requirement],
-                        coverage: float, confidence: float) -> xr.Dataset:
-    """Every evaluated design of a search per altitude (km → result) as one dataset, dimension ``point``."""
+def linear_travel_map(estimates: dict[float, ClosedLoopEstimate], fractions: Sequence[float]) -> np.ndarray:
+    """The linear closed loop's max |travel| (m) at every altitude (km → estimate) and mass fraction m/M_host:
+    the loop ψ(t) does not change with the mass (the PID gains scale with M/μ) and the travel scales with
+    M_total/m = (1 + f)/f, from the estimate's own mass fraction f₀ (checked against re-evaluations in
+    tests/test_sizing.py). Shape (altitudes, fractions)."""
+    f = np.asarray(fractions, dtype=float)
+    return np.array([[estimate.max_travel * ((1.0 + x) / x) / ((1.0 + estimate.mass_fraction) / estimate.mass_fraction)
+                      for x in f] for estimate in estimates.values()])
+
+
+def evaluations_dataset(results: dict, keys: str | Sequence[str], requirements: Sequence[Requirement],
+                        coverage: float, confidence: float, grids: Sequence[Sequence[float]] = (),
+                        estimates: dict[float, ClosedLoopEstimate] | None = None,
+                        static: dict[float, float] | None = None, caption: str = "",
+                        objective: str = "") -> xr.Dataset:
+    """Every evaluated design of a search per altitude (km → SearchResult or FrontierResult) as one dataset,
+    dimension ``point``; the answer per altitude (and, with two variables, the frontier); with
+    ``estimates`` the linear closed loop's smallest mass fraction and its travel over (altitude, fraction)
+    on a fine grid of the first variable (the chart's contours); ``static``: Eq. (37)'s smallest mass
+    fraction per altitude."""
     import xarray as xr
 
+    keys = (keys,) if isinstance(keys, str) else tuple(keys)
+    two = len(keys) == 2
+    altitudes = np.array(list(results), dtype=float)
     rows = [(altitude, evaluation) for altitude, result in results.items() for evaluation in result.evaluations]
     labels = [requirement.label for requirement in requirements]
 
@@ -630,49 +650,56 @@ def evaluations_dataset(results: dict[float, SearchResult], key: str, requiremen
         return np.array([[getattr(check, attribute) for check in evaluation.checks] for _, evaluation in rows],
                         dtype=float).reshape(len(rows), len(labels))
 
-    answers = [np.nan if result.answer is None else result.answer for result in results.values()]
-    return xr.Dataset(
-        {
-            "altitude_km": ("point", np.array([altitude for altitude, _ in rows], dtype=float), {"units": "km"}),
-            "value": ("point", np.array([evaluation.value for _, evaluation in rows]), {"long_name": key}),
-            "feasible": ("point", np.array([evaluation.feasible for _, evaluation in rows])),
-            "samples": ("point", np.array([evaluation.checks[0].n for _, evaluation in rows])),
-            "bound": (("point", "requirement"), per_requirement("bound"),
-                      {"long_name": f"one-sided tolerance bound ({100 * coverage:g} % of runs, {100 * confidence:g} % "
-                                    "confidence; +inf: on a failed sample), SI"}),
-            "limit": ("requirement", np.array([requirement.limit for requirement in requirements]), {"units": "SI"}),
-            "confidence_achieved": (("point", "requirement"), per_requirement("confidence_achieved")),
-            "answer": ("altitude", np.array(answers, dtype=float),
-                       {"long_name": f"smallest feasible {key} (NaN: none within the range)"}),
-            "monotone": ("altitude", np.array([result.monotone for result in results.values()])),
-        },
-        coords={"requirement": labels, "altitude": ("altitude", np.array(list(results), dtype=float), {"units": "km"})},
-        attrs={"variable": key, "coverage": coverage, "confidence": confidence,
-               "requirements": "; ".join(requirement.text for requirement in requirements)},
-    )
+    def answer(result, index):
+        return np.nan if result.answer is None else (result.answer if not two else result.answer[index])
 
-
-def plot_design_space(data: xr.Dataset, path: Path, estimate: dict[float, float] | None = None) -> None:
-    """Design variable vs altitude: evaluated designs (feasible ●, infeasible ×), the answer per altitude and,
-    when given, the static-balance estimate."""
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=(7.5, 4.8), layout="constrained")
-    axes = figure.subplots()
-    feasible = data.feasible.values
-    axes.scatter(data.altitude_km.values[feasible], data.value.values[feasible], marker="o", color="tab:green",
-                 label="meets every requirement")
-    axes.scatter(data.altitude_km.values[~feasible], data.value.values[~feasible], marker="x", color="tab:red",
-                 label="violates a requirement")
-    axes.plot(data.altitude.values, data.answer.values, color="k", lw=1.2, marker="s", mfc="none",
-              label="smallest feasible (search)")
-    if estimate:
-        altitudes = sorted(estimate)
-        axes.plot(altitudes, [estimate[a] for a in altitudes], color="tab:blue", ls="--",
-                  label="static balance (Eq. 37), travel limit only")
-    axes.set(xlabel="altitude (km)", ylabel=str(data.attrs["variable"]),
-             title=f"{data.attrs['requirements']}\n{100 * data.attrs['coverage']:g} % of runs, "
-                   f"{100 * data.attrs['confidence']:g} % confidence (Wilks); failed samples count as violations")
-    axes.grid(alpha=0.3)
-    axes.legend(fontsize=8)
-    figure.savefig(path, dpi=150)
+    data = {
+        "altitude_km": ("point", np.array([altitude for altitude, _ in rows], dtype=float), {"units": "km"}),
+        "value": ("point", np.array([evaluation.value for _, evaluation in rows]), {"long_name": keys[0]}),
+        "feasible": ("point", np.array([evaluation.feasible for _, evaluation in rows])),
+        "worst_margin": ("point", np.array([evaluation.worst_margin for _, evaluation in rows]),
+                         {"long_name": "smallest relative margin (limit − bound)/|limit| (−inf: no bound)"}),
+        "samples": ("point", np.array([evaluation.checks[0].n for _, evaluation in rows])),
+        "bound": (("point", "requirement"), per_requirement("bound"),
+                  {"long_name": f"one-sided tolerance bound ({100 * coverage:g} % of runs, {100 * confidence:g} % "
+                                "confidence; +inf: on a failed sample), SI"}),
+        "limit": ("requirement", np.array([requirement.limit for requirement in requirements]), {"units": "SI"}),
+        "confidence_achieved": (("point", "requirement"), per_requirement("confidence_achieved")),
+        "answer": ("altitude", np.array([answer(r, 0) for r in results.values()], dtype=float),
+                   {"long_name": f"{keys[0]} of the answer (NaN: none within the range)"}),
+        "monotone": ("altitude", np.array([result.monotone for result in results.values()])),
+    }
+    coords = {"requirement": labels, "altitude": ("altitude", altitudes, {"units": "km"})}
+    if two:
+        data["value_2"] = ("point", np.array([evaluation.second for _, evaluation in rows]), {"long_name": keys[1]})
+        data["answer_2"] = ("altitude", np.array([answer(r, 1) for r in results.values()], dtype=float),
+                            {"long_name": f"{keys[1]} of the answer (NaN: none)"})
+        data["frontier"] = (("altitude", "second"),
+                            np.array([[np.nan if v is None else v for _, v in r.frontier] for r in results.values()],
+                                     dtype=float),
+                            {"long_name": f"smallest feasible {keys[0]} per {keys[1]} (NaN: none)"})
+        coords["second"] = ("second", np.asarray(grids[1], dtype=float), {"long_name": keys[1]})
+    if grids:
+        coords["grid"] = ("grid", np.asarray(grids[0], dtype=float), {"long_name": f"grid of {keys[0]}"})
+    if static:
+        data["static_min_fraction"] = ("altitude", np.array([static.get(a, np.nan) for a in altitudes], dtype=float),
+                                       {"long_name": "smallest m/M for the rails, static balance (Eq. 37)"})
+    if estimates:
+        low, high = (float(grids[0][0]), float(grids[0][-1])) if grids else (0.001, 0.1)
+        fractions = np.geomspace(max(low, 1e-4), high, 60)
+        data["linear_min_fraction"] = ("altitude", np.array([estimates[a].min_mass_fraction if a in estimates
+                                                             else np.nan for a in altitudes], dtype=float),
+                                       {"long_name": "smallest m/M for the rails, linear closed loop (Eqs. 38-42)"})
+        data["linear_max_pointing"] = ("altitude", np.array([estimates[a].max_pointing if a in estimates else np.nan
+                                                             for a in altitudes], dtype=float),
+                                       {"units": "rad", "long_name": "max |ψ| of the nominal run, linear closed loop"})
+        ordered = {a: estimates[a] for a in altitudes if a in estimates}
+        if len(ordered) == len(altitudes):
+            data["linear_travel"] = (("altitude", "fraction"), linear_travel_map(ordered, fractions),
+                                     {"units": "m", "long_name": "max |travel| of the nominal run, linear closed "
+                                                                 "loop, unlimited rails"})
+            coords["fraction"] = ("fraction", fractions, {"long_name": "m/M_host"})
+    return xr.Dataset(data, coords=coords, attrs={
+        "variable": keys[0], **({"variable_2": keys[1]} if two else {}), "coverage": coverage,
+        "confidence": confidence, "requirements": "; ".join(requirement.text for requirement in requirements),
+        "objective": objective, "caption": caption})
