@@ -17,7 +17,7 @@ from shiftmass.simulation.scenario import parse_scenario, with_overrides
 from shiftmass.simulation import statistics
 from shiftmass.simulation.engine import build_sample, simulate_sample
 from shiftmass.simulation.sizing import (CLOSED_LOOP_MODEL_ERROR, Evaluation, campaign_evaluator, closed_loop_estimate,
-                                         linear_closed_loop, linear_estimate, monotone_search, nominal_flow,
+                                         frontier_search, linear_closed_loop, refinement_order, linear_estimate, monotone_search, nominal_flow,
                                          parse_requirement, pid_yaw_model)
 from shiftmass.simulation.statistics import RequirementCheck, requirement_met
 
@@ -246,3 +246,92 @@ def test_closed_loop_estimate_agrees_with_the_simulation_on_the_paper_10cm_case(
         point = with_overrides(scenario, {"masses[0].mass_fraction": factor * estimate.min_mass_fraction})
         reached = float(np.abs(simulate_sample(point, 0).travel.values).max())
         assert (reached < limit * (1.0 - 1e-6)) == inside and reached > 0.9 * limit, (factor, reached, limit)
+
+
+def synthetic_2d(feasible_at, margins=None):
+    """evaluate(a, b) on a feasibility predicate (or a margin table), counting the calls."""
+    calls = []
+
+    def evaluate(a: float, b: float) -> Evaluation:
+        calls.append((a, b))
+        margin = (1.0 if feasible_at(a, b) else -1.0) if margins is None else margins[(a, b)]
+        check = RequirementCheck(met=margin >= 0, limit=1.0, bound=1.0 - margin, margin=margin, n=300, n_exceeding=0,
+                                 n_needed=299, coverage=0.99, confidence=0.95, confidence_achieved=0.95)
+        return Evaluation(value=a, second=b, checks=(check,))
+
+    return evaluate, calls
+
+
+def test_refinement_order_visits_every_index_once_coarse_to_fine():
+    assert refinement_order(1) == [0] and refinement_order(2) == [1, 0]
+    assert refinement_order(9) == [8, 0, 4, 2, 6, 1, 3, 5, 7]
+    for n in range(1, 20):
+        assert sorted(refinement_order(n)) == list(range(n))
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_frontier_search_equals_brute_force_on_monotone_staircases(seed):
+    """Random monotone feasible sets (a staircase frontier: the smallest feasible first index never grows
+    with the second) on a 9 × 6 grid, objective = first value × (1 + second / 10): the search returns the
+    brute-force minimum and the whole frontier, with fewer evaluations than the grid."""
+    rng = np.random.default_rng(seed)
+    first, second = [float(v) for v in range(1, 10)], [float(v) for v in range(1, 7)]
+    steps = np.sort(rng.integers(0, 11, size=len(second)))[::-1]  # frontier index per column (≥ 9: none)
+    threshold = {b: (first[steps[j]] if steps[j] < len(first) else np.inf) for j, b in enumerate(second)}
+
+    def feasible_at(a, b):
+        return a >= threshold[b]
+
+    def objective(a, b):
+        return a * (1 + b / 10)
+
+    evaluate, calls = synthetic_2d(feasible_at)
+    result = frontier_search(first, second, evaluate, objective=objective)
+    brute = [(objective(a, b), a, b) for a in first for b in second if feasible_at(a, b)]
+    assert result.answer == (None if not brute else min(brute)[1:])
+    assert result.frontier == [(b, threshold[b] if np.isfinite(threshold[b]) else None) for b in second]
+    assert result.monotone and not result.used_grid and len(calls) == len(set(calls)) < len(first) * len(second)
+
+
+def test_frontier_search_reports_a_non_monotone_response_and_evaluates_the_grid():
+    """The largest design (3, 3) has a smaller margin (0.2) than (2, 3) (0.5), which the refinement
+    evaluates next: the margin falls as the design grows, so the pattern is not trusted and the whole grid
+    decides."""
+    first, second = [1.0, 2.0, 3.0], [1.0, 2.0, 3.0]
+    margins = {(a, b): (0.5 if a >= 2.0 else -1.0) for a in first for b in second}
+    margins[(3.0, 3.0)] = 0.2
+    evaluate, calls = synthetic_2d(None, margins)
+    result = frontier_search(first, second, evaluate)
+    assert calls[:2] == [(3.0, 3.0), (2.0, 3.0)]
+    assert not result.monotone and result.used_grid and "non-monotone" in result.notes[0]
+    assert sorted(calls) == sorted((a, b) for a in first for b in second)
+    assert result.answer == (2.0, 1.0) and result.frontier == [(1.0, 2.0), (2.0, 2.0), (3.0, 2.0)]
+
+
+def test_two_variable_search_equals_brute_force_sweep_with_common_random_numbers(tmp_path):
+    """The 1-DOF sphere (4 samples of 0.1 orbit) sized on mass fraction × symmetric travel ±v R for
+    |ψ| ≤ 0.4° (half the runs, 50 % confidence; a small mass or short rails saturate and the sphere
+    weathervanes towards the flow): an ordinary sweep over the same 3 × 3 grid with the same seed is the
+    brute force; the search returns its least-total-mass feasible point (ties to the shorter travel) and its
+    frontier, evaluating fewer designs."""
+    first, second = [0.01, 0.02, 0.04], [0.05, 0.1, 0.15]
+    keys = ("masses[0].mass_fraction", "masses[0].travel_over_radius")
+    scenario = paper_point(samples=4, orbits=0.1)
+    sweep = run_sweep(scenario, {keys[0]: first, keys[1]: [[-v, v] for v in second]}, tmp_path / "sweep",
+                      executor="serial", progress=False)
+    requirement = parse_requirement("max_abs_euler[yaw] <= 0.4 deg")
+    feasible = {}
+    for entry, (a, b) in zip(read_sweep(sweep)["points"], [(a, b) for a in first for b in second]):
+        metrics = load_campaign(sweep / entry["directory"])[SUMMARY_VARIABLES].load()
+        feasible[(a, b)] = requirement_met(requirement.values(metrics), requirement.limit, 0.5, 0.5,
+                                           metrics["failed"].values).met
+    host_mass = scenario.host.mass
+    brute = min((a * host_mass, a, b) for (a, b), ok in feasible.items() if ok)
+    evaluate = campaign_evaluator(scenario, keys, [requirement], tmp_path / "size", coverage=0.5, confidence=0.5,
+                                  max_samples=4)
+    result = frontier_search(first, second, evaluate, objective=lambda a, b: a * host_mass)
+    assert result.answer == brute[1:] == (0.02, 0.1)
+    assert result.frontier == [(b, min((a for a in first if feasible[(a, b)]), default=None)) for b in second]
+    assert result.monotone and len(result.evaluations) < len(first) * len(second)
+    for evaluation in result.evaluations:
+        assert evaluation.feasible == feasible[(evaluation.value, evaluation.second)]
