@@ -20,6 +20,7 @@ FIGURES: dict[str, str] = {
     "fig8": "shiftmass.analyses.fig8_cubesat_model",
     "fig9": "shiftmass.analyses.fig9_cubesat",
     "size": "shiftmass.analyses.size_study",
+    "savings": "shiftmass.analyses.savings",
 }
 
 

@@ -22,7 +22,7 @@ from numba import njit
 
 @njit(cache=True, error_model="numpy")
 def step(h, y, command, p, state, u):
-    """Update the held input ``u = [s̈ (N), τ_act (3)]`` from the command ``[s_ref (N), τ_act (3)]``."""
+    """Update the held input ``u = [s̈ (N), τ_act (3), …]`` from the command ``[s_ref (N), τ_act (3), …]``."""
     omega, damping, integral_gain, a_max, v_max, s_min, s_max, first, lag = p
     n_masses = s_min.shape[0]
     follow = 1.0 if lag == 0.0 else 1.0 - math.exp(-h / lag)
@@ -51,5 +51,5 @@ def step(h, y, command, p, state, u):
         elif v_end < 0.0 and s_end - stopping <= s_min[n]:
             a = a_max
         u[n] = a
-    for c in range(3):
-        u[n_masses + c] = command[n_masses + c]
+    for c in range(n_masses, u.shape[0]):  # the other actuator commands (3, or 6 with reaction wheels)
+        u[c] = command[c]

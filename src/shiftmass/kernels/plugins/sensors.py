@@ -3,12 +3,13 @@
 
 ``perfect``: the measured state is the truth (``p = (first,)``).
 
-``rigid`` (3-DOF plants, ``y = [q_IB (4), ω (3), s (N), ṡ (N)]``) and ``yaw`` (1-DOF plant,
-``y = [ψ, ψ̇, s, ṡ]``): ``p = (bias (9,), noise (rows, 9), resolution, first)`` with, in fixed columns,
+``rigid`` (3-DOF plants, ``y = [q_IB (4), ω (3), s (N), ṡ (N), extra]``) and ``yaw`` (1-DOF plant,
+``y = [ψ, ψ̇, s, ṡ]``): ``p = (bias (9,), noise (rows, 9), resolution, first, extra)`` with, in fixed columns,
 star-tracker attitude error (rotation vector, rad, B0), gyro rate error (rad/s, B0) and magnetometer error
 (T, B0): the per-sample ``bias`` plus row k of ``noise`` at the k-th update (the last row is reused when
 the table is shorter, e.g. one row of zeros without noise); ``resolution`` the mass-encoder step (m,
-0 = exact), ``first`` the index of s_1. ``state = [updates so far]``.
+0 = exact), ``first`` the index of s_1, ``extra`` the number of plant states after the mass rates (the
+reaction wheels' momenta; measured exactly). ``state = [updates so far]``.
 
 * attitude: q_meas = q ⊗ δq(e), δq the rotation by the error vector e (body axes); the yaw plant takes
   e_z, ψ_meas = ψ + e_z;
@@ -75,7 +76,7 @@ def rigid(t, y, nav, p, state, measured):
         measured[3] = a0 * b3 + a1 * b2 - a2 * b1 + a3 * b0
     for c in range(3):
         measured[4 + c] = y[4 + c] + (bias[3 + c] + noise[row, 3 + c])
-    _quantise(y, p, measured, (y.shape[0] - p[3]) // 2)
+    _quantise(y, p, measured, (y.shape[0] - p[3] - p[4]) // 2)
     mx, my, mz = bias[6] + noise[row, 6], bias[7] + noise[row, 7], bias[8] + noise[row, 8]
     if angle > 0.0 or mx != 0.0 or my != 0.0 or mz != 0.0:
         bx, by, bz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), nav[FIELD], nav[FIELD + 1], nav[FIELD + 2])

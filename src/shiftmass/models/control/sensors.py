@@ -20,7 +20,7 @@ class PerfectSensors:
 
     kernel = staticmethod(kernel.perfect)
 
-    def parameters(self, first_travel_index: int) -> tuple:
+    def parameters(self, first_travel_index: int, extra_states: int = 0) -> tuple:
         return (int(first_travel_index),)
 
     def state(self) -> np.ndarray:
@@ -54,8 +54,9 @@ class Sensors:
     def kernel(self):
         return kernel.yaw if self.yaw else kernel.rigid
 
-    def parameters(self, first_travel_index: int) -> tuple:
-        return (self.bias, self.noise, float(self.resolution), int(first_travel_index))
+    def parameters(self, first_travel_index: int, extra_states: int = 0) -> tuple:
+        """``extra_states``: plant states after the mass rates (reaction-wheel momenta), measured exactly."""
+        return (self.bias, self.noise, float(self.resolution), int(first_travel_index), int(extra_states))
 
     def state(self) -> np.ndarray:
         return np.zeros(1)

@@ -1,0 +1,328 @@
+"""Actuator savings: how much magnetorquer and reaction-wheel effort the shifting masses spare (issue 11; the
+paper's promise that shifting masses relieve the traditional actuators).
+
+Two vehicles, each at 250–450 km under the realistic uncertainty profile (docs/uncertainty.md), holding the
+orbit frame from the aligned attitude for :data:`ORBITS` orbits, four actuator sets flown on the *same*
+samples (same draws, same truth environment, same sensor errors: common random numbers):
+
+=================  ==============================================================================
+``mtq_only``       magnetorquers only: the vehicle's own controller with the masses locked at home
+``masses_mtq``     shifting masses + magnetorquers: the vehicle's own controller (the paper's set)
+``wheels_mtq``     reaction wheels + magnetorquer unloading (masses locked at home)
+``wheels_masses``  reaction wheels + momentum management by the masses (magnetorquers only as a
+                   fallback above :data:`UNLOAD_ON` of the wheel capacity)
+=================  ==============================================================================
+
+* 3U CubeSat (``analyses/fig9_cubesat.py``): gain-scheduled magnetic LQR with three 150 g masses, 0.2 A·m²
+  rods; wheels :data:`CUBESAT_WHEELS`.
+* 25 cm sphere (``analyses/fig7_stabilisation.py``'s vehicle): quaternion feedback with two 3 % masses and
+  magnetorquers for the torque the masses cannot give (``roll_actuator = "magnetorquers"``); wheels
+  :data:`SPHERE_WHEELS`.
+
+Wheel attitude loop: quaternion feedback on the wheels with ω_cl = :data:`WHEEL_BANDWIDTH`, ξ = 0.7
+(``kernels/plugins/wheel_control.py``). Magnetorquer unloading: cross-product law, gain
+:data:`MAGNETIC_GAIN`, hysteresis on above :data:`UNLOAD_ON`, off below :data:`UNLOAD_OFF` of the wheel
+capacity. Masses: CoM bias with gain :data:`MASS_GAIN` on the stored momentum.
+
+Per sample (the first orbit is left out of the pointing statistics: the transient of the masses and the
+LQR's schedule): pointing error = rotation angle of B0 from the orbit frame (RMS and max, deg); magnetorquer
+dipole RMS (|m|, A·m²) and energy E = P_rod Σ_n ∫ (m_n/m_max)² dt with :data:`ROD_POWER` W per rod at full
+dipole (resistive coils: P ∝ I² ∝ m²; an assumed CubeSat-class figure); wheel momentum peak max|h_w|
+(N·m·s, and as a fraction of the per-wheel capacity max_n |h_n|/h_max); unloading events = times the
+magnetorquers switch on (rising edges of |m| > 0 in the 10 s output rows; the hysteresis keeps every event
+longer than that). Failed samples are flagged and counted (their metrics NaN), never dropped.
+
+Quick (``--quick``): the CubeSat and the sphere at 300 km, 2 samples, 1 orbit (seconds, for tests).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, plural, write_figure
+from shiftmass.analyses.fig9_cubesat import scenario_document as cubesat_document
+from shiftmass.models.control.wheels import RPM, UNLOAD_MAGNETORQUERS, UNLOAD_MASSES, ReactionWheels
+from shiftmass.simulation.closed_loop import result_dataset
+from shiftmass.simulation.engine import build_sample, prepare
+from shiftmass.simulation.scenario import parse_scenario
+from shiftmass.simulation.wheels import wheel_controller, with_locked_masses, with_wheels
+
+SAMPLES = 25
+ORBITS = 4.0
+OUTPUT_INTERVAL = 10.0
+VEHICLES = ("cubesat_3u", "sphere_25cm")
+CONFIGURATIONS = ("mtq_only", "masses_mtq", "wheels_mtq", "wheels_masses")
+CONFIGURATION_LABELS = {"mtq_only": "magnetorquers only", "masses_mtq": "masses + magnetorquers",
+                        "wheels_mtq": "wheels + magnetorquer unloading", "wheels_masses": "wheels + mass unloading"}
+MAX_DIPOLE = 0.2
+"""Magnetorquer dipole limit per rod (A·m²), both vehicles."""
+ROD_POWER = 0.2
+"""Assumed electrical power of one rod at full dipole (W)."""
+CUBESAT_WHEELS = ReactionWheels(inertia=0.5e-3 / (6000.0 * RPM), max_speed=6000.0 * RPM, max_torque=1e-4)
+"""Pico-class wheels: 0.5 mN·m·s at 6000 rpm, 0.1 mN·m (chosen)."""
+SPHERE_WHEELS = ReactionWheels(inertia=10e-3 / (6000.0 * RPM), max_speed=6000.0 * RPM, max_torque=1e-3)
+"""Microsatellite-class wheels for the 33 kg sphere: 10 mN·m·s at 6000 rpm, 1 mN·m (chosen)."""
+WHEEL_BANDWIDTH = 0.05
+"""ω_cl of the wheel attitude loop (rad/s)."""
+MASS_GAIN = 2e-3
+"""k_u of the masses' unloading (1/s): τ_u = −k_u h_w (≈ 2 n at 300 km)."""
+MAGNETIC_GAIN = 1e-2
+"""k_m of the cross-product unloading law (1/s)."""
+UNLOAD_ON, UNLOAD_OFF = 0.2, 0.05
+"""Magnetorquer unloading hysteresis: on above, off below this fraction of the wheel capacity."""
+SETTLE_ORBITS = 1.0
+"""Orbits left out of the pointing statistics."""
+
+
+def sphere_document(orbits: float) -> dict:
+    """The 25 cm sphere of Fig. 7 with magnetorquers instead of the ideal roll actuator, holding the orbit frame."""
+    masses = [{"name": name, "mass_fraction": 0.03, "axis": axis, "travel_over_radius": [-0.5, 0.5]}
+              for name, axis in (("pitch", [0.0, 1.0, 0.0]), ("yaw", [0.0, 0.0, 1.0]))]
+    return {
+        "scenario": {"name": "savings_sphere", "description": "actuator savings, 25 cm sphere"},
+        "host": {"kind": "sphere", "radius_m": 0.25, "density_kg_m3": 500.0, "kappa": 0.1, "d_p_over_radius": 0.03},
+        "masses": masses,
+        "orbit": {"altitude_km": 300.0, "ltan_h": LTAN_H, "epoch": str(EPOCH)[:19], "duration_orbits": orbits},
+        "environment": {"activity": "moderate", "wind": "hwm14"},
+        "aerodynamics": {"model": "fixed_cd", "cd": 2.2},
+        "controller": {"kind": "quaternion_feedback", "rate_hz": 1.0, "bandwidth_factor": 2.0, "damping": 0.7,
+                       "roll_actuator": "magnetorquers", "magnetorquer_dipole_am2": MAX_DIPOLE},
+        "driver": {"rate_hz": 1.0},
+        "integrator": {"dt_s": 1.0},
+        "outputs": {"interval_s": 60.0},
+        "campaign": {"samples": 1},
+    }
+
+
+def scenario_document(vehicle: str, altitude_km: float, samples: int, orbits: float) -> dict:
+    """One design point: ``vehicle`` at ``altitude_km`` under the realistic profile, from the aligned attitude."""
+    document = copy.deepcopy(cubesat_document(orbits) if vehicle == "cubesat_3u" else sphere_document(orbits))
+    document["scenario"] = {"name": f"savings_{vehicle}_{altitude_km:g}km",
+                            "description": "actuator savings design point", "profile": "realistic"}
+    document["orbit"]["altitude_km"] = float(altitude_km)
+    document["outputs"]["interval_s"] = OUTPUT_INTERVAL
+    document["campaign"] = {"samples": samples, "seed": 11}
+    document["dispersions"] = {"initial_attitude": "aligned"}
+    return document
+
+
+def configurations(run, vehicle: str, drag_scale: float) -> dict:
+    """The four actuator sets of the engine's sample ``run`` (module docstring), all on the wheel plant."""
+    wheels = CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS
+    locked = with_locked_masses(run)
+    options = {"mass_gain": MASS_GAIN, "magnetic_gain": MAGNETIC_GAIN, "on_fraction": UNLOAD_ON,
+               "off_fraction": UNLOAD_OFF}
+    return {
+        "mtq_only": with_wheels(locked, wheels),
+        "masses_mtq": with_wheels(run, wheels),
+        "wheels_mtq": with_wheels(locked, wheels, wheel_controller(locked, wheels, drag_scale, UNLOAD_MAGNETORQUERS,
+                                                                   MAX_DIPOLE, WHEEL_BANDWIDTH, **options)),
+        "wheels_masses": with_wheels(run, wheels, wheel_controller(run, wheels, drag_scale, UNLOAD_MASSES, MAX_DIPOLE,
+                                                                   WHEEL_BANDWIDTH, **options)),
+    }
+
+
+def pointing_angle(euler: np.ndarray) -> np.ndarray:
+    """Rotation angle (rad) of B0 from the orbit frame for 3-2-1 Euler angles (roll, pitch, yaw) (n, 3):
+    cos θ = (tr R − 1)/2."""
+    roll, pitch, yaw = euler[:, 0], euler[:, 1], euler[:, 2]
+    cr, sr, cp, cy = np.cos(roll), np.sin(roll), np.cos(pitch), np.cos(yaw)
+    sp, sy = np.sin(pitch), np.sin(yaw)
+    trace = cp * cy + (sr * sp * sy + cr * cy) + cr * cp
+    return np.arccos(np.clip(0.5 * (trace - 1.0), -1.0, 1.0))
+
+
+METRICS = {
+    "pointing_rms": ("deg", "RMS pointing error (rotation angle from the orbit frame), after the first orbit"),
+    "pointing_max": ("deg", "largest pointing error after the first orbit"),
+    "dipole_rms": ("A m2", "RMS magnetorquer dipole magnitude |m| over the run"),
+    "magnetorquer_energy": ("J", "magnetorquer energy P_rod Σ_n ∫ (m_n/m_max)² dt over the run"),
+    "wheel_momentum_peak": ("N m s", "largest |h_w| over the run"),
+    "wheel_capacity_peak": ("1", "largest per-wheel momentum fraction max_n |h_n|/h_max over the run"),
+    "unloading_events": ("1", "times the magnetorquers switched on (rising edges of |m| > 0)"),
+    "travel_peak": ("m", "largest |travel| of the shifting masses"),
+}
+
+
+def run_metrics(data: xr.Dataset, wheels: ReactionWheels, settle: float) -> dict[str, float]:
+    """The per-sample metrics (:data:`METRICS`) of one run's dataset (the wheel plant's outputs)."""
+    times = data.time.values
+    after = times >= settle
+    angle = np.degrees(pointing_angle(data.euler.values))[after]
+    dipole = data.dipole.values
+    magnitude = np.linalg.norm(dipole, axis=1)
+    dt = float(times[1] - times[0])
+    on = magnitude > 0.0
+    momentum = data.wheel_momentum.values
+    # trapezoidal ∫ (m_n/m_max)² dt over the output rows (the dipole is held between controller updates)
+    square = np.sum((dipole / MAX_DIPOLE) ** 2, axis=1)
+    return {
+        "pointing_rms": float(np.sqrt(np.mean(angle**2))),
+        "pointing_max": float(np.max(angle)),
+        "dipole_rms": float(np.sqrt(np.mean(magnitude**2))),
+        "magnetorquer_energy": float(ROD_POWER * np.trapezoid(square, dx=dt)),
+        "wheel_momentum_peak": float(np.max(np.linalg.norm(momentum, axis=1))),
+        "wheel_capacity_peak": float(np.max(np.abs(momentum)) / wheels.max_momentum),
+        "unloading_events": float(np.count_nonzero(on[1:] & ~on[:-1]) + int(on[0])),
+        "travel_peak": float(np.max(np.abs(data.travel.values))),
+    }
+
+
+def compute(quick: bool = False, samples: int | None = None, altitudes=None, orbits: float | None = None,
+            progress: bool = True) -> xr.Dataset:
+    """Run every vehicle × altitude × sample × configuration; per-sample metrics and their statistics."""
+    from shiftmass.simulation.campaign import _progress_bar
+
+    altitudes = tuple(altitudes if altitudes is not None else ((300.0,) if quick else ALTITUDES_KM))
+    samples = samples if samples is not None else (2 if quick else SAMPLES)
+    orbits = orbits if orbits is not None else (1.0 if quick else ORBITS)
+    shape = (len(VEHICLES), len(altitudes), len(CONFIGURATIONS), samples)
+    values = {name: np.full(shape, np.nan) for name in METRICS}
+    failed = np.zeros(shape, dtype=bool)
+    total = len(VEHICLES) * len(altitudes) * samples
+    with _progress_bar(progress, total, 0, "savings") as advance:
+        for v, vehicle in enumerate(VEHICLES):
+            wheels = CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS
+            for a, altitude in enumerate(altitudes):
+                scenario = parse_scenario(scenario_document(vehicle, altitude, samples, orbits),
+                                          source=f"savings {vehicle} {altitude:g} km")
+                context = prepare(scenario)
+                drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
+                period = scenario.orbit.duration / orbits
+                for k in range(samples):
+                    run = build_sample(scenario, k, context)
+                    for c, (name, flown) in enumerate(configurations(run, vehicle, drag_scale).items()):
+                        result = flown.simulate()
+                        if result.status != 0:
+                            failed[v, a, c, k] = True
+                            continue
+                        data = result_dataset(flown.plant, result)
+                        for metric, value in run_metrics(data, wheels, SETTLE_ORBITS * period if orbits > SETTLE_ORBITS
+                                                         else 0.0).items():
+                            values[metric][v, a, c, k] = value
+                    advance(1)
+    return _dataset(values, failed, altitudes, samples, orbits)
+
+
+def _dataset(values: dict, failed: np.ndarray, altitudes, samples: int, orbits: float) -> xr.Dataset:
+    dims = ("vehicle", "altitude", "configuration", "sample")
+    variables = {}
+    for name, (units, long_name) in METRICS.items():
+        data = values[name]
+        variables[name] = (dims, data, {"units": units, "long_name": long_name})
+        variables[f"{name}_median"] = (dims[:-1], np.nanmedian(np.where(failed, np.nan, data), axis=-1)
+                                       if np.any(~failed) else np.full(data.shape[:-1], np.nan),
+                                       {"units": units, "long_name": f"median over the samples that ran of {name}"})
+        variables[f"{name}_max"] = (dims[:-1], np.max(np.where(failed, np.inf, data), axis=-1),
+                                    {"units": units, "long_name": f"largest {name} (+inf when a sample failed)"})
+        variables[f"{name}_mean"] = (dims[:-1], np.mean(np.where(failed, np.nan, data), axis=-1),
+                                     {"units": units, "long_name": f"mean {name} (NaN when a sample failed)"})
+    variables["failed_sample"] = (dims, failed, {"long_name": "flagged by the engine (metrics NaN, counted)"})
+    variables["failed"] = (dims[:-1], failed.sum(axis=-1), {"units": "1", "long_name": "samples flagged by the engine"})
+    wheels = {"cubesat_3u": CUBESAT_WHEELS, "sphere_25cm": SPHERE_WHEELS}
+    variables["wheel_capacity"] = (("vehicle",), [wheels[v].max_momentum for v in VEHICLES],
+                                   {"units": "N m s", "long_name": "per-wheel momentum capacity J_w Ω_max"})
+    data = xr.Dataset(variables, coords={
+        "vehicle": list(VEHICLES), "altitude": ("altitude", np.array(altitudes, dtype=float), {"units": "km"}),
+        "configuration": list(CONFIGURATIONS), "sample": np.arange(samples)})
+    data.attrs.update({"title": "Actuator savings of shifting masses", "samples": samples, "orbits_per_run": orbits,
+                       "profile": "realistic", "caption": _caption(altitudes, samples, orbits)})
+    return data
+
+
+def _caption(altitudes, samples: int, orbits: float) -> str:
+    return (
+        f"What was run: the 3U CubeSat (magnetic LQR, three 150 g masses) and the 25 cm sphere (quaternion feedback, two "
+        f"3 % masses, magnetorquers ⟂ B) at {', '.join(f'{a:g}' for a in altitudes)} km, realistic profile "
+        f"(docs/uncertainty.md), {plural(samples, 'sample')} × {plural(orbits, 'orbit')} per point from the aligned "
+        "attitude, the four actuator sets flown on the same samples (common random numbers): magnetorquers only (masses "
+        "locked), masses + magnetorquers, wheels + magnetorquer unloading (masses locked), wheels + unloading by the "
+        f"masses' CoM bias (magnetorquers only above {100 * UNLOAD_ON:g} % of the wheel capacity).\n"
+        f"Chosen (not from the paper): wheels {CUBESAT_WHEELS.max_momentum * 1e3:g} mN·m·s / "
+        f"{CUBESAT_WHEELS.max_torque * 1e3:g} mN·m (CubeSat) and {SPHERE_WHEELS.max_momentum * 1e3:g} mN·m·s / "
+        f"{SPHERE_WHEELS.max_torque * 1e3:g} mN·m (sphere), wheel loop ω_cl = {WHEEL_BANDWIDTH:g} rad/s, unloading "
+        f"hysteresis {100 * UNLOAD_ON:g} %/{100 * UNLOAD_OFF:g} %, {MAX_DIPOLE:g} A·m² rods drawing {ROD_POWER:g} W "
+        "each at full dipole (energy ∝ m²). Pointing statistics leave out the first orbit; medians over the samples "
+        "with whiskers to the largest; failed samples are counted, never dropped.")
+
+
+def _plot(data: xr.Dataset, path: Path) -> None:
+    panels_spec = (("pointing_rms", "RMS pointing error (deg)", True),
+                   ("magnetorquer_energy", "magnetorquer energy per run (J)", True),
+                   ("wheel_capacity_peak", "peak wheel momentum (fraction of capacity)", False),
+                   ("unloading_events", "magnetorquer unloading events per run", False))
+    figure = Figure(figsize=(13.0, 8.0), layout="constrained")
+    axes = figure.subplots(2, 4)
+    markers = ("o", "s", "^", "D")
+    altitudes = data.altitude.values
+    dodge = 3.0 * (np.arange(len(CONFIGURATIONS)) - 1.5)
+    for row, vehicle in enumerate(data.vehicle.values):
+        for column, (name, label, log) in enumerate(panels_spec):
+            panel = axes[row, column]
+            for c, configuration in enumerate(CONFIGURATIONS):
+                if name in ("wheel_capacity_peak",) and not configuration.startswith("wheels"):
+                    continue
+                point = data.sel(vehicle=vehicle, configuration=configuration)
+                median = point[f"{name}_median"].values
+                top = point[f"{name}_max"].values
+                shown = np.isfinite(median) & (median > 0.0 if log else True)
+                panel.errorbar(altitudes[shown] + dodge[c], median[shown],
+                               yerr=[np.zeros(shown.sum()), np.where(np.isfinite(top), top, median)[shown] - median[shown]],
+                               marker=markers[c], capsize=3, label=CONFIGURATION_LABELS[configuration])
+                for x, count in zip(altitudes, point["failed"].values):
+                    if count:
+                        panel.annotate(f"{int(count)} failed", (x, np.nanmax(median, initial=0.0)), fontsize=7,
+                                       ha="center")
+            if name == "magnetorquer_energy":
+                zero = [CONFIGURATION_LABELS[c] for c in CONFIGURATIONS
+                        if np.all(data.sel(vehicle=vehicle, configuration=c)[f"{name}_max"].values == 0.0)]
+                if zero:
+                    panel.text(0.02, 0.02, "zero (not on log axis):\n" + "\n".join(zero), transform=panel.transAxes,
+                               fontsize=7, va="bottom")
+            if log:
+                panel.set_yscale("log")
+            panel.set(xlabel="altitude (km)", ylabel=label, title=f"{vehicle}: {label.split(' (')[0]}")
+            panel.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7)
+    figure.suptitle(f"Actuator savings of shifting masses: {plural(int(data.attrs['samples']), 'sample')} × "
+                    f"{plural(float(data.attrs['orbits_per_run']), 'orbit')} per point, realistic profile; "
+                    "markers: median, whiskers: largest sample")
+    figure.savefig(path, dpi=150)
+
+
+def table_markdown(data: xr.Dataset) -> str:
+    """The docs table: medians (largest in parentheses) per vehicle, altitude and actuator set."""
+    lines = ["| vehicle | altitude (km) | actuators | pointing RMS (deg) | dipole RMS (A·m²) | MTQ energy (J) | "
+             "wheel peak (% capacity) | unloading events | failed |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for vehicle in data.vehicle.values:
+        for altitude in data.altitude.values:
+            for configuration in CONFIGURATIONS:
+                point = data.sel(vehicle=vehicle, altitude=altitude, configuration=configuration)
+
+                def cell(name, scale=1.0, fmt="{:.3g}"):
+                    return f"{fmt.format(scale * float(point[name + '_median']))} " \
+                           f"({fmt.format(scale * float(point[name + '_max']))})"
+
+                wheel = cell("wheel_capacity_peak", 100.0) if configuration.startswith("wheels") else "—"
+                lines.append(f"| {vehicle} | {altitude:g} | {CONFIGURATION_LABELS[configuration]} | "
+                             f"{cell('pointing_rms')} | {cell('dipole_rms')} | {cell('magnetorquer_energy')} | "
+                             f"{wheel} | {cell('unloading_events', fmt='{:g}')} | {int(point['failed'])} |")
+    return "\n".join(lines) + "\n"
+
+
+def run(out_dir: Path, quick: bool = False) -> list[Path]:
+    """Write ``savings.png`` and ``savings.nc`` into ``out_dir``."""
+    return write_figure(out_dir, "savings", compute(quick), _plot)
+
+
+if __name__ == "__main__":  # pragma: no cover - the docs table from a finished study
+    import sys
+
+    print(table_markdown(xr.open_dataset(sys.argv[1], engine="h5netcdf")), end="")
