@@ -38,7 +38,7 @@ Quick (``--quick``): the CubeSat and the sphere at 300 km, 2 samples, 1 orbit (s
 from __future__ import annotations
 
 import copy
-import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -78,6 +78,13 @@ UNLOAD_ON, UNLOAD_OFF = 0.2, 0.05
 """Magnetorquer unloading hysteresis: on above, off below this fraction of the wheel capacity."""
 SETTLE_ORBITS = 1.0
 """Orbits left out of the pointing statistics."""
+LIMIT_ORBITS = 30.0
+LIMIT_SAMPLES = 5
+"""Long runs of the unloading limit: wheels + mass unloading with no magnetorquers at all, per point."""
+GROWTH_BOUND = 1.2
+"""Bounded: the peak |h_n| of the last third of a long run ≤ this × the peak of the middle third, and below
+:data:`SATURATION` of the capacity."""
+SATURATION = 0.9
 
 
 def sphere_document(orbits: float) -> dict:
@@ -150,8 +157,10 @@ METRICS = {
 }
 
 
-def run_metrics(data: xr.Dataset, wheels: ReactionWheels, settle: float) -> dict[str, float]:
-    """The per-sample metrics (:data:`METRICS`) of one run's dataset (the wheel plant's outputs)."""
+def run_metrics(data: xr.Dataset, wheels: ReactionWheels, settle: float, wheeled: bool = True) -> dict[str, float]:
+    """The per-sample metrics (:data:`METRICS`) of one run's dataset (the wheel plant's outputs); unloading
+    events only for a set with wheels (``wheeled``: without wheels the magnetorquers control the attitude
+    all the time, NaN)."""
     times = data.time.values
     after = times >= settle
     angle = np.degrees(pointing_angle(data.euler.values))[after]
@@ -169,9 +178,29 @@ def run_metrics(data: xr.Dataset, wheels: ReactionWheels, settle: float) -> dict
         "magnetorquer_energy": float(ROD_POWER * np.trapezoid(square, dx=dt)),
         "wheel_momentum_peak": float(np.max(np.linalg.norm(momentum, axis=1))),
         "wheel_capacity_peak": float(np.max(np.abs(momentum)) / wheels.max_momentum),
-        "unloading_events": float(np.count_nonzero(on[1:] & ~on[:-1]) + int(on[0])),
+        "unloading_events": float(np.count_nonzero(on[1:] & ~on[:-1]) + int(on[0])) if wheeled else np.nan,
         "travel_peak": float(np.max(np.abs(data.travel.values))),
     }
+
+
+def momentum_thirds(momentum: np.ndarray) -> tuple[float, float]:
+    """Peak per-wheel |h_n| (N·m·s) over the middle and the last third of a run's rows (n, 3)."""
+    third = momentum.shape[0] // 3
+    return float(np.max(np.abs(momentum[third:2 * third]))), float(np.max(np.abs(momentum[2 * third:])))
+
+
+def unloading_bounded(momentum: np.ndarray, capacity: float) -> bool:
+    """True when the wheel momentum of a long run stays bounded (:data:`GROWTH_BOUND`, :data:`SATURATION`)."""
+    middle, last = momentum_thirds(momentum)
+    return last <= GROWTH_BOUND * middle and last < SATURATION * capacity
+
+
+def unloading_run(run, vehicle: str, drag_scale: float):
+    """Wheels + momentum management by the masses with no magnetorquers (``max_dipole`` = 0) for the engine's
+    sample ``run``: the configuration of the unloading limit."""
+    wheels = CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS
+    return with_wheels(run, wheels, wheel_controller(run, wheels, drag_scale, UNLOAD_MASSES, 0.0, WHEEL_BANDWIDTH,
+                                                     mass_gain=MASS_GAIN))
 
 
 def compute(quick: bool = False, samples: int | None = None, altitudes=None, orbits: float | None = None,
@@ -203,11 +232,54 @@ def compute(quick: bool = False, samples: int | None = None, altitudes=None, orb
                             failed[v, a, c, k] = True
                             continue
                         data = result_dataset(flown.plant, result)
-                        for metric, value in run_metrics(data, wheels, SETTLE_ORBITS * period if orbits > SETTLE_ORBITS
-                                                         else 0.0).items():
+                        settle = SETTLE_ORBITS * period if orbits > SETTLE_ORBITS else 0.0
+                        for metric, value in run_metrics(data, wheels, settle, name.startswith("wheels")).items():
                             values[metric][v, a, c, k] = value
                     advance(1)
-    return _dataset(values, failed, altitudes, samples, orbits)
+    limit = _unloading_limit(altitudes, 1 if quick else LIMIT_SAMPLES, 3.0 if quick else LIMIT_ORBITS, progress)
+    data = _dataset(values, failed, altitudes, samples, orbits).merge(limit)
+    data.attrs.update(limit.attrs)
+    data.attrs["caption"] = _caption(altitudes, samples, orbits, limit.attrs["limit_orbits"], limit.attrs["limit_samples"])
+    return data
+
+
+def _unloading_limit(altitudes, samples: int, orbits: float, progress: bool) -> xr.Dataset:
+    """Long runs of wheels + mass unloading without magnetorquers: peaks per third, bounded or not."""
+    from shiftmass.simulation.campaign import _progress_bar
+
+    shape = (len(VEHICLES), len(altitudes), samples)
+    middle, last = np.full(shape, np.nan), np.full(shape, np.nan)
+    bounded, failed = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
+    with _progress_bar(progress, int(np.prod(shape)), 0, "unloading limit") as advance:
+        for v, vehicle in enumerate(VEHICLES):
+            capacity = (CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS).max_momentum
+            for a, altitude in enumerate(altitudes):
+                document = scenario_document(vehicle, altitude, samples, orbits)
+                document["outputs"]["interval_s"] = 60.0
+                scenario = parse_scenario(document, source=f"unloading limit {vehicle} {altitude:g} km")
+                context = prepare(scenario)
+                drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
+                for k in range(samples):
+                    flown = unloading_run(build_sample(scenario, k, context), vehicle, drag_scale)
+                    result = flown.simulate()
+                    advance(1)
+                    if result.status != 0:
+                        failed[v, a, k] = True
+                        continue
+                    momentum = result_dataset(flown.plant, result).wheel_momentum.values
+                    middle[v, a, k], last[v, a, k] = momentum_thirds(momentum)
+                    bounded[v, a, k] = unloading_bounded(momentum, capacity)
+    dims = ("vehicle", "altitude", "limit_sample")
+    return xr.Dataset({
+        "limit_peak_middle": (dims, middle, {"units": "N m s", "long_name": "peak per-wheel |h_n| over the middle "
+                                             "third of the long run (mass unloading, no magnetorquers)"}),
+        "limit_peak_last": (dims, last, {"units": "N m s", "long_name": "peak per-wheel |h_n| over the last third"}),
+        "limit_bounded": (dims, bounded, {"long_name": f"last-third peak ≤ {GROWTH_BOUND:g} × middle-third peak and "
+                                                       f"< {100 * SATURATION:g} % of capacity (failed: False)"}),
+        "limit_failed": (dims, failed, {"long_name": "long run flagged by the engine"}),
+        "limit_bounded_fraction": (dims[:-1], bounded.mean(axis=-1), {"units": "1", "long_name": "fraction of the "
+                                   "long runs whose wheel momentum stays bounded with no magnetorquer use"}),
+    }, coords={"limit_sample": np.arange(samples)}, attrs={"limit_orbits": orbits, "limit_samples": samples})
 
 
 def _dataset(values: dict, failed: np.ndarray, altitudes, samples: int, orbits: float) -> xr.Dataset:
@@ -216,8 +288,10 @@ def _dataset(values: dict, failed: np.ndarray, altitudes, samples: int, orbits: 
     for name, (units, long_name) in METRICS.items():
         data = values[name]
         variables[name] = (dims, data, {"units": units, "long_name": long_name})
-        variables[f"{name}_median"] = (dims[:-1], np.nanmedian(np.where(failed, np.nan, data), axis=-1)
-                                       if np.any(~failed) else np.full(data.shape[:-1], np.nan),
+        with warnings.catch_warnings():  # a point where no sample ran (or no unloading events apply): NaN
+            warnings.simplefilter("ignore", RuntimeWarning)
+            median = np.nanmedian(np.where(failed, np.nan, data), axis=-1)
+        variables[f"{name}_median"] = (dims[:-1], median,
                                        {"units": units, "long_name": f"median over the samples that ran of {name}"})
         variables[f"{name}_max"] = (dims[:-1], np.max(np.where(failed, np.inf, data), axis=-1),
                                     {"units": units, "long_name": f"largest {name} (+inf when a sample failed)"})
@@ -232,14 +306,14 @@ def _dataset(values: dict, failed: np.ndarray, altitudes, samples: int, orbits: 
         "vehicle": list(VEHICLES), "altitude": ("altitude", np.array(altitudes, dtype=float), {"units": "km"}),
         "configuration": list(CONFIGURATIONS), "sample": np.arange(samples)})
     data.attrs.update({"title": "Actuator savings of shifting masses", "samples": samples, "orbits_per_run": orbits,
-                       "profile": "realistic", "caption": _caption(altitudes, samples, orbits)})
+                       "profile": "realistic"})
     return data
 
 
-def _caption(altitudes, samples: int, orbits: float) -> str:
+def _caption(altitudes, samples: int, orbits: float, limit_orbits: float, limit_samples: int) -> str:
     return (
         f"What was run: the 3U CubeSat (magnetic LQR, three 150 g masses) and the 25 cm sphere (quaternion feedback, two "
-        f"3 % masses, magnetorquers ⟂ B) at {', '.join(f'{a:g}' for a in altitudes)} km, realistic profile "
+        f"3 % masses, magnetorquers for torques normal to B) at {', '.join(f'{a:g}' for a in altitudes)} km, realistic profile "
         f"(docs/uncertainty.md), {plural(samples, 'sample')} × {plural(orbits, 'orbit')} per point from the aligned "
         "attitude, the four actuator sets flown on the same samples (common random numbers): magnetorquers only (masses "
         "locked), masses + magnetorquers, wheels + magnetorquer unloading (masses locked), wheels + unloading by the "
@@ -249,7 +323,10 @@ def _caption(altitudes, samples: int, orbits: float) -> str:
         f"{SPHERE_WHEELS.max_torque * 1e3:g} mN·m (sphere), wheel loop ω_cl = {WHEEL_BANDWIDTH:g} rad/s, unloading "
         f"hysteresis {100 * UNLOAD_ON:g} %/{100 * UNLOAD_OFF:g} %, {MAX_DIPOLE:g} A·m² rods drawing {ROD_POWER:g} W "
         "each at full dipole (energy ∝ m²). Pointing statistics leave out the first orbit; medians over the samples "
-        "with whiskers to the largest; failed samples are counted, never dropped.")
+        "with whiskers to the largest; failed samples are counted, never dropped.\n"
+        f"Unloading limit: long runs ({plural(limit_orbits, 'orbit')}, {plural(limit_samples, 'sample')} per point) "
+        "of wheels + mass unloading with no magnetorquers at all; bounded = the last third's peak momentum ≤ "
+        f"{GROWTH_BOUND:g} × the middle third's and < {100 * SATURATION:g} % of capacity (panel annotations).")
 
 
 def _plot(data: xr.Dataset, path: Path) -> None:
@@ -260,13 +337,14 @@ def _plot(data: xr.Dataset, path: Path) -> None:
     figure = Figure(figsize=(13.0, 8.0), layout="constrained")
     axes = figure.subplots(2, 4)
     markers = ("o", "s", "^", "D")
+    colors = ("tab:blue", "tab:orange", "tab:green", "tab:red")
     altitudes = data.altitude.values
     dodge = 3.0 * (np.arange(len(CONFIGURATIONS)) - 1.5)
     for row, vehicle in enumerate(data.vehicle.values):
         for column, (name, label, log) in enumerate(panels_spec):
             panel = axes[row, column]
             for c, configuration in enumerate(CONFIGURATIONS):
-                if name in ("wheel_capacity_peak",) and not configuration.startswith("wheels"):
+                if name in ("wheel_capacity_peak", "unloading_events") and not configuration.startswith("wheels"):
                     continue
                 point = data.sel(vehicle=vehicle, configuration=configuration)
                 median = point[f"{name}_median"].values
@@ -274,7 +352,7 @@ def _plot(data: xr.Dataset, path: Path) -> None:
                 shown = np.isfinite(median) & (median > 0.0 if log else True)
                 panel.errorbar(altitudes[shown] + dodge[c], median[shown],
                                yerr=[np.zeros(shown.sum()), np.where(np.isfinite(top), top, median)[shown] - median[shown]],
-                               marker=markers[c], capsize=3, label=CONFIGURATION_LABELS[configuration])
+                               marker=markers[c], color=colors[c], capsize=3, label=CONFIGURATION_LABELS[configuration])
                 for x, count in zip(altitudes, point["failed"].values):
                     if count:
                         panel.annotate(f"{int(count)} failed", (x, np.nanmax(median, initial=0.0)), fontsize=7,
@@ -285,9 +363,14 @@ def _plot(data: xr.Dataset, path: Path) -> None:
                 if zero:
                     panel.text(0.02, 0.02, "zero (not on log axis):\n" + "\n".join(zero), transform=panel.transAxes,
                                fontsize=7, va="bottom")
+            if name == "wheel_capacity_peak" and "limit_bounded_fraction" in data:
+                fractions = data.limit_bounded_fraction.sel(vehicle=vehicle).values
+                panel.text(0.02, 0.98, f"bounded over {data.attrs['limit_orbits']:g} orbits with masses only:\n"
+                           + ", ".join(f"{a:g} km {100 * f:.0f} %" for a, f in zip(altitudes, fractions)),
+                           transform=panel.transAxes, fontsize=7, va="top")
             if log:
                 panel.set_yscale("log")
-            panel.set(xlabel="altitude (km)", ylabel=label, title=f"{vehicle}: {label.split(' (')[0]}")
+            panel.set(xlabel="altitude (km)", ylabel=label, title=f"({'abcdefgh'[4 * row + column]}) {vehicle}")
             panel.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=7)
     figure.suptitle(f"Actuator savings of shifting masses: {plural(int(data.attrs['samples']), 'sample')} × "
@@ -310,10 +393,24 @@ def table_markdown(data: xr.Dataset) -> str:
                     return f"{fmt.format(scale * float(point[name + '_median']))} " \
                            f"({fmt.format(scale * float(point[name + '_max']))})"
 
-                wheel = cell("wheel_capacity_peak", 100.0) if configuration.startswith("wheels") else "—"
+                wheeled = configuration.startswith("wheels")
+                wheel = cell("wheel_capacity_peak", 100.0) if wheeled else "—"
+                events = cell("unloading_events", fmt="{:g}") if wheeled else "— (attitude)"
                 lines.append(f"| {vehicle} | {altitude:g} | {CONFIGURATION_LABELS[configuration]} | "
                              f"{cell('pointing_rms')} | {cell('dipole_rms')} | {cell('magnetorquer_energy')} | "
-                             f"{wheel} | {cell('unloading_events', fmt='{:g}')} | {int(point['failed'])} |")
+                             f"{wheel} | {events} | {int(point['failed'])} |")
+    if "limit_bounded_fraction" in data:
+        lines += ["", f"Unloading limit ({data.attrs['limit_orbits']:g} orbits, {int(data.attrs['limit_samples'])} "
+                  "samples per point, wheels + mass unloading, no magnetorquers): fraction of runs whose wheel momentum "
+                  "stays bounded; median peak per-wheel momentum of the last third (% of capacity).", "",
+                  "| vehicle | " + " | ".join(f"{a:g} km" for a in data.altitude.values) + " |",
+                  "|---|" + "---|" * data.sizes["altitude"]]
+        for vehicle in data.vehicle.values:
+            point = data.sel(vehicle=vehicle)
+            capacity = float(point.wheel_capacity)
+            cells = [f"{100 * float(f):.0f} % ({100 * float(np.nanmedian(peak)) / capacity:.3g} %)"
+                     for f, peak in zip(point.limit_bounded_fraction.values, point.limit_peak_last.values)]
+            lines.append(f"| {vehicle} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
