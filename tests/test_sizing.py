@@ -14,8 +14,11 @@ from shiftmass.cli.main import main
 from shiftmass.simulation.campaign import SUMMARY_VARIABLES, load_campaign, read_sweep, run_sweep
 from shiftmass.simulation.engine import prepare
 from shiftmass.simulation.scenario import parse_scenario, with_overrides
-from shiftmass.simulation.sizing import (Evaluation, campaign_evaluator, linear_estimate, monotone_search,
-                                         parse_requirement)
+from shiftmass.simulation import statistics
+from shiftmass.simulation.engine import build_sample, simulate_sample
+from shiftmass.simulation.sizing import (CLOSED_LOOP_MODEL_ERROR, Evaluation, campaign_evaluator, closed_loop_estimate,
+                                         frontier_search, linear_closed_loop, refinement_order, linear_estimate, monotone_search, nominal_flow,
+                                         parse_requirement, pid_yaw_model)
 from shiftmass.simulation.statistics import RequirementCheck, requirement_met
 
 
@@ -30,10 +33,10 @@ def test_linear_estimate_is_the_static_balance_of_the_paper_10cm_case():
     (estimate,) = linear_estimate(scenario)
     assert estimate.flow_angle == "psi_flow" and estimate.mass_fraction == pytest.approx(0.03)
     assert round(100.0 * estimate.travel / RADIUS, 1) == 7.7
-    psi = prepare(scenario).nominal_track.samples.psi_flow
+    psi = prepare(scenario).nominal_track.samples.psi_flow  # the engine's track: 1 s grid, splined air models
     shift = scenario.host.d_p * np.abs(np.tan(psi)).max()
-    assert estimate.com_shift == pytest.approx(shift, rel=1e-12)
-    assert estimate.travel == pytest.approx(shift * (1 + 0.03) / 0.03, rel=1e-12)  # M_total / m
+    assert estimate.com_shift == pytest.approx(shift, rel=1e-3)  # the estimate reads the flow every 30 s
+    assert estimate.travel == pytest.approx(estimate.com_shift * (1 + 0.03) / 0.03, rel=1e-12)  # M_total / m
     resized = with_overrides(scenario, {"masses[0].mass_fraction": estimate.min_mass_fraction})
     (again,) = linear_estimate(resized)
     assert again.travel == pytest.approx(estimate.travel_limit, rel=1e-9)
@@ -165,8 +168,11 @@ def test_cli_search_writes_the_evaluated_designs_and_answers_infeasible_with_exi
                  "--out", str(tmp_path / "easy")]) == 0
     (row,) = json.loads(capsys.readouterr().out)["rows"]
     assert row["answer"] == 0.01 and row["monotone"] and len(row["requirements"]) == 2
+    # the linear closed loop predicts the smallest value (its travel fits, |ψ| ≪ 90°): evaluated first, and
+    # nothing below it exists, so it is the only design run
+    assert row["linear"]["predicted_grid_value"] == 0.01 and [e["value"] for e in row["evaluated"]] == [0.01]
     with xr.open_dataset(tmp_path / "easy" / "size.nc", engine="h5netcdf") as data:
-        assert data.value.values.tolist() == [0.01, 0.03] and data.feasible.values.all()
+        assert data.value.values.tolist() == [0.01] and data.feasible.values.all()
         assert data.requirement.values.tolist() == ["max_abs_travel[y]", "max_abs_euler[yaw]"]
         assert float(data.answer.sel(altitude=300.0)) == 0.01
     assert (tmp_path / "easy" / "size.png").stat().st_size > 10_000
@@ -180,3 +186,152 @@ def test_a_flat_margin_is_not_a_monotonicity_violation():
     evaluate, calls = synthetic(0.0, margins)
     result = monotone_search(grid, evaluate)
     assert result.monotone and not result.used_grid and result.answer == 1.0 and calls == [5.0, 1.0]
+
+
+def test_defaults_are_the_statistics_defaults():
+    from shiftmass.simulation import sizing
+
+    assert (sizing.COVERAGE, sizing.CONFIDENCE) == (statistics.COVERAGE, statistics.CONFIDENCE)
+
+
+def test_linear_closed_loop_equals_python_control_at_constant_drag():
+    """At constant drag the loop is LTI: ψ/ψ_f = k/(I's² + k + b C(s)) (Eqs. 38–42, C the PID), y = −C ψ;
+    python-control's forced_response of the same transfer functions (an independent solver) on the paper's
+    300 km design, driven by a ψ_f with the orbit's period plus a step."""
+    control = pytest.importorskip("control")
+    scenario = paper_point()
+    flow = nominal_flow(scenario)
+    model, gains, _ = pid_yaw_model(scenario, 2e-11, float(np.linalg.norm(flow.v_eci[0])))
+    kp, ki, kd = gains
+    drag = model.stiffness / scenario.host.d_p  # D of the design (x0 = 0: k = D d_c)
+    t = np.arange(0.0, 4 * 5400.0 + 1.0, 10.0)
+    psi_flow = np.radians(0.2) * np.sin(2 * np.pi * t / 5400.0) + np.radians(0.05) * (t > 3000.0)
+
+    def model_of_drag(d):
+        return type(model)(model.inertia, model.stiffness * d / drag, model.gain * d / drag)
+
+    psi, travel = linear_closed_loop(model_of_drag, gains, t, np.full_like(t, drag), psi_flow)
+    s = control.tf("s")
+    pid = kp + ki / s + kd * s
+    plant = model.stiffness / (model.inertia * s**2 + model.stiffness)
+    to_psi = control.feedback(plant, pid * (model.gain / model.stiffness))
+    reference = control.forced_response(to_psi, t, psi_flow).outputs
+    travel_ref = control.forced_response(control.minreal(-pid * to_psi, verbose=False), t, psi_flow).outputs
+    assert np.abs(psi - reference).max() < 2e-3 * np.abs(reference).max()
+    assert np.abs(travel - travel_ref).max() < 2e-3 * np.abs(travel_ref).max()
+
+
+def test_closed_loop_estimate_agrees_with_the_simulation_on_the_paper_10cm_case():
+    """Issue 14: the paper's 10 cm case at 300 km, m/M = 3 %, d_p = 3 % R, paper profile, the dispersion-free
+    run (C_D = Ĉ_D = 2.2): the linear closed loop predicts the simulated max |travel| and max |ψ| within the
+    stated model error; the static balance is the hand calculation (7.7 % of R). The PID it analyses is the
+    engine's (same gains). Its smallest mass fraction for the ±0.9 R rails is the simulated answer: 3 % more
+    mass keeps the travel inside the rails, 3 % less runs it into them."""
+    document = scenario_document(300.0, 0.03, 0.03, 1, 1.0)
+    document["dispersions"] = {}
+    scenario = parse_scenario(document, source="test_sizing")
+    estimate = closed_loop_estimate(scenario)
+    assert round(100.0 * estimate.static_travel / RADIUS, 1) == 7.7
+    controller = build_sample(scenario, 0).controller
+    assert estimate.gains == pytest.approx((controller.kp, controller.ki, controller.kd), rel=1e-12)
+    run = simulate_sample(scenario, 0)
+    travel = float(np.abs(run.travel.values).max())
+    pointing = float(np.abs(run.euler.sel(axis="yaw").values).max())
+    assert abs(estimate.max_travel / travel - 1.0) < CLOSED_LOOP_MODEL_ERROR["travel"], (estimate.max_travel, travel)
+    assert abs(estimate.max_pointing / pointing - 1.0) < CLOSED_LOOP_MODEL_ERROR["pointing"], (estimate, pointing)
+    assert round(100.0 * travel / RADIUS, 1) == 7.6  # the loop's travel: 2 % below the static balance
+    limit = estimate.travel_limit
+    for factor, inside in ((1.0 + CLOSED_LOOP_MODEL_ERROR["travel"], True),
+                           (1.0 - CLOSED_LOOP_MODEL_ERROR["travel"], False)):
+        point = with_overrides(scenario, {"masses[0].mass_fraction": factor * estimate.min_mass_fraction})
+        reached = float(np.abs(simulate_sample(point, 0).travel.values).max())
+        assert (reached < limit * (1.0 - 1e-6)) == inside and reached > 0.9 * limit, (factor, reached, limit)
+
+
+def synthetic_2d(feasible_at, margins=None):
+    """evaluate(a, b) on a feasibility predicate (or a margin table), counting the calls."""
+    calls = []
+
+    def evaluate(a: float, b: float) -> Evaluation:
+        calls.append((a, b))
+        margin = (1.0 if feasible_at(a, b) else -1.0) if margins is None else margins[(a, b)]
+        check = RequirementCheck(met=margin >= 0, limit=1.0, bound=1.0 - margin, margin=margin, n=300, n_exceeding=0,
+                                 n_needed=299, coverage=0.99, confidence=0.95, confidence_achieved=0.95)
+        return Evaluation(value=a, second=b, checks=(check,))
+
+    return evaluate, calls
+
+
+def test_refinement_order_visits_every_index_once_coarse_to_fine():
+    assert refinement_order(1) == [0] and refinement_order(2) == [1, 0]
+    assert refinement_order(9) == [8, 0, 4, 2, 6, 1, 3, 5, 7]
+    for n in range(1, 20):
+        assert sorted(refinement_order(n)) == list(range(n))
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_frontier_search_equals_brute_force_on_monotone_staircases(seed):
+    """Random monotone feasible sets (a staircase frontier: the smallest feasible first index never grows
+    with the second) on a 9 × 6 grid, objective = first value × (1 + second / 10): the search returns the
+    brute-force minimum and the whole frontier, with fewer evaluations than the grid."""
+    rng = np.random.default_rng(seed)
+    first, second = [float(v) for v in range(1, 10)], [float(v) for v in range(1, 7)]
+    steps = np.sort(rng.integers(0, 11, size=len(second)))[::-1]  # frontier index per column (≥ 9: none)
+    threshold = {b: (first[steps[j]] if steps[j] < len(first) else np.inf) for j, b in enumerate(second)}
+
+    def feasible_at(a, b):
+        return a >= threshold[b]
+
+    def objective(a, b):
+        return a * (1 + b / 10)
+
+    evaluate, calls = synthetic_2d(feasible_at)
+    result = frontier_search(first, second, evaluate, objective=objective)
+    brute = [(objective(a, b), a, b) for a in first for b in second if feasible_at(a, b)]
+    assert result.answer == (None if not brute else min(brute)[1:])
+    assert result.frontier == [(b, threshold[b] if np.isfinite(threshold[b]) else None) for b in second]
+    assert result.monotone and not result.used_grid and len(calls) == len(set(calls)) < len(first) * len(second)
+
+
+def test_frontier_search_reports_a_non_monotone_response_and_evaluates_the_grid():
+    """The largest design (3, 3) has a smaller margin (0.2) than (2, 3) (0.5), which the refinement
+    evaluates next: the margin falls as the design grows, so the pattern is not trusted and the whole grid
+    decides."""
+    first, second = [1.0, 2.0, 3.0], [1.0, 2.0, 3.0]
+    margins = {(a, b): (0.5 if a >= 2.0 else -1.0) for a in first for b in second}
+    margins[(3.0, 3.0)] = 0.2
+    evaluate, calls = synthetic_2d(None, margins)
+    result = frontier_search(first, second, evaluate)
+    assert calls[:2] == [(3.0, 3.0), (2.0, 3.0)]
+    assert not result.monotone and result.used_grid and "non-monotone" in result.notes[0]
+    assert sorted(calls) == sorted((a, b) for a in first for b in second)
+    assert result.answer == (2.0, 1.0) and result.frontier == [(1.0, 2.0), (2.0, 2.0), (3.0, 2.0)]
+
+
+def test_two_variable_search_equals_brute_force_sweep_with_common_random_numbers(tmp_path):
+    """The 1-DOF sphere (4 samples of 0.1 orbit) sized on mass fraction × symmetric travel ±v R for
+    |ψ| ≤ 0.4° (half the runs, 50 % confidence; a small mass or short rails saturate and the sphere
+    weathervanes towards the flow): an ordinary sweep over the same 3 × 3 grid with the same seed is the
+    brute force; the search returns its least-total-mass feasible point (ties to the shorter travel) and its
+    frontier, evaluating fewer designs."""
+    first, second = [0.01, 0.02, 0.04], [0.05, 0.1, 0.15]
+    keys = ("masses[0].mass_fraction", "masses[0].travel_over_radius")
+    scenario = paper_point(samples=4, orbits=0.1)
+    sweep = run_sweep(scenario, {keys[0]: first, keys[1]: [[-v, v] for v in second]}, tmp_path / "sweep",
+                      executor="serial", progress=False)
+    requirement = parse_requirement("max_abs_euler[yaw] <= 0.4 deg")
+    feasible = {}
+    for entry, (a, b) in zip(read_sweep(sweep)["points"], [(a, b) for a in first for b in second]):
+        metrics = load_campaign(sweep / entry["directory"])[SUMMARY_VARIABLES].load()
+        feasible[(a, b)] = requirement_met(requirement.values(metrics), requirement.limit, 0.5, 0.5,
+                                           metrics["failed"].values).met
+    host_mass = scenario.host.mass
+    brute = min((a * host_mass, a, b) for (a, b), ok in feasible.items() if ok)
+    evaluate = campaign_evaluator(scenario, keys, [requirement], tmp_path / "size", coverage=0.5, confidence=0.5,
+                                  max_samples=4)
+    result = frontier_search(first, second, evaluate, objective=lambda a, b: a * host_mass)
+    assert result.answer == brute[1:] == (0.02, 0.1)
+    assert result.frontier == [(b, min((a for a in first if feasible[(a, b)]), default=None)) for b in second]
+    assert result.monotone and len(result.evaluations) < len(first) * len(second)
+    for evaluation in result.evaluations:
+        assert evaluation.feasible == feasible[(evaluation.value, evaluation.second)]
