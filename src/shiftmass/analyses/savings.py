@@ -203,6 +203,17 @@ def unloading_run(run, vehicle: str, drag_scale: float):
                                                      mass_gain=MASS_GAIN))
 
 
+def _sample(scenario, index: int, context):
+    """The engine's sample, or None when its draw makes a non-physical host: the realistic profile's 5 % inertia
+    dispersion can break the triangle inequality of the CubeSat's thin-box inertia (I_xx + I_yy ≈ I_zz)."""
+    try:
+        return build_sample(scenario, index, context)
+    except ValueError as exc:
+        if str(exc).startswith("host.inertia"):
+            return None
+        raise
+
+
 def compute(quick: bool = False, samples: int | None = None, altitudes=None, orbits: float | None = None,
             progress: bool = True) -> xr.Dataset:
     """Run every vehicle × altitude × sample × configuration; per-sample metrics and their statistics."""
@@ -214,6 +225,7 @@ def compute(quick: bool = False, samples: int | None = None, altitudes=None, orb
     shape = (len(VEHICLES), len(altitudes), len(CONFIGURATIONS), samples)
     values = {name: np.full(shape, np.nan) for name in METRICS}
     failed = np.zeros(shape, dtype=bool)
+    invalid = np.zeros((len(VEHICLES), len(altitudes), samples), dtype=bool)
     total = len(VEHICLES) * len(altitudes) * samples
     with _progress_bar(progress, total, 0, "savings") as advance:
         for v, vehicle in enumerate(VEHICLES):
@@ -225,7 +237,11 @@ def compute(quick: bool = False, samples: int | None = None, altitudes=None, orb
                 drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
                 period = scenario.orbit.duration / orbits
                 for k in range(samples):
-                    run = build_sample(scenario, k, context)
+                    run = _sample(scenario, k, context)
+                    if run is None:  # a non-physical draw: counted as failed in every set, flagged
+                        failed[v, a, :, k] = invalid[v, a, k] = True
+                        advance(1)
+                        continue
                     for c, (name, flown) in enumerate(configurations(run, vehicle, drag_scale).items()):
                         result = flown.simulate()
                         if result.status != 0:
@@ -238,6 +254,9 @@ def compute(quick: bool = False, samples: int | None = None, altitudes=None, orb
                     advance(1)
     limit = _unloading_limit(altitudes, 1 if quick else LIMIT_SAMPLES, 3.0 if quick else LIMIT_ORBITS, progress)
     data = _dataset(values, failed, altitudes, samples, orbits).merge(limit)
+    data["invalid_draw"] = (("vehicle", "altitude", "sample"), invalid,
+                            {"long_name": "the profile's draw gave a non-physical host (inertia violating the triangle "
+                                          "inequality): not flown, counted as failed in every set"})
     data.attrs.update(limit.attrs)
     data.attrs["caption"] = _caption(altitudes, samples, orbits, limit.attrs["limit_orbits"], limit.attrs["limit_samples"])
     return data
@@ -260,9 +279,13 @@ def _unloading_limit(altitudes, samples: int, orbits: float, progress: bool) -> 
                 context = prepare(scenario)
                 drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
                 for k in range(samples):
-                    flown = unloading_run(build_sample(scenario, k, context), vehicle, drag_scale)
-                    result = flown.simulate()
+                    run = _sample(scenario, k, context)
                     advance(1)
+                    if run is None:
+                        failed[v, a, k] = True
+                        continue
+                    flown = unloading_run(run, vehicle, drag_scale)
+                    result = flown.simulate()
                     if result.status != 0:
                         failed[v, a, k] = True
                         continue
