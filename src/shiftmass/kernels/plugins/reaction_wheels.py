@@ -109,41 +109,40 @@ def post_step(y, p):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _wheel_columns(y, u, limits, n_masses, row, base):
+def _wheel_columns(y, u, p, row):
+    """h_w and the applied τ_w after the base plant's columns; returns (N, index of the dipole columns)."""
+    limits = p[1]
+    n_masses = p[0][2].shape[0]
     first_h = 7 + 2 * n_masses
+    width = 12 + 2 * n_masses
     for c in range(3):
-        row[base + c] = y[first_h + c]
-        row[base + 3 + c] = applied_torque(y, u, limits, first_h, n_masses + 3, c)
+        row[width + c] = y[first_h + c]
+        row[width + 3 + c] = applied_torque(y, u, limits, first_h, n_masses + 3, c)
+    return n_masses, width + 6
 
 
 @njit(cache=True, error_model="numpy")
 def sphere_record(t, y, u, env, nav, p, row):
     """The sphere plant's row, then h_w, τ_w and the magnetorquer dipole of the actuator torque."""
-    base, limits = p[0], p[1]
-    n_masses = base[2].shape[0]
-    sphere_plant.record(t, y, u, env, nav, base, row)
-    width = 12 + 2 * n_masses
-    _wheel_columns(y, u, limits, n_masses, row, width)
+    sphere_plant.record(t, y, u, env, nav, p[0], row)
+    n_masses, column = _wheel_columns(y, u, p, row)
     if env.shape[0] > sphere_plant.FIELD + 2:
         f = sphere_plant.FIELD
         bx, by, bz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[f], env[f + 1], env[f + 2])
         b2 = bx * bx + by * by + bz * bz
         tx, ty, tz = u[n_masses], u[n_masses + 1], u[n_masses + 2]
-        row[width + 6] = (by * tz - bz * ty) / b2
-        row[width + 7] = (bz * tx - bx * tz) / b2
-        row[width + 8] = (bx * ty - by * tx) / b2
+        row[column] = (by * tz - bz * ty) / b2
+        row[column + 1] = (bz * tx - bx * tz) / b2
+        row[column + 2] = (bx * ty - by * tx) / b2
     else:
         for c in range(3):
-            row[width + 6 + c] = math.nan
+            row[column + c] = math.nan
 
 
 @njit(cache=True, error_model="numpy")
 def box_record(t, y, u, env, nav, p, row):
     """The box plant's row, then h_w, τ_w and the held magnetorquer dipole."""
-    base, limits = p[0], p[1]
-    n_masses = base[2].shape[0]
-    box_plant.record(t, y, u, env, nav, base, row)
-    width = 12 + 2 * n_masses
-    _wheel_columns(y, u, limits, n_masses, row, width)
+    box_plant.record(t, y, u, env, nav, p[0], row)
+    n_masses, column = _wheel_columns(y, u, p, row)
     for c in range(3):
-        row[width + 6 + c] = u[n_masses + c]
+        row[column + c] = u[n_masses + c]
