@@ -103,6 +103,7 @@ def _cubesat_unloading(altitude_km: float, lock: bool):
     return result_dataset(flown.plant, result)
 
 
+@pytest.mark.slow
 def test_unloading_by_the_masses_keeps_the_wheel_momentum_bounded_over_30_orbits_at_300_km():
     """CubeSat, realistic profile (sample 0), 300 km, 30 orbits, magnetorquers absent (dipole identically
     zero): with the masses managing the momentum it stays bounded, far below the capacity; with the masses
