@@ -27,10 +27,14 @@ capacity. Masses: CoM bias with gain :data:`MASS_GAIN` on the stored momentum.
 Per sample (the first orbit is left out of the pointing statistics: the transient of the masses and the
 LQR's schedule): pointing error = rotation angle of B0 from the orbit frame (RMS and max, deg); magnetorquer
 dipole RMS (|m|, A·m²) and energy E = P_rod Σ_n ∫ (m_n/m_max)² dt with :data:`ROD_POWER` W per rod at full
-dipole (resistive coils: P ∝ I² ∝ m²; an assumed CubeSat-class figure); wheel momentum peak max|h_w|
+dipole (resistive coils: P ∝ I² ∝ m²; an assumed CubeSat-class figure; the integral by the trapezoidal rule
+over the 10 s output rows of the dipole held at 1 Hz); wheel momentum peak max|h_w|
 (N·m·s, and as a fraction of the per-wheel capacity max_n |h_n|/h_max); unloading events = times the
 magnetorquers switch on (rising edges of |m| > 0 in the 10 s output rows; the hysteresis keeps every event
-longer than that). Failed samples are flagged and counted (their metrics NaN), never dropped.
+longer than that). Failed samples are flagged and counted (+inf in the statistics), never dropped. A draw of
+the profile whose host inertia violates the triangle inequality (the 5 % inertia dispersion on the thin 3U box,
+I_xx + I_yy ≈ I_zz) describes no real vehicle: it is not flown, left out of the statistics and counted
+(``invalid_draws``).
 
 Quick (``--quick``): the CubeSat and the sphere at 300 km, 2 samples, 1 orbit (seconds, for tests).
 """
@@ -81,10 +85,12 @@ SETTLE_ORBITS = 1.0
 LIMIT_ORBITS = 30.0
 LIMIT_SAMPLES = 5
 """Long runs of the unloading limit: wheels + mass unloading with no magnetorquers at all, per point."""
-GROWTH_BOUND = 1.2
-"""Bounded: the peak |h_n| of the last third of a long run ≤ this × the peak of the middle third, and below
-:data:`SATURATION` of the capacity."""
+GROWTH_BOUND = 1.25
+"""Bounded: the peak |h_n| of the last third of a long run below :data:`SATURATION` of the capacity, and either
+≤ this × the peak of the middle third (a momentum growing linearly from zero gives 1.5) or below :data:`FLOOR`
+of the capacity (a momentum that small needs no unloading, whatever its orbit-to-orbit fluctuation)."""
 SATURATION = 0.9
+FLOOR = 0.05
 
 
 def sphere_document(orbits: float) -> dict:
@@ -192,7 +198,7 @@ def momentum_thirds(momentum: np.ndarray) -> tuple[float, float]:
 def unloading_bounded(momentum: np.ndarray, capacity: float) -> bool:
     """True when the wheel momentum of a long run stays bounded (:data:`GROWTH_BOUND`, :data:`SATURATION`)."""
     middle, last = momentum_thirds(momentum)
-    return last <= GROWTH_BOUND * middle and last < SATURATION * capacity
+    return last < SATURATION * capacity and (last <= GROWTH_BOUND * middle or last < FLOOR * capacity)
 
 
 def unloading_run(run, vehicle: str, drag_scale: float):
@@ -238,8 +244,8 @@ def compute(quick: bool = False, samples: int | None = None, altitudes=None, orb
                 period = scenario.orbit.duration / orbits
                 for k in range(samples):
                     run = _sample(scenario, k, context)
-                    if run is None:  # a non-physical draw: counted as failed in every set, flagged
-                        failed[v, a, :, k] = invalid[v, a, k] = True
+                    if run is None:  # a non-physical draw: not flown, flagged and counted (invalid_draws)
+                        invalid[v, a, k] = True
                         advance(1)
                         continue
                     for c, (name, flown) in enumerate(configurations(run, vehicle, drag_scale).items()):
@@ -253,10 +259,7 @@ def compute(quick: bool = False, samples: int | None = None, altitudes=None, orb
                             values[metric][v, a, c, k] = value
                     advance(1)
     limit = _unloading_limit(altitudes, 1 if quick else LIMIT_SAMPLES, 3.0 if quick else LIMIT_ORBITS, progress)
-    data = _dataset(values, failed, altitudes, samples, orbits).merge(limit)
-    data["invalid_draw"] = (("vehicle", "altitude", "sample"), invalid,
-                            {"long_name": "the profile's draw gave a non-physical host (inertia violating the triangle "
-                                          "inequality): not flown, counted as failed in every set"})
+    data = _dataset(values, failed, invalid, altitudes, samples, orbits).merge(limit)
     data.attrs.update(limit.attrs)
     data.attrs["caption"] = _caption(altitudes, samples, orbits, limit.attrs["limit_orbits"], limit.attrs["limit_samples"])
     return data
@@ -268,7 +271,7 @@ def _unloading_limit(altitudes, samples: int, orbits: float, progress: bool) -> 
 
     shape = (len(VEHICLES), len(altitudes), samples)
     middle, last = np.full(shape, np.nan), np.full(shape, np.nan)
-    bounded, failed = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
+    bounded, failed, invalid = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
     with _progress_bar(progress, int(np.prod(shape)), 0, "unloading limit") as advance:
         for v, vehicle in enumerate(VEHICLES):
             capacity = (CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS).max_momentum
@@ -282,7 +285,7 @@ def _unloading_limit(altitudes, samples: int, orbits: float, progress: bool) -> 
                     run = _sample(scenario, k, context)
                     advance(1)
                     if run is None:
-                        failed[v, a, k] = True
+                        invalid[v, a, k] = True
                         continue
                     flown = unloading_run(run, vehicle, drag_scale)
                     result = flown.simulate()
@@ -297,31 +300,44 @@ def _unloading_limit(altitudes, samples: int, orbits: float, progress: bool) -> 
         "limit_peak_middle": (dims, middle, {"units": "N m s", "long_name": "peak per-wheel |h_n| over the middle "
                                              "third of the long run (mass unloading, no magnetorquers)"}),
         "limit_peak_last": (dims, last, {"units": "N m s", "long_name": "peak per-wheel |h_n| over the last third"}),
-        "limit_bounded": (dims, bounded, {"long_name": f"last-third peak ≤ {GROWTH_BOUND:g} × middle-third peak and "
-                                                       f"< {100 * SATURATION:g} % of capacity (failed: False)"}),
-        "limit_failed": (dims, failed, {"long_name": "long run flagged by the engine"}),
-        "limit_bounded_fraction": (dims[:-1], bounded.mean(axis=-1), {"units": "1", "long_name": "fraction of the "
-                                   "long runs whose wheel momentum stays bounded with no magnetorquer use"}),
+        "limit_bounded": (dims, bounded, {"long_name": f"last-third peak < {100 * SATURATION:g} % of capacity and "
+                                                       f"either ≤ {GROWTH_BOUND:g} × the middle-third peak or below "
+                                                       f"{100 * FLOOR:g} % of capacity (failed: False)"}),
+        "limit_failed": (dims, failed, {"long_name": "long run flagged by the engine (counted as not bounded)"}),
+        "limit_invalid": (dims, invalid, {"long_name": "non-physical draw, not flown (left out of the fraction)"}),
+        "limit_runs": (dims[:-1], (~invalid).sum(axis=-1), {"units": "1", "long_name": "long runs flown"}),
+        "limit_bounded_fraction": (dims[:-1], bounded.sum(axis=-1) / np.maximum((~invalid).sum(axis=-1), 1),
+                                   {"units": "1", "long_name": "fraction of the long runs flown whose wheel momentum "
+                                                               "stays bounded with no magnetorquer use"}),
     }, coords={"limit_sample": np.arange(samples)}, attrs={"limit_orbits": orbits, "limit_samples": samples})
 
 
-def _dataset(values: dict, failed: np.ndarray, altitudes, samples: int, orbits: float) -> xr.Dataset:
+def _dataset(values: dict, failed: np.ndarray, invalid: np.ndarray, altitudes, samples: int,
+             orbits: float) -> xr.Dataset:
     dims = ("vehicle", "altitude", "configuration", "sample")
     variables = {}
     for name, (units, long_name) in METRICS.items():
         data = values[name]
         variables[name] = (dims, data, {"units": units, "long_name": long_name})
-        with warnings.catch_warnings():  # a point where no sample ran (or no unloading events apply): NaN
+        # failed samples count as exceeding every value (+inf); invalid draws (not flown, NaN) are left out
+        counted = np.where(failed, np.inf, data)
+        with warnings.catch_warnings():  # a statistic with no value (unloading events of a set without wheels)
             warnings.simplefilter("ignore", RuntimeWarning)
-            median = np.nanmedian(np.where(failed, np.nan, data), axis=-1)
-        variables[f"{name}_median"] = (dims[:-1], median,
-                                       {"units": units, "long_name": f"median over the samples that ran of {name}"})
-        variables[f"{name}_max"] = (dims[:-1], np.max(np.where(failed, np.inf, data), axis=-1),
+            median, largest, mean = (np.nanmedian(counted, axis=-1), np.nanmax(counted, axis=-1),
+                                     np.nanmean(counted, axis=-1))
+        variables[f"{name}_median"] = (dims[:-1], median, {"units": units, "long_name": f"median of {name} (failed "
+                                       "samples count as +inf; invalid draws left out)"})
+        variables[f"{name}_max"] = (dims[:-1], largest,
                                     {"units": units, "long_name": f"largest {name} (+inf when a sample failed)"})
-        variables[f"{name}_mean"] = (dims[:-1], np.mean(np.where(failed, np.nan, data), axis=-1),
-                                     {"units": units, "long_name": f"mean {name} (NaN when a sample failed)"})
+        variables[f"{name}_mean"] = (dims[:-1], mean,
+                                     {"units": units, "long_name": f"mean {name} (+inf when a sample failed)"})
     variables["failed_sample"] = (dims, failed, {"long_name": "flagged by the engine (metrics NaN, counted)"})
     variables["failed"] = (dims[:-1], failed.sum(axis=-1), {"units": "1", "long_name": "samples flagged by the engine"})
+    variables["invalid_draw"] = (("vehicle", "altitude", "sample"), invalid, {
+        "long_name": "the profile's draw gave a non-physical host (inertia violating the triangle inequality): not "
+                     "flown, left out of the statistics, counted in invalid_draws"})
+    variables["invalid_draws"] = (("vehicle", "altitude"), invalid.sum(axis=-1), {"units": "1", "long_name": "draws "
+                                  "not flown: the host inertia drawn violates the triangle inequality"})
     wheels = {"cubesat_3u": CUBESAT_WHEELS, "sphere_25cm": SPHERE_WHEELS}
     variables["wheel_capacity"] = (("vehicle",), [wheels[v].max_momentum for v in VEHICLES],
                                    {"units": "N m s", "long_name": "per-wheel momentum capacity J_w Ω_max"})
@@ -348,8 +364,10 @@ def _caption(altitudes, samples: int, orbits: float, limit_orbits: float, limit_
         "each at full dipole (energy ∝ m²). Pointing statistics leave out the first orbit; medians over the samples "
         "with whiskers to the largest; failed samples are counted, never dropped.\n"
         f"Unloading limit: long runs ({plural(limit_orbits, 'orbit')}, {plural(limit_samples, 'sample')} per point) "
-        "of wheels + mass unloading with no magnetorquers at all; bounded = the last third's peak momentum ≤ "
-        f"{GROWTH_BOUND:g} × the middle third's and < {100 * SATURATION:g} % of capacity (panel annotations).")
+        "of wheels + mass unloading with no magnetorquers at all; bounded = the last third's peak momentum < "
+        f"{100 * SATURATION:g} % of capacity and ≤ {GROWTH_BOUND:g} × the middle third's (or < {100 * FLOOR:g} % of "
+        "capacity) (panel annotations). Draws whose host inertia violates the triangle inequality (the realistic "
+        "profile's 5 % inertia dispersion on the thin 3U box) are not flown; they are counted (invalid_draws).")
 
 
 def _plot(data: xr.Dataset, path: Path) -> None:
@@ -405,8 +423,8 @@ def _plot(data: xr.Dataset, path: Path) -> None:
 def table_markdown(data: xr.Dataset) -> str:
     """The docs table: medians (largest in parentheses) per vehicle, altitude and actuator set."""
     lines = ["| vehicle | altitude (km) | actuators | pointing RMS (deg) | dipole RMS (A·m²) | MTQ energy (J) | "
-             "wheel peak (% capacity) | unloading events | failed |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "wheel peak (% capacity) | unloading events | failed | invalid draws |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for vehicle in data.vehicle.values:
         for altitude in data.altitude.values:
             for configuration in CONFIGURATIONS:
@@ -421,18 +439,20 @@ def table_markdown(data: xr.Dataset) -> str:
                 events = cell("unloading_events", fmt="{:g}") if wheeled else "— (attitude)"
                 lines.append(f"| {vehicle} | {altitude:g} | {CONFIGURATION_LABELS[configuration]} | "
                              f"{cell('pointing_rms')} | {cell('dipole_rms')} | {cell('magnetorquer_energy')} | "
-                             f"{wheel} | {events} | {int(point['failed'])} |")
+                             f"{wheel} | {events} | {int(point['failed'])} | {int(point['invalid_draws'])} |")
     if "limit_bounded_fraction" in data:
         lines += ["", f"Unloading limit ({data.attrs['limit_orbits']:g} orbits, {int(data.attrs['limit_samples'])} "
-                  "samples per point, wheels + mass unloading, no magnetorquers): fraction of runs whose wheel momentum "
-                  "stays bounded; median peak per-wheel momentum of the last third (% of capacity).", "",
+                  "samples per point, wheels + mass unloading, no magnetorquers): fraction of the runs flown whose wheel "
+                  "momentum stays bounded (runs flown); median peak per-wheel momentum of the last third (% of "
+                  "capacity).", "",
                   "| vehicle | " + " | ".join(f"{a:g} km" for a in data.altitude.values) + " |",
                   "|---|" + "---|" * data.sizes["altitude"]]
         for vehicle in data.vehicle.values:
             point = data.sel(vehicle=vehicle)
             capacity = float(point.wheel_capacity)
-            cells = [f"{100 * float(f):.0f} % ({100 * float(np.nanmedian(peak)) / capacity:.3g} %)"
-                     for f, peak in zip(point.limit_bounded_fraction.values, point.limit_peak_last.values)]
+            cells = [f"{100 * float(f):.0f} % of {int(n)} ({100 * float(np.nanmedian(peak)) / capacity:.3g} %)"
+                     for f, n, peak in zip(point.limit_bounded_fraction.values, point.limit_runs.values,
+                                           point.limit_peak_last.values)]
             lines.append(f"| {vehicle} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
