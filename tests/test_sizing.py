@@ -175,7 +175,33 @@ def test_cli_search_writes_the_evaluated_designs_and_answers_infeasible_with_exi
         assert data.value.values.tolist() == [0.01] and data.feasible.values.all()
         assert data.requirement.values.tolist() == ["max_abs_travel[y]", "max_abs_euler[yaw]"]
         assert float(data.answer.sel(altitude=300.0)) == 0.01
+        assert data.attrs["caption"].startswith("What was run") and "Eqs. 38–42" in data.attrs["caption"]
+        assert float(data.linear_min_fraction.sel(altitude=300.0)) == pytest.approx(
+            closed_loop_estimate(paper_point(samples=4, orbits=0.1)).min_mass_fraction, rel=1e-9)
     assert (tmp_path / "easy" / "size.png").stat().st_size > 10_000
+
+
+def test_cli_two_variables_writes_the_frontier_and_the_least_mass_design(tmp_path, capsys):
+    """Mass fraction × symmetric travel on a 2 × 2 grid (4 samples of 0.1 orbit): every design meets a loose
+    pointing requirement, so the least total shifting mass is the smallest fraction with the shorter travel,
+    and the frontier is the smallest fraction at both travels; the chart gets its frontier panel."""
+    path = tmp_path / "paper.toml"
+    path.write_text(paper_point(samples=4, orbits=0.1).to_toml())
+    assert main(["size", str(path), "--vary", "masses[0].mass_fraction=0.01..0.03", "--vary",
+                 "masses[0].travel_over_radius=0.2..0.9", "--steps", "2", "--coverage", "0.5", "--confidence", "0.5",
+                 "--max-samples", "4", "--executor", "serial", "--require", "max_abs_euler[yaw] <= 90 deg", "--json",
+                 "--out", str(tmp_path / "two")]) == 0
+    (row,) = json.loads(capsys.readouterr().out)["rows"]
+    host_mass = paper_point().host.mass
+    assert row["answer"] == [0.01, 0.2] and row["objective_total_shifting_mass_kg"] == pytest.approx(0.01 * host_mass)
+    assert row["frontier"] == [{"second": 0.2, "smallest_first": 0.01}, {"second": 0.9, "smallest_first": 0.01}]
+    with xr.open_dataset(tmp_path / "two" / "size.nc", engine="h5netcdf") as data:
+        assert data.attrs["variable_2"] == "masses[0].travel_over_radius"
+        assert data.frontier.sel(altitude=300.0).values.tolist() == [0.01, 0.01]
+    assert main(["size", str(path), "--vary", "masses[0].mass_fraction=0.01..0.03", "--vary",
+                 "masses[0].travel_over_radius=0.2..0.9", "--steps", "2,3,4", "--require",
+                 "max_abs_euler[yaw] <= 90 deg"]) == 2
+    assert "--steps" in capsys.readouterr().err
 
 
 def test_a_flat_margin_is_not_a_monotonicity_violation():

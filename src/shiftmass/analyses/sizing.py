@@ -74,10 +74,17 @@ def plot_design_space(data: xr.Dataset, path: Path) -> None:
                              colors="tab:purple", linewidths=0.7, alpha=0.8)
         axes.clabel(lines, fmt="%g mm", fontsize=7)
         axes.plot([], [], color="tab:purple", lw=0.7, label="linear closed-loop travel, nominal run (mm)")
+        rails = 1e3 * float(data.linear_travel.attrs.get("travel_limit_m", np.nan))
+        if travel_mm.min() < rails < travel_mm.max():
+            axes.contour(altitude, data.fraction.values * scale, travel_mm, levels=[rails], colors="tab:purple",
+                         linewidths=1.6, linestyles="-.")
+            axes.plot([], [], color="tab:purple", lw=1.6, ls="-.", label=f"linear travel = rails (±{rails:g} mm)")
         axes.set_yscale("log")
+        values = np.concatenate([data.value.values, data.fraction.values[[0, -1]]]) * scale
+        axes.set_ylim(0.8 * np.nanmin(values), 1.3 * np.nanmax(values))
     axes.set(xlabel="altitude (km)", ylabel=label, title="(a) design variable vs altitude")
     axes.grid(alpha=0.3, which="both")
-    axes.legend(fontsize=7, loc="upper left")
+    axes.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     if two:
         _frontier_panel(panels[1], data)
     figure.suptitle(f"{data.attrs['requirements']} — {100 * data.attrs['coverage']:g} % of runs, "

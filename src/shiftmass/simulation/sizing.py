@@ -686,7 +686,8 @@ def evaluations_dataset(results: dict, keys: str | Sequence[str], requirements: 
                                        {"long_name": "smallest m/M for the rails, static balance (Eq. 37)"})
     if estimates:
         low, high = (float(grids[0][0]), float(grids[0][-1])) if grids else (0.001, 0.1)
-        fractions = np.geomspace(max(low, 1e-4), high, 60)
+        predicted = [e.min_mass_fraction for e in estimates.values() if np.isfinite(e.min_mass_fraction)]
+        fractions = np.geomspace(max(min([low, *(0.5 * v for v in predicted)]), 1e-5), high, 60)
         data["linear_min_fraction"] = ("altitude", np.array([estimates[a].min_mass_fraction if a in estimates
                                                              else np.nan for a in altitudes], dtype=float),
                                        {"long_name": "smallest m/M for the rails, linear closed loop (Eqs. 38-42)"})
@@ -699,6 +700,7 @@ def evaluations_dataset(results: dict, keys: str | Sequence[str], requirements: 
                                      {"units": "m", "long_name": "max |travel| of the nominal run, linear closed "
                                                                  "loop, unlimited rails"})
             coords["fraction"] = ("fraction", fractions, {"long_name": "m/M_host"})
+            data["linear_travel"][2]["travel_limit_m"] = float(next(iter(ordered.values())).travel_limit)
     return xr.Dataset(data, coords=coords, attrs={
         "variable": keys[0], **({"variable_2": keys[1]} if two else {}), "coverage": coverage,
         "confidence": confidence, "requirements": "; ".join(requirement.text for requirement in requirements),
