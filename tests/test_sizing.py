@@ -361,3 +361,16 @@ def test_two_variable_search_equals_brute_force_sweep_with_common_random_numbers
     assert result.monotone and len(result.evaluations) < len(first) * len(second)
     for evaluation in result.evaluations:
         assert evaluation.feasible == feasible[(evaluation.value, evaluation.second)]
+
+
+def test_exhaustive_grid_finds_the_feasible_island_a_bisection_would_miss():
+    """A non-monotone response whose largest value fails: the bisection answers "none" after one design (it
+    trusts monotonicity); ``exhaustive`` evaluates every value, reports the non-monotone pattern and finds
+    the island."""
+    grid = [1.0, 2.0, 3.0, 4.0]
+    margins = {1.0: -1.0, 2.0: 0.2, 3.0: 0.1, 4.0: -0.3}
+    evaluate, calls = synthetic(0.0, margins)
+    assert monotone_search(grid, evaluate).answer is None and calls == [4.0]
+    evaluate, calls = synthetic(0.0, margins)
+    result = monotone_search(grid, evaluate, exhaustive=True)
+    assert calls == grid and result.answer == 2.0 and result.used_grid and not result.monotone

@@ -37,6 +37,8 @@ def register(subparsers) -> None:
                         "campaign.samples; raised to what the bound needs)")
     parser.add_argument("--max-samples", type=positive_int, help="most samples per design while the decision is "
                         "not clear (default 4 × the start)")
+    parser.add_argument("--grid", action="store_true", help="one variable: evaluate every grid value (no "
+                        "monotonicity assumed; for a response the search found or suspects non-monotone)")
     parser.add_argument("--estimate", action="store_true", help="linear static-balance answer only (Eq. 37)")
     parser.add_argument("--out", type=Path, help=f"campaigns of the evaluated designs (default "
                                                  f"{DEFAULT_ROOT}/<scenario name>-size)")
@@ -155,6 +157,9 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
         raise ValueError("give at least one --require 'METRIC <= VALUE UNIT' (or --estimate)")
     if not args.vary:
         raise ValueError("give the design variable: --vary KEY=LOW..HIGH (or --estimate)")
+    if args.grid and len(args.vary) != 1:
+        raise ValueError("--grid applies to one design variable (two variables: the frontier search checks "
+                         "monotonicity and falls back to the grid by itself)")
     if len(args.vary) > 2:
         raise ValueError(f"--vary given {len(args.vary)} times: one or two design variables")
     for name, value in (("--coverage", args.coverage), ("--confidence", args.confidence)):
@@ -190,7 +195,7 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
                                           executor=executor, coverage=args.coverage, confidence=args.confidence,
                                           max_samples=args.max_samples)
             if len(keys) == 1:
-                result = monotone_search(grids[0], evaluate, start=start)
+                result = monotone_search(grids[0], evaluate, start=start, exhaustive=args.grid)
                 chosen = next((e for e in result.evaluations if e.value == result.answer), result.best)
                 objective = None
             else:
@@ -295,8 +300,8 @@ def _handle(args: argparse.Namespace) -> int:
         table = Table(title=f"{scenario.name}: linear estimate on the nominal run, no dispersions: static balance "
                             f"(Eq. 37) and linear closed loop (Eqs. 38–42; model error ±{100 * error['travel']:g} % "
                             f"travel, ±{100 * error['pointing']:g} % pointing)")
-        for header in ("altitude km", "mass", "travel mm (Eq. 37)", "travel mm (loop)", "limit mm", "max |ψ| deg (loop)",
-                       "m/M now", "m/M needed (Eq. 37)", "m/M needed (loop)"):
+        for header in ("km", "mass", "travel mm Eq.37", "travel mm loop", "rails mm", "|ψ|° loop", "m/M",
+                       "m/M Eq.37", "m/M loop"):
             table.add_column(header, justify="right")
 
         def fraction(value):
@@ -322,8 +327,7 @@ def _handle(args: argparse.Namespace) -> int:
             f"least total shifting mass over {keys[0]} × {keys[1]}")
     table = Table(title=f"{scenario.name}: {goal} meeting {'; '.join(args.require)} for {100 * args.coverage:g} % "
                         f"of runs, {100 * args.confidence:g} % confidence")
-    for header in ("altitude km", "answer (design)", "worst margin (rel.)", "confidence reached", "samples",
-                   "designs run", "linear estimate", "note"):
+    for header in ("km", "answer", "margin", "conf.", "n", "designs", "linear", "note"):
         table.add_column(header, justify="right")
 
     def show(value):
@@ -334,13 +338,16 @@ def _handle(args: argparse.Namespace) -> int:
         answer = show(row["answer"]) if row["feasible"] else f"none (best {show(row['design'])})"
         if len(keys) == 2 and row["feasible"]:
             answer += f" ({1e3 * row['objective_total_shifting_mass_kg']:.4g} g)"
-        margin = "no bound (failed or too few samples)" if row["worst_margin"] is None else f"{row['worst_margin']:.3g}"
+        margin = "no bound" if row["worst_margin"] is None else f"{row['worst_margin']:.3g}"
         linear = row.get("linear")
         linear_text = "–" if linear is None or linear["min_mass_fraction"] is None else (
-            f"m/M ≥ {linear['min_mass_fraction']:.4g}, |ψ| {math.degrees(linear['max_pointing_rad']):.3g}°")
+            f"{linear['min_mass_fraction']:.3g}, {math.degrees(linear['max_pointing_rad']):.2g}°")
         table.add_row(f"{row['altitude_km']:g}", answer, margin, f"{100 * reached:.3g} %",
                       str(row["requirements"][0]["n"]), str(len(row["evaluated"])), linear_text,
                       "; ".join(row["notes"]) or "monotone")
     console.print(table)
+    console.print("margin: smallest (limit − bound)/|limit| at the answer (or the best design); conf.: confidence "
+                  "reached, P(Binomial(n, coverage) ≤ n − exceeding − 1); n: samples there; designs: campaigns run; "
+                  "linear: the closed loop's m/M for the rails and its max |ψ| (nominal run, Eqs. 38–42)")
     console.print(f"evaluated designs: {rows[0]['files'][0]}; chart: {rows[0]['files'][1]}")
     return 0

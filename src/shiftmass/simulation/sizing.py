@@ -329,8 +329,17 @@ class Evaluation:
                    else -np.inf for check in self.checks)
 
 
+class _Evaluated:
+    evaluations: list[Evaluation]
+
+    @property
+    def best(self) -> Evaluation:
+        """The evaluation closest to feasibility (largest worst margin)."""
+        return max(self.evaluations, key=lambda e: e.worst_margin)
+
+
 @dataclass
-class SearchResult:
+class SearchResult(_Evaluated):
     """The smallest feasible grid value (``answer``; None if none), every evaluation, and what the search
     found out about monotonicity (``monotone``, ``notes``)."""
 
@@ -340,11 +349,6 @@ class SearchResult:
     used_grid: bool
     notes: list[str] = field(default_factory=list)
 
-    @property
-    def best(self) -> Evaluation:
-        """The evaluation closest to feasibility (largest worst margin)."""
-        return max(self.evaluations, key=lambda e: e.worst_margin)
-
 
 MARGIN_TOLERANCE = 1e-3
 """A relative margin that shrinks by less than this as the design grows counts as flat, not as a violation of
@@ -352,7 +356,8 @@ monotonicity (e.g. the pointing error of a controller that commands the CoM shif
 
 
 def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluation],
-                    margin_tolerance: float = MARGIN_TOLERANCE, start: int | None = None) -> SearchResult:
+                    margin_tolerance: float = MARGIN_TOLERANCE, start: int | None = None,
+                    exhaustive: bool = False) -> SearchResult:
     """Smallest value of the ascending ``grid`` whose design is feasible, assuming feasibility grows with the
     value (more mass, more travel, …). Bisection over the grid indices (the top first: if it fails nothing
     does); with ``start`` (the grid index a linear estimate predicts) that index first, then its lower
@@ -360,7 +365,8 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
     the side the two point to. Then the evaluated points are checked for a monotone pattern — infeasible
     below, feasible above, and the worst relative margin non-decreasing within ``margin_tolerance`` — and on
     a violation every grid point is evaluated and the smallest feasible one is the answer. Each value is
-    evaluated once (``evaluate`` is called with grid values)."""
+    evaluated once (``evaluate`` is called with grid values). ``exhaustive``: evaluate the whole grid
+    first (no monotonicity assumed; the check is still reported)."""
     grid = [float(value) for value in grid]
     if not grid or any(b <= a for a, b in zip(grid, grid[1:])):
         raise ValueError(f"grid {grid}: needs at least one value, strictly increasing")
@@ -383,7 +389,12 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
     notes = []
     top = len(grid) - 1
     answer_index: int | None
-    if start is not None:
+    if exhaustive:
+        for index in range(len(grid)):
+            at(index)
+        answer_index = next((index for index in range(len(grid)) if done[index].feasible), None)
+        notes.append("evaluated the whole grid (--grid)")
+    elif start is not None:
         first = min(max(int(start), 0), top)
         if at(first).feasible:
             if first == 0 or not at(first - 1).feasible:
@@ -397,7 +408,7 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
     else:
         answer_index = None
     monotone = _is_monotone(done, margin_tolerance)
-    used_grid = False
+    used_grid = exhaustive
     if not monotone:
         notes.append("non-monotone response: feasibility or margin does not grow with the variable at the evaluated "
                      f"points {sorted(grid[i] for i in done)}; evaluated the whole grid")
@@ -414,7 +425,7 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
 
 
 @dataclass
-class FrontierResult:
+class FrontierResult(_Evaluated):
     """Two design variables: the ``answer`` (first, second) — the feasible grid point of least ``objective``,
     ties to the smaller first then second value; None if none — the ``frontier`` (for every second value,
     the smallest feasible first value or None), every evaluation, and the monotonicity findings."""
@@ -426,10 +437,6 @@ class FrontierResult:
     monotone: bool
     used_grid: bool
     notes: list[str] = field(default_factory=list)
-
-    @property
-    def best(self) -> Evaluation:
-        return max(self.evaluations, key=lambda e: e.worst_margin)
 
 
 def refinement_order(count: int) -> list[int]:
