@@ -13,6 +13,7 @@ and CPU time of the whole process tree (load-independent) and the load average g
 
 from __future__ import annotations
 
+import os
 import sys
 import tempfile
 from pathlib import Path
@@ -27,10 +28,16 @@ ALTITUDES = "250,300,350,400,450"
 
 
 def estimate() -> tuple[float, str]:
-    """Best of 5 fresh-process ``shiftmass size … --estimate`` (s)."""
+    """Best of 5 fresh-process ``shiftmass size … --estimate`` (s), with bytecode caching on as for a user
+    (an environment with PYTHONDONTWRITEBYTECODE set recompiles the package's ~50 modules on every start)."""
     command = [*_shiftmass(), "size", str(EXAMPLE), "--estimate", "--json"]
-    _wall(command)
-    best = min(_wall(command) for _ in range(5))
+    saved = os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+    try:
+        _wall(command)
+        best = min(_wall(command) for _ in range(5))
+    finally:
+        if saved is not None:
+            os.environ["PYTHONDONTWRITEBYTECODE"] = saved
     print(_load(), file=sys.stderr)
     return best, "s"
 

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
+from matplotlib.ticker import ScalarFormatter
 
 from shiftmass.analyses.common import write_figure
 
@@ -80,6 +81,8 @@ def plot_design_space(data: xr.Dataset, path: Path) -> None:
                          linewidths=1.6, linestyles="-.")
             axes.plot([], [], color="tab:purple", lw=1.6, ls="-.", label=f"linear travel = rails (±{rails:g} mm)")
         axes.set_yscale("log")
+        axes.yaxis.set_major_formatter(ScalarFormatter())
+        axes.yaxis.set_minor_formatter(ScalarFormatter())
         values = np.concatenate([data.value.values, data.fraction.values[[0, -1]]]) * scale
         axes.set_ylim(0.8 * np.nanmin(values), 1.3 * np.nanmax(values))
     axes.set(xlabel="altitude (km)", ylabel=label, title="(a) design variable vs altitude")

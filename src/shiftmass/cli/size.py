@@ -281,19 +281,19 @@ def _mass_fraction_index(key: str) -> int | None:
 
 
 def _handle(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.table import Table
-
     from shiftmass.simulation.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     altitudes = _altitudes(args.altitudes, scenario)
-    console = Console()
     if args.estimate:
         rows = _estimate(scenario, altitudes)
         if args.json:
             print(json.dumps({"mode": "estimate", "rows": rows}, indent=2))
             return 0
+        from rich.console import Console
+        from rich.table import Table
+
+        console = Console()
         from shiftmass.simulation.sizing import CLOSED_LOOP_MODEL_ERROR
 
         error = CLOSED_LOOP_MODEL_ERROR
@@ -322,6 +322,10 @@ def _handle(args: argparse.Namespace) -> int:
         print(json.dumps({"mode": "search", "coverage": args.coverage, "confidence": args.confidence, "rows": rows},
                          indent=2))
         return 0
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console()
     keys = rows[0]["variables"]
     goal = (f"smallest {keys[0]}" if len(keys) == 1 else
             f"least total shifting mass over {keys[0]} × {keys[1]}")

@@ -334,8 +334,10 @@ class _Evaluated:
 
     @property
     def best(self) -> Evaluation:
-        """The evaluation closest to feasibility (largest worst margin)."""
-        return max(self.evaluations, key=lambda e: e.worst_margin)
+        """The evaluation closest to feasibility: the largest worst margin, then the smallest share of runs
+        above a limit (designs without a bound)."""
+        return max(self.evaluations, key=lambda e: (e.worst_margin,
+                                                    -max(c.n_exceeding / max(c.n, 1) for c in e.checks)))
 
 
 @dataclass
