@@ -329,8 +329,19 @@ class Evaluation:
                    else -np.inf for check in self.checks)
 
 
+class _Evaluated:
+    evaluations: list[Evaluation]
+
+    @property
+    def best(self) -> Evaluation:
+        """The evaluation closest to feasibility: the largest worst margin, then the smallest share of runs
+        above a limit (designs without a bound)."""
+        return max(self.evaluations, key=lambda e: (e.worst_margin,
+                                                    -max(c.n_exceeding / max(c.n, 1) for c in e.checks)))
+
+
 @dataclass
-class SearchResult:
+class SearchResult(_Evaluated):
     """The smallest feasible grid value (``answer``; None if none), every evaluation, and what the search
     found out about monotonicity (``monotone``, ``notes``)."""
 
@@ -340,11 +351,6 @@ class SearchResult:
     used_grid: bool
     notes: list[str] = field(default_factory=list)
 
-    @property
-    def best(self) -> Evaluation:
-        """The evaluation closest to feasibility (largest worst margin)."""
-        return max(self.evaluations, key=lambda e: e.worst_margin)
-
 
 MARGIN_TOLERANCE = 1e-3
 """A relative margin that shrinks by less than this as the design grows counts as flat, not as a violation of
@@ -352,7 +358,8 @@ monotonicity (e.g. the pointing error of a controller that commands the CoM shif
 
 
 def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluation],
-                    margin_tolerance: float = MARGIN_TOLERANCE, start: int | None = None) -> SearchResult:
+                    margin_tolerance: float = MARGIN_TOLERANCE, start: int | None = None,
+                    exhaustive: bool = False) -> SearchResult:
     """Smallest value of the ascending ``grid`` whose design is feasible, assuming feasibility grows with the
     value (more mass, more travel, …). Bisection over the grid indices (the top first: if it fails nothing
     does); with ``start`` (the grid index a linear estimate predicts) that index first, then its lower
@@ -360,7 +367,8 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
     the side the two point to. Then the evaluated points are checked for a monotone pattern — infeasible
     below, feasible above, and the worst relative margin non-decreasing within ``margin_tolerance`` — and on
     a violation every grid point is evaluated and the smallest feasible one is the answer. Each value is
-    evaluated once (``evaluate`` is called with grid values)."""
+    evaluated once (``evaluate`` is called with grid values). ``exhaustive``: evaluate the whole grid
+    first (no monotonicity assumed; the check is still reported)."""
     grid = [float(value) for value in grid]
     if not grid or any(b <= a for a, b in zip(grid, grid[1:])):
         raise ValueError(f"grid {grid}: needs at least one value, strictly increasing")
@@ -383,7 +391,12 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
     notes = []
     top = len(grid) - 1
     answer_index: int | None
-    if start is not None:
+    if exhaustive:
+        for index in range(len(grid)):
+            at(index)
+        answer_index = next((index for index in range(len(grid)) if done[index].feasible), None)
+        notes.append("evaluated the whole grid (--grid)")
+    elif start is not None:
         first = min(max(int(start), 0), top)
         if at(first).feasible:
             if first == 0 or not at(first - 1).feasible:
@@ -397,7 +410,7 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
     else:
         answer_index = None
     monotone = _is_monotone(done, margin_tolerance)
-    used_grid = False
+    used_grid = exhaustive
     if not monotone:
         notes.append("non-monotone response: feasibility or margin does not grow with the variable at the evaluated "
                      f"points {sorted(grid[i] for i in done)}; evaluated the whole grid")
@@ -414,7 +427,7 @@ def monotone_search(grid: Sequence[float], evaluate: Callable[[float], Evaluatio
 
 
 @dataclass
-class FrontierResult:
+class FrontierResult(_Evaluated):
     """Two design variables: the ``answer`` (first, second) — the feasible grid point of least ``objective``,
     ties to the smaller first then second value; None if none — the ``frontier`` (for every second value,
     the smallest feasible first value or None), every evaluation, and the monotonicity findings."""
@@ -426,10 +439,6 @@ class FrontierResult:
     monotone: bool
     used_grid: bool
     notes: list[str] = field(default_factory=list)
-
-    @property
-    def best(self) -> Evaluation:
-        return max(self.evaluations, key=lambda e: e.worst_margin)
 
 
 def refinement_order(count: int) -> list[int]:
@@ -686,7 +695,8 @@ def evaluations_dataset(results: dict, keys: str | Sequence[str], requirements: 
                                        {"long_name": "smallest m/M for the rails, static balance (Eq. 37)"})
     if estimates:
         low, high = (float(grids[0][0]), float(grids[0][-1])) if grids else (0.001, 0.1)
-        fractions = np.geomspace(max(low, 1e-4), high, 60)
+        predicted = [e.min_mass_fraction for e in estimates.values() if np.isfinite(e.min_mass_fraction)]
+        fractions = np.geomspace(max(min([low, *(0.5 * v for v in predicted)]), 1e-5), high, 60)
         data["linear_min_fraction"] = ("altitude", np.array([estimates[a].min_mass_fraction if a in estimates
                                                              else np.nan for a in altitudes], dtype=float),
                                        {"long_name": "smallest m/M for the rails, linear closed loop (Eqs. 38-42)"})
@@ -699,6 +709,7 @@ def evaluations_dataset(results: dict, keys: str | Sequence[str], requirements: 
                                      {"units": "m", "long_name": "max |travel| of the nominal run, linear closed "
                                                                  "loop, unlimited rails"})
             coords["fraction"] = ("fraction", fractions, {"long_name": "m/M_host"})
+            data["linear_travel"][2]["travel_limit_m"] = float(next(iter(ordered.values())).travel_limit)
     return xr.Dataset(data, coords=coords, attrs={
         "variable": keys[0], **({"variable_2": keys[1]} if two else {}), "coverage": coverage,
         "confidence": confidence, "requirements": "; ".join(requirement.text for requirement in requirements),
