@@ -22,7 +22,8 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, plural, sample_statistics
-from shiftmass.simulation.engine import prepare, simulate_sample
+from shiftmass.simulation.closed_loop import OUTPUT_AXES, output_arrays
+from shiftmass.simulation.engine import prepare, run_sample
 from shiftmass.simulation.scenario import parse_scenario
 
 RADIUS = 0.1
@@ -66,22 +67,28 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
     shape = (len(values), len(altitudes), samples)
     travel, error, failed = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape, dtype=bool)
     travel_bound = 100.0 * TRAVEL_OVER_RADIUS
-    for i, value in enumerate(values):
-        for j, altitude in enumerate(altitudes):
+    yaw = OUTPUT_AXES.index("yaw")
+    for j, altitude in enumerate(altitudes):
+        points = []
+        for i, value in enumerate(values):
             settings = {**fixed, parameter: value}
             radius = settings.get("radius", RADIUS)
             scenario = parse_scenario(scenario_document(altitude, settings["mass_fraction"],
                                                         settings["d_p_over_radius"], samples, orbits, radius,
                                                         profile),
                                       source="pid_study")
-            context = prepare(scenario)
-            for k in range(samples):
-                run = simulate_sample(scenario, k, context)
-                if run.attrs["status"] != 0:  # no whole-run maximum: flagged, counted as exceeding
+            points.append((i, radius, scenario, prepare(scenario)))
+        # sample k of every design point in a row: they share the environment track (the same epoch, orbit
+        # phase and activity draws at this altitude; the engine keeps the last tracks it computed)
+        for k in range(samples):
+            for i, radius, scenario, context in points:
+                run, result = run_sample(scenario, k, context)
+                if result.status != 0:  # no whole-run maximum: flagged, counted as exceeding
                     failed[i, j, k] = True
                     continue
-                travel[i, j, k] = 100.0 * float(np.abs(run.travel.values).max()) / radius
-                error[i, j, k] = float(np.degrees(np.abs(run.euler.sel(axis="yaw").values).max()))
+                outputs = output_arrays(run.plant, result)
+                travel[i, j, k] = 100.0 * float(np.abs(outputs["travel"]).max()) / radius
+                error[i, j, k] = float(np.degrees(np.abs(outputs["euler"][:, yaw]).max()))
     dims = (parameter, "altitude")
     data = {"shifting_range": ((*dims, "sample"), travel, {"units": "percent of R", "long_name": "max |travel|",
                                                           "physical_bound": travel_bound}),

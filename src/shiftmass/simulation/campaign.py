@@ -33,7 +33,7 @@ from shiftmass.simulation.statistics import (DEFAULT_STABILISATION_THRESHOLD, ME
                                              summarize_metrics)
 from shiftmass.simulation.storage import (CampaignMismatchError, CampaignPlan, CampaignStore, batch_checksum,
                                           check_directory, json_ready, load_batches, mark_completed, open_store,
-                                          write_text_atomically)
+                                          without_dask_probes, write_text_atomically)
 
 SWEEP_FILE = "sweep.json"
 SWEEP_FORMAT_VERSION = 1
@@ -75,14 +75,17 @@ def simulate_batch(scenario, start: int, stop: int,
                   "failure_time": [r.failure_time for _, r in runs]}
     draws = [draw_record(scenario, run.draw) for run, _ in runs]
     coords = _trajectory_coords(first.times, [mass.name for mass in plant.system.masses])
-    return _batch_dataset(trajectories, per_sample, {name: [d[name] for d in draws] for name in draws[0]},
-                          np.arange(start, stop), coords, stabilisation_threshold)
+    with without_dask_probes():  # NumPy data only: no need for xarray to import Dask to check
+        return _batch_dataset(trajectories, per_sample, {name: [d[name] for d in draws] for name in draws[0]},
+                              np.arange(start, stop), coords, stabilisation_threshold)
 
 
 def _trajectory_coords(times: np.ndarray, mass_names: list[str]) -> dict:
     """Coordinates (values, attrs) of a run's output, as :func:`closed_loop.result_dataset` sets them."""
+    from shiftmass.simulation.closed_loop import OUTPUT_AXES
+
     return {"time": (times, {"units": "s", "long_name": "time since the start of the run"}),
-            "axis": (np.array(["roll", "pitch", "yaw"]), {}), "mass": (np.array(mass_names), {})}
+            "axis": (np.array(OUTPUT_AXES), {}), "mass": (np.array(mass_names), {})}
 
 
 def _batch_dataset(trajectories: dict, per_sample: dict, draws: dict, indices: np.ndarray, coords: dict,

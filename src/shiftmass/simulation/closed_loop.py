@@ -185,19 +185,30 @@ def prepare_run(plant, driver, truth: SplineTrack, navigation: SplineTrack, y0: 
         sensor_p=sensors.parameters(plant.first_travel_index), sensor_state=sensors.state(), measured=y.copy())
 
 
+OUTPUT_AXES = ("roll", "pitch", "yaw")
+"""Coordinate ``axis`` of the recorded three-axis outputs (Euler angles, rates, torques)."""
+
+
+def output_arrays(plant, result: RunResult) -> dict[str, np.ndarray]:
+    """The run's recorded outputs {name: (time, width) view of ``result.rows``} (``plant.output_variables``),
+    without building a dataset."""
+    arrays, column = {}, 0
+    for name, _, width, _ in plant.output_variables():
+        arrays[name] = result.rows[:, column:column + width]
+        column += width
+    return arrays
+
+
 def result_dataset(plant, result: RunResult) -> xr.Dataset:
     """The run as an xarray Dataset: dims time × (axis | mass), status attrs."""
     import xarray as xr
 
     names = [mass.name for mass in plant.system.masses]
-    data = {}
-    column = 0
-    for name, dim, width, attrs in plant.output_variables():
-        data[name] = xr.Variable(("time", dim), result.rows[:, column:column + width], attrs)
-        column += width
+    arrays = output_arrays(plant, result)
+    data = {name: xr.Variable(("time", dim), arrays[name], attrs) for name, dim, _, attrs in plant.output_variables()}
     return xr.Dataset(
         data,
         coords={"time": ("time", result.times, {"units": "s", "long_name": "time since the start of the run"}),
-                "axis": ["roll", "pitch", "yaw"], "mass": names},
+                "axis": list(OUTPUT_AXES), "mass": names},
         attrs={"status": result.status, "reason": result.reason, "failure_time": result.failure_time},
     )

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -105,14 +106,40 @@ def required_channels(scenario: Scenario) -> frozenset:
     return frozenset(needed)
 
 
+TRACK_CACHE_BYTES = 64 * 2**20
+"""Memory (bytes) a process keeps for the environment tracks it computed last (:func:`_track`)."""
+_TRACKS: OrderedDict = OrderedDict()  # per process: track key → (EnvironmentTrack, bytes), least recent first
+
+
+def _track_key(scenario: Scenario, draw: SampleDraw) -> tuple:
+    """Everything :func:`_track` reads: the orbit and environment settings, the sample's environment draws
+    (epoch, orbit phase, activity, truth atmosphere) and the channels. Not the design (host, masses,
+    controller, aerodynamics): samples of design points that share these share the track."""
+    return (scenario.orbit, scenario.environment, _environment_key(draw), draw.activity, required_channels(scenario))
+
+
 def _track(scenario: Scenario, draw: SampleDraw) -> EnvironmentTrack:
     """Truth environment of one sample on the scenario's grid, covering the run plus two grid steps; only the
-    optional channels the scenario needs (:func:`required_channels`)."""
+    optional channels the scenario needs (:func:`required_channels`).
+
+    The last tracks computed in this process are kept (least recently used out first, at most
+    :data:`TRACK_CACHE_BYTES`) and returned again for the same :func:`_track_key`: the same object, so the
+    same bits as computing it again (e.g. sample i at every design point of a sweep that shares the orbit)."""
+    key = _track_key(scenario, draw)
+    kept = _TRACKS.get(key)
+    if kept is not None:
+        _TRACKS.move_to_end(key)
+        return kept[0]
     orbit = build_orbit(scenario, draw.epoch_offset_s, draw.argument_of_latitude_rad)
     step = scenario.environment.track_step
-    return environment_track(orbit, scenario.orbit.duration + 2.0 * step, step, draw.activity,
-                             scenario.environment.wind, draw.atmosphere or scenario.environment.atmosphere,
-                             channels=required_channels(scenario))
+    track = environment_track(orbit, scenario.orbit.duration + 2.0 * step, step, draw.activity,
+                              scenario.environment.wind, draw.atmosphere or scenario.environment.atmosphere,
+                              channels=required_channels(scenario))
+    size = sum(value.nbytes for value in vars(track.samples).values() if isinstance(value, np.ndarray))
+    _TRACKS[key] = (track, size)
+    while _TRACKS and sum(entry[1] for entry in _TRACKS.values()) > TRACK_CACHE_BYTES:
+        _TRACKS.popitem(last=False)
+    return track
 
 
 def _scaled(samples: EnvironmentSamples, draw: SampleDraw) -> EnvironmentSamples:

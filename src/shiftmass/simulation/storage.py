@@ -30,6 +30,7 @@ import re
 import secrets
 import shutil
 import subprocess
+from contextlib import contextmanager
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from importlib import metadata
@@ -496,14 +497,73 @@ def _atomic_write(path: Path, write) -> None:
 
 def _local_scheduler():
     """A context in which xarray takes a plain thread lock for an in-memory write: inside a Dask worker it would
-    otherwise ask the cluster for a distributed lock named after the (nameless) memory buffer, and fail."""
-    from contextlib import nullcontext
+    otherwise ask the cluster for a distributed lock named after the (nameless) memory buffer, and fail. In a
+    process that has not imported ``distributed``, no cluster can be in use: :func:`without_dask_probes`."""
+    import sys
+
+    if "distributed" not in sys.modules:
+        return without_dask_probes()
+    import dask
+
+    return dask.config.set(scheduler="synchronous")
+
+
+@contextmanager
+def without_dask_probes():
+    """Build and write in-memory (NumPy-backed) xarray objects without xarray importing Dask to find out.
+
+    xarray asks, for new variables, whether their data are Dask arrays (importing ``dask.array``, ≈ 0.3 s)
+    and, for every netCDF write, which Dask scheduler is active (importing ``distributed``, ≈ 0.2 s). While
+    ``dask.array`` is not imported no object can be a Dask array, and while ``distributed`` is not imported no
+    cluster can be active (a local Dask scheduler only changes the lock of a write, and a write from memory
+    needs a plain thread lock). Inside this context xarray gets exactly those answers; outside it (or once the
+    modules are imported) everything is as before, so a later lazy ``load_campaign`` still sees its Dask
+    arrays. Only the private hooks below are touched; with another xarray layout the context does nothing."""
+    import sys
 
     try:
-        import dask
+        from xarray.backends import locks, writers
+        from xarray.namedarray import pycompat
     except ImportError:
-        return nullcontext()
-    return dask.config.set(scheduler="synchronous")
+        yield
+        return
+    cache = getattr(pycompat, "_cached_duck_array_modules", None)
+    fill_cache = isinstance(cache, dict) and "dask" not in cache and "dask.array" not in sys.modules
+    hooks = [module for module in (locks, writers) if hasattr(module, "get_dask_scheduler")]
+    saved = [(module, module.get_dask_scheduler) for module in hooks] if "distributed" not in sys.modules else []
+    if fill_cache:
+        cache["dask"] = _NO_DASK
+    for module, _ in saved:
+        module.get_dask_scheduler = _no_dask_scheduler
+    try:
+        yield
+    finally:
+        if fill_cache and cache.get("dask") is _NO_DASK:
+            del cache["dask"]
+        for module, function in saved:
+            module.get_dask_scheduler = function
+
+
+def _no_dask_scheduler(get=None, collection=None):
+    """xarray's answer when no Dask scheduler is active."""
+    return None
+
+
+class _NoDask:
+    """xarray's record of an unavailable duck-array module (``pycompat.DuckArrayModule`` when the import fails)."""
+
+    module = None
+    type = ()
+    available = False
+
+    @property
+    def version(self):
+        from packaging.version import Version
+
+        return Version("0.0.0")
+
+
+_NO_DASK = _NoDask()
 
 
 def _named(exc: OSError, path: Path) -> OSError:

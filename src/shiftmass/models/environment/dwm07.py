@@ -88,12 +88,25 @@ def vsh_terms(mlt_angle_rad, mlat_rad, nmax: int, mmax: int) -> tuple[np.ndarray
     return mer, zon
 
 
+_COUPLINGS: dict[int, tuple] = {}  # per process: id(coeffs) → (coeffs, factors, matrix)
+
+
 def coupling_matrix(coeffs: DisturbanceCoefficients) -> tuple[list[tuple[int, bool]], np.ndarray]:
     """The 300 coupled terms regrouped by their (Kp basis index, mask) factor (MODEL.md §6.4.4).
 
     Returns the distinct factors and a matrix A (factors, nterms + 1) such that
     Σ_i C_i T_{a_i} K_{k_i} L^{f_i} = Σ_g K_g L^{f_g} (A_g · T); column -1 collects a_i = none.
+    Built once per coefficient set and process (the same objects again: read them, do not modify them).
     """
+    held = _COUPLINGS.get(id(coeffs))
+    if held is not None and held[0] is coeffs:
+        return held[1], held[2]
+    factors, matrix = _coupling_matrix(coeffs)
+    _COUPLINGS[id(coeffs)] = (coeffs, factors, matrix)
+    return factors, matrix
+
+
+def _coupling_matrix(coeffs: DisturbanceCoefficients) -> tuple[list[tuple[int, bool]], np.ndarray]:
     keys = list(zip(coeffs.kp_index.tolist(), coeffs.masked.tolist()))
     factors = sorted(set(keys))
     rows = [factors.index(key) for key in keys]

@@ -60,12 +60,19 @@ def rotation_about_z(angle: np.ndarray) -> np.ndarray:
 
 def ecef_from_eci_matrix(times) -> np.ndarray:
     """R_ECEF,ECI = R3(ERA) · C2I (n, 3, 3)."""
-    return rotation_about_z(earth_rotation_angle(times)) @ gcrs_to_cirs(times)
+    return earth_orientation(times)[0]
 
 
 def earth_angular_velocity_eci(times) -> np.ndarray:
     """Earth's angular velocity ω_E (rad/s) in ECI components (n, 3): ω_E times the CIP pole (row 3 of C2I)."""
-    return OMEGA_EARTH * gcrs_to_cirs(times)[:, 2, :]
+    return earth_orientation(times)[1]
+
+
+def earth_orientation(times) -> tuple[np.ndarray, np.ndarray]:
+    """(R_ECEF,ECI (n, 3, 3), ω_E in ECI (n, 3)) from one precession-nutation evaluation C2I: R3(ERA) · C2I and
+    ω_E times the CIP pole (row 3 of C2I)."""
+    c2i = gcrs_to_cirs(times)
+    return rotation_about_z(earth_rotation_angle(times)) @ c2i, OMEGA_EARTH * c2i[:, 2, :]
 
 
 def geodetic_from_ecef(r_ecef: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

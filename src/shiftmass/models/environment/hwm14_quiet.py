@@ -144,8 +144,11 @@ def quiet_wind(day, ut_s, alt_m, glat_rad, glon_rad, quiet: QuietCoefficients):
             seasonal_phase(day[part]),
             quiet,
         )
-        # MODEL.md §7: level winds u_d = Σ_k c_{d,k} U_k (one GEMM), then u = Σ_d w_d u_d
+        # MODEL.md §7: level winds u_d = Σ_k c_{d,k} U_k (one GEMM), then u = Σ_d w_d u_d, over the levels
+        # with a nonzero weight at some point of the block only (two above 200 km, at most four below)
         weights = level_weights(alt_m[part], quiet)
-        zonal[part] = np.einsum("dp,dp->p", weights, quiet.coefficients @ u_basis)
-        meridional[part] = np.einsum("dp,dp->p", weights, quiet.coefficients @ m_basis)
+        levels = np.flatnonzero(np.any(weights != 0.0, axis=1))
+        weights, coefficients = weights[levels], quiet.coefficients[levels]
+        zonal[part] = np.einsum("dp,dp->p", weights, coefficients @ u_basis)
+        meridional[part] = np.einsum("dp,dp->p", weights, coefficients @ m_basis)
     return meridional, zonal

@@ -19,12 +19,7 @@ from shiftmass.models.environment.activity import SolarActivity, solar_activity
 from shiftmass.models.environment.atmosphere import MODELS, SPECIES, atmosphere_si
 from shiftmass.models.environment.checks import array_in_range, choice, finite_array
 from shiftmass.models.environment.flow import flow_angles, relative_velocity_orbit
-from shiftmass.models.environment.frames import (
-    earth_angular_velocity_eci,
-    ecef_from_eci_matrix,
-    geodetic_from_ecef,
-    rotate,
-)
+from shiftmass.models.environment.frames import earth_orientation, ecef_from_eci_matrix, geodetic_from_ecef, rotate
 from shiftmass.models.environment.geomagnetic import igrf_eci
 from shiftmass.models.environment.orbit import CircularOrbit, NumericalOrbit, sun_synchronous_orbit
 from shiftmass.models.environment.sun import shadow_margin, sun_position_eci
@@ -137,11 +132,10 @@ def _air_on_model_grid(orbit: Orbit, t: np.ndarray, model_step: float, activity:
     t_c = np.linspace(t[0], t[-1], count)
     times = orbit.times(t_c)
     r, _ = orbit.state_eci(t_c)
-    ecef_from_eci = ecef_from_eci_matrix(times)
+    ecef_from_eci, omega = earth_orientation(times)
     lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
     air = atmosphere_si(times, alt, lat, lon, activity, atmosphere_model)
-    _, wind_eci = atmosphere_velocity_eci(wind, times, r, earth_angular_velocity_eci(times), lat, lon, alt,
-                                          ecef_from_eci, activity.ap)
+    _, wind_eci = atmosphere_velocity_eci(wind, times, r, omega, lat, lon, alt, ecef_from_eci, activity.ap)
     species = air.number_density
     positive = np.all(species > 0.0, axis=0)  # log-interpolate what is positive; zeros and NaN stay so
     logs = np.where(positive, np.log(np.where(positive, species, 1.0)), species)
@@ -171,9 +165,8 @@ def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str =
     t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
     times = orbit.times(t)
     r, v = orbit.state_eci(t)
-    ecef_from_eci = ecef_from_eci_matrix(times)
+    ecef_from_eci, omega = earth_orientation(times)
     lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
-    omega = earth_angular_velocity_eci(times)
     if model_step_s is not None and t.size >= 4 and model_step_s > (t[1] - t[0]) * (1.0 + 1e-9):
         array_in_range("model_step_s", model_step_s, 1e-3, 600.0, "s")
         density, temperature, number_density, wind_eci = _air_on_model_grid(orbit, t, float(model_step_s), activity,

@@ -1,0 +1,74 @@
+"""Environment tracks shared between design points: a sample's track depends on its environment inputs only
+(orbit, epoch, phase, activity, truth atmosphere, track settings), so sample i of every design point at one
+altitude reuses one evaluation, and the results are the same bits as computing each track afresh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shiftmass.analyses.pid_study import scenario_document
+from shiftmass.simulation import engine
+from shiftmass.simulation.engine import prepare, run_sample
+from shiftmass.simulation.scenario import parse_scenario
+
+
+def _point(mass_fraction: float, d_p: float = 0.03, altitude: float = 300.0, radius: float = 0.1):
+    document = scenario_document(altitude, mass_fraction, d_p, 4, 0.25, radius, "realistic")
+    document["outputs"] = {"interval_s": 30.0}
+    return parse_scenario(document, source="test_track_sharing")
+
+
+@pytest.fixture
+def fresh_tracks(monkeypatch):
+    monkeypatch.setattr(engine, "_TRACKS", type(engine._TRACKS)())
+    return engine._TRACKS
+
+
+def test_design_points_share_the_track_of_a_sample_and_get_the_same_bits(fresh_tracks, monkeypatch):
+    points = [_point(0.02), _point(0.05, d_p=-0.01), _point(0.03, radius=0.2)]
+    contexts = [prepare(point) for point in points]
+    shared = []
+    samples = (1, 2, 3)  # sample 0 is the nominal draw: the contexts' shared track
+    for k in samples:
+        tracks_before = len(fresh_tracks)
+        shared.append([run_sample(point, k, context) for point, context in zip(points, contexts)])
+        assert len(fresh_tracks) == tracks_before + 1  # one evaluation for the sample at all three points
+    # every sample has its own environment (realistic profile), and the design points really differ
+    assert not np.array_equal(shared[0][0][0].truth.coefficients, shared[1][0][0].truth.coefficients)
+    assert not np.array_equal(shared[0][0][1].rows, shared[0][1][1].rows)
+
+    monkeypatch.setattr(engine, "TRACK_CACHE_BYTES", 0)  # nothing kept: every track computed afresh
+    fresh_tracks.clear()
+    for k, runs in zip(samples, shared):
+        for (_, result), point, context in zip(runs, points, contexts):
+            _, alone = run_sample(point, k, context)
+            assert len(fresh_tracks) == 0
+            np.testing.assert_array_equal(alone.rows, result.rows)
+            assert (alone.status, alone.failure_time is None or np.isnan(alone.failure_time)) == \
+                (result.status, result.failure_time is None or np.isnan(result.failure_time))
+
+
+def test_the_kept_tracks_stay_within_their_memory_budget(fresh_tracks, monkeypatch):
+    point = _point(0.03)
+    context = prepare(point)
+    size = next(iter(fresh_tracks.values()))[1]
+    monkeypatch.setattr(engine, "TRACK_CACHE_BYTES", int(2.5 * size))
+    for k in range(1, 6):
+        run_sample(point, k, context)
+        assert len(fresh_tracks) <= 2
+        assert sum(entry[1] for entry in fresh_tracks.values()) <= engine.TRACK_CACHE_BYTES
+    kept = list(fresh_tracks)
+    assert [key[2] for key in kept] == [engine._environment_key(engine.draw_sample(point, k)) for k in (4, 5)]
+
+
+def test_another_altitude_or_track_step_is_another_track(fresh_tracks):
+    base = _point(0.03)
+    higher = _point(0.03, altitude=350.0)
+    document = scenario_document(300.0, 0.03, 0.03, 3, 0.25, 0.1, "realistic")
+    document["environment"]["track_step_s"] = 5.0
+    finer = parse_scenario(document, source="test_track_sharing")
+    draw = engine.draw_sample(base, 1)
+    tracks = [engine._track(scenario, draw) for scenario in (base, higher, finer)]
+    assert len({id(track) for track in tracks}) == 3
+    assert engine._track(base, draw) is tracks[0]
