@@ -7,7 +7,7 @@
   warm (one unmeasured run first), best of 3. Target ≤ 0.9 s (Basilisk: 1.79 s).
 - ``engine.track_4orbit_sphere``: the environment track one sample of that example needs (NRLMSISE-00, HWM14,
   co-rotation; no IGRF: neither the sphere plant nor quaternion feedback declares it), in a warm process,
-  best of 5. Target ≤ 10 ms.
+  best of 5, each computed afresh (the engine's per-process track cache emptied first). Target ≤ 10 ms.
 - ``engine.campaign_100``: wall time of the whole command ``shiftmass run … --samples 100 --workers 2`` of the
   quick sphere example at 4 orbits (dt = 1 s, 2 masses, co-rotation, C_D dispersed, nominal environment: all
   samples share one track) in batches of 25, fresh process, numba cache warm, best of 2. Target ≤ 2.5 s
@@ -98,7 +98,7 @@ def track_4orbit_sphere() -> tuple[float, str]:
 
 def _track_in_process() -> float:
     from shiftmass.simulation.dispersions import draw_sample
-    from shiftmass.simulation.engine import _track
+    from shiftmass.simulation.engine import _TRACKS, _track
     from shiftmass.simulation.scenario import load_scenario
 
     scenario = load_scenario(SPHERE_4ORBIT)
@@ -106,6 +106,7 @@ def _track_in_process() -> float:
     _track(scenario, draw)
     best = float("inf")
     for _ in range(5):
+        _TRACKS.clear()  # the engine keeps the tracks it computed: measure an evaluation, not a look-up
         start = time.perf_counter()
         _track(scenario, draw)
         best = min(best, time.perf_counter() - start)

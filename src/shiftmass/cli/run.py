@@ -72,13 +72,27 @@ def register(subparsers) -> None:
 
 
 def _handle(args: argparse.Namespace) -> int:
-    from shiftmass.simulation.campaign import run_campaign
     from shiftmass.simulation.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
     out = output_folder(args, scenario.name)
+    start_workers_early(args, scenario)
+    from shiftmass.simulation.campaign import run_campaign
+
     announce_estimate(args, scenario, out)
     return run_resumable("run", out, args, lambda: run_campaign(scenario, out, **campaign_options(args)))
+
+
+def start_workers_early(args: argparse.Namespace, scenario, points: int = 1) -> None:
+    """When the campaign will use local worker processes (more than one batch, or ``--workers`` given), start
+    their forkserver now: it imports the package while this process imports the campaign machinery."""
+    if args.executor != "processes":
+        return
+    samples = args.samples if args.samples is not None else scenario.campaign.samples
+    if points * -(-samples // scenario.campaign.batch_size) > 1 or args.workers is not None:
+        from shiftmass.simulation.executors import start_forkserver
+
+        start_forkserver()
 
 
 def output_folder(args: argparse.Namespace, name: str) -> Path:

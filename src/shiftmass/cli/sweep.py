@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import argparse
 
-from shiftmass.cli.run import add_campaign_arguments, announce_estimate, campaign_options, output_folder, run_resumable
+from shiftmass.cli.run import (add_campaign_arguments, announce_estimate, campaign_options, output_folder, run_resumable,
+                              start_workers_early)
 
 
 def register(subparsers) -> None:
@@ -34,7 +35,6 @@ def parse_grid(settings: list[str]) -> dict[str, list]:
 
 
 def _handle(args: argparse.Namespace) -> int:
-    from shiftmass.simulation.campaign import run_sweep
     from shiftmass.simulation.scenario import load_scenario
 
     grid = parse_grid(args.settings)
@@ -43,5 +43,8 @@ def _handle(args: argparse.Namespace) -> int:
     points = 1
     for values in grid.values():
         points *= len(values)
+    start_workers_early(args, scenario, points)
+    from shiftmass.simulation.campaign import run_sweep
+
     announce_estimate(args, scenario, out, points)
     return run_resumable("sweep", out, args, lambda: run_sweep(scenario, grid, out, **campaign_options(args)))

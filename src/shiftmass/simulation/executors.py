@@ -195,6 +195,20 @@ def _worker_setup(owner_pid: int) -> None:
     threading.Thread(target=watch, name="shiftmass-orphan-watch", daemon=True).start()
 
 
+def start_forkserver() -> None:
+    """Start the forkserver the local worker processes fork from (Linux; elsewhere nothing), if it is not
+    running: it imports and warms the package (:data:`FORKSERVER_PRELOAD`, ≈ 1 s) in the background while
+    this process goes on, so a caller that knows it will need workers can start it before its own set-up.
+    Returns at once; the first worker waits for the server to be ready. The server ends with this process."""
+    if not sys.platform.startswith("linux"):
+        return
+    from multiprocessing import forkserver
+
+    with _single_threaded_libraries():  # inherited by the forkserver, hence by every worker
+        multiprocessing.get_context("forkserver").set_forkserver_preload([FORKSERVER_PRELOAD])
+        forkserver.ensure_running()
+
+
 class ProcessExecutor(SerialExecutor):
     """A pool of ``workers`` local processes (default: all cores) started by forkserver (spawn off Linux).
 
@@ -220,12 +234,9 @@ class ProcessExecutor(SerialExecutor):
         if self._pool is None:
             method = "forkserver" if sys.platform.startswith("linux") else "spawn"
             context = multiprocessing.get_context(method)
-            with _single_threaded_libraries():  # inherited by the forkserver (or each spawned worker)
-                if method == "forkserver":  # workers fork from a server that imported and warmed the package once
-                    context.set_forkserver_preload([FORKSERVER_PRELOAD])
-                    from multiprocessing import forkserver
-
-                    forkserver.ensure_running()
+            if method == "forkserver":  # workers fork from a server that imported and warmed the package once
+                start_forkserver()
+            with _single_threaded_libraries():  # inherited by each spawned worker
                 self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=context,
                                                  initializer=_worker_setup, initargs=(os.getpid(),))
         return self._pool

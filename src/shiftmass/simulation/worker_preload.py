@@ -1,7 +1,10 @@
 """Imported once by the forkserver that starts the local worker processes (``executors.ProcessExecutor``):
-every worker forks from it with the campaign machinery imported, xarray's array-type probing done and
-numba's CPU target initialised, instead of paying for all three itself (≈ 1 s per worker on an idle
-machine). Nothing here computes results: workers stay pure functions of their tasks."""
+every worker forks from it with the campaign machinery (and scipy.special, which draws the samples) imported
+and numba's CPU target initialised, instead of paying for them itself (≈ 1 s per worker on an idle machine).
+xarray's probing for Dask arrays is not warmed up: the batches are built and written without it
+(``storage.without_dask_probes``), so neither the server nor a worker imports ``dask.array`` or
+``distributed``, and the server is ready sooner. Nothing here computes results: workers stay pure
+functions of their tasks."""
 
 from __future__ import annotations
 
@@ -10,14 +13,13 @@ from shiftmass.simulation.executors import _die_with_parent
 _die_with_parent()  # the forkserver ends with the campaign process, even while it is still importing what follows
 
 import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
+import scipy.special  # noqa: F401,E402 (the sample draws' normal quantiles)
 
 from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients  # noqa: E402
 from shiftmass.simulation import campaign, engine, statistics, storage  # noqa: F401,E402 (inherited)
 
 
 def _warm() -> None:
-    xr.Variable(("x",), np.zeros(1)).copy(deep=True)  # xarray looks up its duck-array modules once per process
     coefficients = cubic_spline_coefficients(np.zeros((4, 1)), 1.0)  # numba: target + cached kernels loaded
     cubic_evaluate(coefficients, 0.0, 1.0, np.zeros(1, dtype=np.bool_), 0.5, np.zeros(1))
 

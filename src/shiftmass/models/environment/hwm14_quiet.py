@@ -126,29 +126,94 @@ def basis_pairs(colat_rad, glon_rad, tau_rad, sigma_rad, quiet: QuietCoefficient
     return zonal, meridional
 
 
+def season_layout(quiet: QuietCoefficients) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """How each of the nbf basis pairs of :func:`basis_pairs` depends on the season (MODEL.md §5.3):
+    (base, order, kind), each (nbf,). Pair k is ``factor_k(σ)`` times the season-free pair ``base[k]`` of
+    :func:`base_pairs` (the s = 0 rows, in their order): factor 1 for ``order`` 0, else cos(sσ) (``kind``
+    0), sin(sσ) (1) or −sin(sσ) (2) with s = ``order``. Walks the blocks exactly as the fill functions do."""
+    s_a, n_a, m_p, s_p, n_p, l_t, s_t, n_t = quiet.orders
+    base, order, kind = [], [], []
+    j = 0
+    zonal_base = j  # block A0: pairs (a, b) per n
+    for row in range(2 * n_a):
+        base.append(j + row), order.append(0), kind.append(0)
+    j += 2 * n_a
+    for season in range(1, s_a + 1):  # A1: (a, b, c, e) per n = (cos, −sin) on a, (cos, −sin) on b
+        for n in range(n_a):
+            for pair, sign in ((0, 0), (0, 2), (1, 0), (1, 2)):
+                base.append(zonal_base + 2 * n + pair), order.append(season), kind.append(sign)
+    for max_order, n_seasons, nmax in ((m_p, s_p, n_p), (l_t, s_t, n_t)):  # blocks B and C
+        for m in range(1, max_order + 1):
+            nn = nmax - m + 1
+            group_base = j
+            for row in range(4 * nn):
+                base.append(j + row), order.append(0), kind.append(0)
+            j += 4 * nn
+            for season in range(1, n_seasons + 1):  # 8-groups [cos · 4-group, sin · 4-group]
+                for i in range(nn):
+                    for half in (0, 1):
+                        for q in range(4):
+                            base.append(group_base + 4 * i + q), order.append(season), kind.append(half)
+    return np.array(base), np.array(order), np.array(kind)
+
+
+def base_pairs(colat_rad, glon_rad, tau_rad, quiet: QuietCoefficients):
+    """The season-free basis pairs (the s = 0 rows of :func:`basis_pairs`), each (nbase, npoints)."""
+    s_a, n_a, m_p, s_p, n_p, l_t, s_t, n_t = quiet.orders
+    nbase = 2 * n_a + 4 * sum(n_p - m + 1 for m in range(1, m_p + 1)) + 4 * sum(n_t - m + 1 for m in range(1, l_t + 1))
+    zonal = np.zeros((nbase, colat_rad.size))
+    meridional = np.zeros((nbase, colat_rad.size))
+    lat = latitude_functions(colat_rad, quiet.nmax, quiet.mmax)
+    k = _fill_zonal_mean(zonal, meridional, 0, colat_rad, 0, n_a, [])
+    k = _fill_waves(zonal, meridional, k, lat, glon_rad, m_p, 0, n_p, [])
+    _fill_waves(zonal, meridional, k, lat, tau_rad, l_t, 0, n_t, [])
+    return zonal, meridional
+
+
+_LAYOUTS: dict[int, tuple] = {}  # per process: id(quiet) → (quiet, season_layout(quiet))
+
+
+def folded_coefficients(quiet: QuietCoefficients, levels: np.ndarray, sigma_rad: float) -> np.ndarray:
+    """Coefficients (len(levels), nbase) of the season-free pairs at seasonal phase σ: c'_{d,j} = Σ_k c_{d,k}
+    factor_k(σ) over the pairs k with base j (:func:`season_layout`), so Σ_k c_{d,k} U_k = Σ_j c'_{d,j} B_j."""
+    held = _LAYOUTS.get(id(quiet))
+    if held is None or held[0] is not quiet:
+        held = _LAYOUTS[id(quiet)] = (quiet, season_layout(quiet))
+    base, order, kind = held[1]
+    angle = order * sigma_rad
+    factor = np.where(order == 0, 1.0, np.where(kind == 0, np.cos(angle), np.where(kind == 1, 1.0, -1.0) * np.sin(angle)))
+    folded = np.zeros((len(levels), int(base.max()) + 1))
+    np.add.at(folded.T, base, (quiet.coefficients[levels] * factor).T)
+    return folded
+
+
 def quiet_wind(day, ut_s, alt_m, glat_rad, glon_rad, quiet: QuietCoefficients):
     """Quiet-time (meridional, zonal) wind in m/s at 1-D points (MODEL.md §5, §7 step 2).
 
     ``day`` is the integer day number D; ut in s; alt in m; geodetic latitude/longitude in rad, used
     as spherical coordinates. Evaluated in blocks of CHUNK_POINTS to bound memory.
+
+    The seasonal phase σ depends on the day number only, so within a day the season factors fold into the
+    coefficients (:func:`folded_coefficients`) and only the season-free pairs are evaluated at the points
+    (≈ 5× fewer than :func:`basis_pairs`): the same sums regrouped.
     """
     meridional = np.empty(alt_m.size)
     zonal = np.empty(alt_m.size)
     for start in range(0, alt_m.size, CHUNK_POINTS):
         part = slice(start, start + CHUNK_POINTS)
         colat = 0.5 * np.pi - glat_rad[part]
-        u_basis, m_basis = basis_pairs(
-            colat,
-            glon_rad[part],
-            local_time_phase(ut_s[part], glon_rad[part]),
-            seasonal_phase(day[part]),
-            quiet,
-        )
-        # MODEL.md §7: level winds u_d = Σ_k c_{d,k} U_k (one GEMM), then u = Σ_d w_d u_d, over the levels
-        # with a nonzero weight at some point of the block only (two above 200 km, at most four below)
+        u_basis, m_basis = base_pairs(colat, glon_rad[part], local_time_phase(ut_s[part], glon_rad[part]), quiet)
+        # MODEL.md §7: level winds u_d = Σ_k c_{d,k} U_k, then u = Σ_d w_d u_d, over the levels with a nonzero
+        # weight at some point of the block only (two above 200 km, at most four below)
         weights = level_weights(alt_m[part], quiet)
         levels = np.flatnonzero(np.any(weights != 0.0, axis=1))
-        weights, coefficients = weights[levels], quiet.coefficients[levels]
-        zonal[part] = np.einsum("dp,dp->p", weights, coefficients @ u_basis)
-        meridional[part] = np.einsum("dp,dp->p", weights, coefficients @ m_basis)
+        weights = weights[levels]
+        days = day[part]
+        out_u, out_m = np.empty(days.size), np.empty(days.size)
+        for value in np.unique(days):
+            same = days == value
+            coefficients = folded_coefficients(quiet, levels, float(seasonal_phase(value)))
+            out_u[same] = np.einsum("dp,dp->p", weights[:, same], coefficients @ u_basis[:, same])
+            out_m[same] = np.einsum("dp,dp->p", weights[:, same], coefficients @ m_basis[:, same])
+        zonal[part], meridional[part] = out_u, out_m
     return meridional, zonal
