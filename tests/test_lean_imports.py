@@ -53,3 +53,43 @@ def test_only_the_declared_environment_channels_are_evaluated():
     assert np.isfinite(sphere_nav[:, :6]).all() and np.isnan(sphere_nav[:, 6:]).all()
     cubesat_run = build_sample(cubesat, 0)
     assert np.isfinite(cubesat_run.navigation.coefficients).all() and np.isfinite(cubesat_run.truth.coefficients).all()
+
+
+def test_importing_the_engine_leaves_scipy_special_for_the_first_draw():
+    """scipy.special (≈ 0.2 s to import) is needed for drawing samples, not for importing the engine."""
+    probe = ("import sys, json\nimport shiftmass.simulation.engine\n"
+             "print(json.dumps('scipy.special' in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=dict(os.environ),
+                            timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout.splitlines()[-1]) is False
+
+
+def test_a_batch_is_built_and_written_without_dask_and_to_the_same_bytes(tmp_path):
+    """In a process that has not imported Dask, a batch is assembled and written as netCDF without xarray
+    importing dask.array or distributed to probe for them, and the file has the same bytes as one written
+    where both are imported (this test process)."""
+    import dask.array  # noqa: F401
+    import distributed  # noqa: F401
+
+    from shiftmass.simulation.campaign import simulate_batch
+    from shiftmass.simulation.scenario import load_scenario, with_overrides
+    from shiftmass.simulation.storage import CampaignStore, batch_checksum
+
+    overrides = {"orbit.duration_s": 600.0}
+    code = ("import sys, json\n"
+            "from shiftmass.simulation.campaign import simulate_batch\n"
+            "from shiftmass.simulation.scenario import load_scenario, with_overrides\n"
+            "from shiftmass.simulation.storage import CampaignStore\n"
+            f"scenario = with_overrides(load_scenario({str(EXAMPLE)!r}), {overrides!r})\n"
+            f"CampaignStore({str(tmp_path / 'fresh')!r}).write_batch(0, simulate_batch(scenario, 0, 2))\n"
+            "print(json.dumps(sorted(m for m in ('dask.array', 'distributed') if m in sys.modules)))")
+    (tmp_path / "fresh" / "batches").mkdir(parents=True)
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=dict(os.environ),
+                            timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout.splitlines()[-1]) == []
+    (tmp_path / "here" / "batches").mkdir(parents=True)
+    scenario = with_overrides(load_scenario(EXAMPLE), overrides)
+    here = CampaignStore(tmp_path / "here").write_batch(0, simulate_batch(scenario, 0, 2))
+    assert batch_checksum(here) == batch_checksum(tmp_path / "fresh" / "batches" / here.name)

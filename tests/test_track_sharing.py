@@ -72,3 +72,24 @@ def test_another_altitude_or_track_step_is_another_track(fresh_tracks):
     tracks = [engine._track(scenario, draw) for scenario in (base, higher, finer)]
     assert len({id(track) for track in tracks}) == 3
     assert engine._track(base, draw) is tracks[0]
+
+
+def test_a_sweep_gives_the_same_bits_with_its_altitudes_on_a_process_pool():
+    """``shiftmass reproduce`` runs the altitudes of a sweep as tasks of a process pool (each task runs sample i
+    of every design point in a row, sharing one track); the data are those of the serial sweep, to the bit."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    import xarray as xr
+
+    from shiftmass.analyses.common import altitudes_mapped_by
+    from shiftmass.analyses.pid_study import sweep
+
+    def run():
+        return sweep("mass_fraction", (0.02, 0.05), {"d_p_over_radius": 0.03}, quick=True, altitudes=(300.0, 400.0),
+                     samples=2, profile="realistic")
+
+    serial = run()
+    with ProcessPoolExecutor(max_workers=2) as pool, altitudes_mapped_by(pool.map):
+        pooled = run()
+    xr.testing.assert_identical(serial, pooled)
+    assert np.isfinite(serial.shifting_range.values).all()

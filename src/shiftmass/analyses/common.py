@@ -6,7 +6,9 @@ we use the June solstice 2024 (also the season of its Fig. 3a).
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -36,16 +38,40 @@ CAPTION_FONT_SIZE = 7.5
 CAPTION_LINE_PX = 20.0  # 7.5 pt × 1.25 line spacing at 150 dpi
 
 
+_MAPPERS: list[Callable] = []  # innermost last; empty: the built-in map (in this process, in order)
+_WRITING = threading.Lock()  # analyses run in threads by ``shiftmass reproduce`` write their figures one at a time
+
+
+def map_altitudes(function: Callable, altitudes) -> list:
+    """``[function(a) for a in altitudes]``: the independent per-altitude computations of an analysis (pure
+    functions of their argument, picklable), run by the mapper of :func:`altitudes_mapped_by` when one is set
+    (``shiftmass reproduce``: a process pool shared by every analysis), else here in order. The results are
+    the same bits either way."""
+    mapper = _MAPPERS[-1] if _MAPPERS else map
+    return list(mapper(function, list(altitudes)))
+
+
+@contextmanager
+def altitudes_mapped_by(mapper: Callable):
+    """Within the block, :func:`map_altitudes` runs through ``mapper(function, items)`` (e.g. a pool's map)."""
+    _MAPPERS.append(mapper)
+    try:
+        yield
+    finally:
+        _MAPPERS.remove(mapper)
+
+
 def write_figure(out_dir: Path, name: str, data: xr.Dataset, plot: Callable[[xr.Dataset, Path], None]) -> list[Path]:
     """Write ``name.nc`` (the data) and ``name.png`` (``plot(data, path)``) into ``out_dir``; return both.
     The dataset's ``caption`` attribute, when present, is printed as a caption block under the plot."""
     out_dir = Path(out_dir)
     netcdf, png = out_dir / f"{name}.nc", out_dir / f"{name}.png"
-    write_dataset(data, netcdf)
-    plot(data, png)
-    caption = data.attrs.get(CAPTION_ATTR)
-    if caption:
-        add_caption_block(png, str(caption))
+    with _WRITING:  # matplotlib and the netCDF library are not made for concurrent use from threads
+        write_dataset(data, netcdf)
+        plot(data, png)
+        caption = data.attrs.get(CAPTION_ATTR)
+        if caption:
+            add_caption_block(png, str(caption))
     return [png, netcdf]
 
 

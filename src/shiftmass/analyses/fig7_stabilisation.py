@@ -23,13 +23,14 @@ Quick: 300 and 450 km, 4 samples, 10-orbit runs, not lengthened.
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, plural, write_figure
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, map_altitudes, plural, write_figure
 from shiftmass.simulation.engine import prepare, simulate_sample
 from shiftmass.simulation.scenario import parse_scenario
 from shiftmass.simulation.statistics import CONFIDENCE, stabilisation_time, time_to_event_summary
@@ -103,7 +104,8 @@ def compute(quick: bool = False, profile: str = "realistic") -> xr.Dataset:
     uncertainty ``profile`` ("paper": Table 1 as written; "realistic": docs/uncertainty.md)."""
     altitudes = (300.0, 450.0) if quick else ALTITUDES_KM
     samples, orbits, longest = (4, 10.0, 10.0) if quick else (SAMPLES, ORBITS, MAX_ORBITS)
-    results = [settle_altitude(altitude, samples, orbits, longest, profile) for altitude in altitudes]
+    results = map_altitudes(partial(settle_altitude, samples=samples, orbits=orbits, longest=longest, profile=profile),
+                            altitudes)
     curve_time = np.linspace(0.0, max(float(result[2].max()) for result in results), CURVE_POINTS)
     quantile_names = ("km_median", "km_q90")
     seconds = {"units": "s"}

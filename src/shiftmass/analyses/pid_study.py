@@ -15,13 +15,14 @@ controller and driver at 1 Hz. Quick: 2 altitudes, 8 samples, 1 orbit.
 
 from __future__ import annotations
 
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, plural, sample_statistics
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, map_altitudes, plural, sample_statistics
 from shiftmass.simulation.closed_loop import OUTPUT_AXES, output_arrays
 from shiftmass.simulation.engine import prepare, run_sample
 from shiftmass.simulation.scenario import parse_scenario
@@ -60,35 +61,15 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
           profile: str = "paper") -> xr.Dataset:
     """Run the design points ``parameter`` ∈ ``values`` (mass_fraction, d_p_over_radius or radius (m); the others
     taken from ``fixed``, the radius defaulting to 10 cm) at every altitude; per-sample maxima and their 3σ
-    statistics. The shifting range is in % of each point's own radius."""
+    statistics. The shifting range is in % of each point's own radius. The altitudes are independent
+    computations (``common.map_altitudes``)."""
     altitudes = altitudes if altitudes is not None else ((300.0, 400.0) if quick else ALTITUDES_KM)
     default_samples, orbits = (8, 1.0) if quick else (SAMPLES, 4.0)
     samples = default_samples if samples is None else samples
-    shape = (len(values), len(altitudes), samples)
-    travel, error, failed = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape, dtype=bool)
+    per_altitude = map_altitudes(partial(sweep_altitude, parameter=parameter, values=tuple(values), fixed=dict(fixed),
+                                         samples=samples, orbits=orbits, profile=profile), altitudes)
+    travel, error, failed = (np.stack([result[n] for result in per_altitude], axis=1) for n in range(3))
     travel_bound = 100.0 * TRAVEL_OVER_RADIUS
-    yaw = OUTPUT_AXES.index("yaw")
-    for j, altitude in enumerate(altitudes):
-        points = []
-        for i, value in enumerate(values):
-            settings = {**fixed, parameter: value}
-            radius = settings.get("radius", RADIUS)
-            scenario = parse_scenario(scenario_document(altitude, settings["mass_fraction"],
-                                                        settings["d_p_over_radius"], samples, orbits, radius,
-                                                        profile),
-                                      source="pid_study")
-            points.append((i, radius, scenario, prepare(scenario)))
-        # sample k of every design point in a row: they share the environment track (the same epoch, orbit
-        # phase and activity draws at this altitude; the engine keeps the last tracks it computed)
-        for k in range(samples):
-            for i, radius, scenario, context in points:
-                run, result = run_sample(scenario, k, context)
-                if result.status != 0:  # no whole-run maximum: flagged, counted as exceeding
-                    failed[i, j, k] = True
-                    continue
-                outputs = output_arrays(run.plant, result)
-                travel[i, j, k] = 100.0 * float(np.abs(outputs["travel"]).max()) / radius
-                error[i, j, k] = float(np.degrees(np.abs(outputs["euler"][:, yaw]).max()))
     dims = (parameter, "altitude")
     data = {"shifting_range": ((*dims, "sample"), travel, {"units": "percent of R", "long_name": "max |travel|",
                                                           "physical_bound": travel_bound}),
@@ -127,6 +108,35 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
                       attrs={"samples": samples, "orbits_per_run": orbits, "profile": profile,
                              **{f"fixed_{k}": v for k, v in fixed.items()},
                              "caption": _caption(parameter, values, fixed, altitudes, samples, orbits)})
+
+
+def sweep_altitude(altitude: float, parameter: str, values: tuple, fixed: dict, samples: int, orbits: float,
+                   profile: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(max |travel| in % of R, max |ψ| in degrees, failed), each (len(values), samples), of the design points
+    ``parameter`` ∈ ``values`` at ``altitude`` (km); a failed sample has NaN maxima."""
+    shape = (len(values), samples)
+    travel, error, failed = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape, dtype=bool)
+    yaw = OUTPUT_AXES.index("yaw")
+    points = []
+    for i, value in enumerate(values):
+        settings = {**fixed, parameter: value}
+        radius = settings.get("radius", RADIUS)
+        scenario = parse_scenario(scenario_document(altitude, settings["mass_fraction"], settings["d_p_over_radius"],
+                                                    samples, orbits, radius, profile),
+                                  source="pid_study")
+        points.append((i, radius, scenario, prepare(scenario)))
+    # sample k of every design point in a row: they share the environment track (the same epoch, orbit phase
+    # and activity draws at this altitude; the engine keeps the last tracks it computed)
+    for k in range(samples):
+        for i, radius, scenario, context in points:
+            run, result = run_sample(scenario, k, context)
+            if result.status != 0:  # no whole-run maximum: flagged, counted as exceeding
+                failed[i, k] = True
+                continue
+            outputs = output_arrays(run.plant, result)
+            travel[i, k] = 100.0 * float(np.abs(outputs["travel"]).max()) / radius
+            error[i, k] = float(np.degrees(np.abs(outputs["euler"][:, yaw]).max()))
+    return travel, error, failed
 
 
 def _caption(parameter: str, values, fixed: dict, altitudes, samples: int, orbits: float) -> str:

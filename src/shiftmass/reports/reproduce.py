@@ -8,8 +8,9 @@ Layout of the output folder (everything linked relatively, so the folder can be 
     OUT/logs/<part>.log                the traceback of a part that failed
     OUT/reproduction.json              what ran, wall times, versions, verdict counts
 
-Parts run in separate processes (``workers``, default: the cores) so the reproduction uses the machine;
-the results do not depend on the worker count (each analysis is a pure function of its settings). A part
+Parts run on a pool of ``workers`` processes (default: the cores) so the reproduction uses the machine: the
+long studies (Figs. 5, 6, 7 and the size study) as one task per altitude, the others as one task each; the
+results do not depend on the worker count (each computation is a pure function of its settings). A part
 that fails is reported as failed with the first line of its error; the other parts go on.
 """
 
@@ -156,16 +157,10 @@ def reproduce(out: Path, quick: bool = False, profile: str = "realistic", worker
             if progress:
                 progress(len(results), len(parts), name)
     else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(run_part, name, str(figures), quick, profile, str(logs)): name for name in order}
-            for future in as_completed(futures):
-                name = futures[future]
-                try:
-                    results[name] = future.result()
-                except Exception as exc:  # the worker itself died
-                    results[name] = PartResult(name, "failed", error=f"worker process ended: {exc!r}")
-                if progress:
-                    progress(len(results), len(parts), name)
+        for name, result in _run_parallel(order, workers, str(figures), quick, profile, str(logs)):
+            results[name] = result
+            if progress:
+                progress(len(results), len(parts), name)
     ordered = [results[name] for name in parts]
     claims = [claim for part in ordered for claim in
               (assess(part.name, figures) if part.status == "ok" else
@@ -180,6 +175,60 @@ def reproduce(out: Path, quick: bool = False, profile: str = "realistic", worker
                "claims": [asdict(c) for c in claims]}
     (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     return reproduction
+
+
+SPLIT_PARTS = ("fig7", "fig5", "fig6", "size")
+"""Analyses whose independent per-altitude computations (``analyses.common.map_altitudes``) run as separate
+tasks of the shared worker pool: each of these runs in a thread of this process, the others as whole tasks."""
+QUEUE_WAIT_S = 60.0
+
+
+def _run_parallel(order: list[str], workers: int, figures: str, quick: bool, profile: str, logs: str):
+    """Yield ``(name, PartResult)`` as the parts end. One pool of ``workers`` processes (forked from the
+    campaign forkserver) serves everything: the per-altitude tasks of :data:`SPLIT_PARTS` (queued first, the
+    longest parts first, so the pool ends together) and then the other parts, each one task. The results do
+    not depend on where a task ran."""
+    import multiprocessing
+    import sys
+    import threading
+    from concurrent.futures import ThreadPoolExecutor
+
+    from shiftmass.analyses.common import altitudes_mapped_by
+    from shiftmass.simulation.executors import start_forkserver
+
+    split = [name for name in order if name in SPLIT_PARTS]
+    whole = [name for name in order if name not in SPLIT_PARTS]
+    method = "forkserver" if sys.platform.startswith("linux") else "spawn"
+    if method == "forkserver":
+        start_forkserver()
+    queued = {name: threading.Event() for name in split}
+    part = threading.local()
+
+    def run_split(name: str) -> PartResult:
+        part.name = name
+        try:
+            return run_part(name, figures, quick, profile, logs)
+        finally:
+            queued[name].set()
+
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method)) as pool:
+        def mapper(function, items):
+            futures = [pool.submit(function, item) for item in items]
+            if getattr(part, "name", None) in queued:
+                queued[part.name].set()
+            return (future.result() for future in futures)
+
+        with altitudes_mapped_by(mapper), ThreadPoolExecutor(max_workers=max(1, len(split))) as threads:
+            futures = {threads.submit(run_split, name): name for name in split}
+            for name in split:  # the split parts' tasks first in the queue
+                queued[name].wait(QUEUE_WAIT_S)
+            futures.update({pool.submit(run_part, name, figures, quick, profile, logs): name for name in whole})
+            for future in as_completed(futures):
+                name = futures[future]
+                try:
+                    yield name, future.result()
+                except Exception as exc:  # the worker itself died
+                    yield name, PartResult(name, "failed", error=f"worker process ended: {exc!r}")
 
 
 _EXPECTED_SECONDS = {"fig7": 40.0, "fig5": 30.0, "fig6": 30.0, "size": 15.0, "fig9": 8.0, "fig4": 6.0, "fig3": 6.0,
