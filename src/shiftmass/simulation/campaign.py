@@ -23,10 +23,6 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from rich.console import Console
-from rich.progress import (BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn, TimeElapsedColumn,
-                           TimeRemainingColumn)
-from rich.text import Text
 
 from shiftmass.simulation.executors import make_executor
 from shiftmass.simulation.statistics import (DEFAULT_STABILISATION_THRESHOLD, METRIC_UNITS, sample_metrics,
@@ -344,23 +340,32 @@ def _value_text(value) -> str:
     return str(value)
 
 
-class _RateColumn(ProgressColumn):
-    """Samples per second (rich's estimate over the recent batches)."""
+def _rate_column():
+    """A rich column with the samples per second (rich's estimate over the recent batches)."""
+    from rich.progress import ProgressColumn
+    from rich.text import Text
 
-    def render(self, task) -> Text:
-        speed = task.finished_speed or task.speed
-        return Text(f"{speed:.1f}/s" if speed else "–/s", style="progress.data.speed")
+    class RateColumn(ProgressColumn):
+        def render(self, task) -> Text:
+            speed = task.finished_speed or task.speed
+            return Text(f"{speed:.1f}/s" if speed else "–/s", style="progress.data.speed")
+
+    return RateColumn()
 
 
 @contextmanager
 def _progress_bar(enabled: bool, total: int, done: int, label: str):
     """Yields ``advance(samples)``: a rich bar on stderr (samples done, rate, elapsed, ETA), updated per
-    completed batch, or a no-op when disabled."""
+    completed batch, or a no-op when disabled (rich is then not imported)."""
     if not enabled:
         yield lambda samples: None
         return
+    from rich.console import Console
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                               TimeRemainingColumn)
+
     progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("samples"),
-                        _RateColumn(), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                        _rate_column(), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
                         console=Console(stderr=True))
     with progress:
         task = progress.add_task(label, total=total, completed=done)

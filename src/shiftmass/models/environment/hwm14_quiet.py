@@ -160,7 +160,8 @@ def season_layout(quiet: QuietCoefficients) -> tuple[np.ndarray, np.ndarray, np.
 def base_pairs(colat_rad, glon_rad, tau_rad, quiet: QuietCoefficients):
     """The season-free basis pairs (the s = 0 rows of :func:`basis_pairs`), each (nbase, npoints)."""
     s_a, n_a, m_p, s_p, n_p, l_t, s_t, n_t = quiet.orders
-    nbase = 2 * n_a + 4 * sum(n_p - m + 1 for m in range(1, m_p + 1)) + 4 * sum(n_t - m + 1 for m in range(1, l_t + 1))
+    waves = sum(n_p - m + 1 for m in range(1, m_p + 1)) + sum(n_t - m + 1 for m in range(1, l_t + 1))
+    nbase = 2 * n_a + 4 * waves
     zonal = np.zeros((nbase, colat_rad.size))
     meridional = np.zeros((nbase, colat_rad.size))
     lat = latitude_functions(colat_rad, quiet.nmax, quiet.mmax)
@@ -181,7 +182,8 @@ def folded_coefficients(quiet: QuietCoefficients, levels: np.ndarray, sigma_rad:
         held = _LAYOUTS[id(quiet)] = (quiet, season_layout(quiet))
     base, order, kind = held[1]
     angle = order * sigma_rad
-    factor = np.where(order == 0, 1.0, np.where(kind == 0, np.cos(angle), np.where(kind == 1, 1.0, -1.0) * np.sin(angle)))
+    sine = np.where(kind == 1, 1.0, -1.0) * np.sin(angle)
+    factor = np.where(order == 0, 1.0, np.where(kind == 0, np.cos(angle), sine))
     folded = np.zeros((len(levels), int(base.max()) + 1))
     np.add.at(folded.T, base, (quiet.coefficients[levels] * factor).T)
     return folded
