@@ -23,17 +23,13 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
-from rich.console import Console
-from rich.progress import (BarColumn, MofNCompleteColumn, Progress, ProgressColumn, TextColumn, TimeElapsedColumn,
-                           TimeRemainingColumn)
-from rich.text import Text
 
 from shiftmass.simulation.executors import make_executor
 from shiftmass.simulation.statistics import (DEFAULT_STABILISATION_THRESHOLD, METRIC_UNITS, sample_metrics,
                                              summarize_metrics)
 from shiftmass.simulation.storage import (CampaignMismatchError, CampaignPlan, CampaignStore, batch_checksum,
                                           check_directory, json_ready, load_batches, mark_completed, open_store,
-                                          write_text_atomically)
+                                          without_dask_probes, write_text_atomically)
 
 SWEEP_FILE = "sweep.json"
 SWEEP_FORMAT_VERSION = 1
@@ -75,14 +71,17 @@ def simulate_batch(scenario, start: int, stop: int,
                   "failure_time": [r.failure_time for _, r in runs]}
     draws = [draw_record(scenario, run.draw) for run, _ in runs]
     coords = _trajectory_coords(first.times, [mass.name for mass in plant.system.masses])
-    return _batch_dataset(trajectories, per_sample, {name: [d[name] for d in draws] for name in draws[0]},
-                          np.arange(start, stop), coords, stabilisation_threshold)
+    with without_dask_probes():  # NumPy data only: no need for xarray to import Dask to check
+        return _batch_dataset(trajectories, per_sample, {name: [d[name] for d in draws] for name in draws[0]},
+                              np.arange(start, stop), coords, stabilisation_threshold)
 
 
 def _trajectory_coords(times: np.ndarray, mass_names: list[str]) -> dict:
     """Coordinates (values, attrs) of a run's output, as :func:`closed_loop.result_dataset` sets them."""
+    from shiftmass.simulation.closed_loop import OUTPUT_AXES
+
     return {"time": (times, {"units": "s", "long_name": "time since the start of the run"}),
-            "axis": (np.array(["roll", "pitch", "yaw"]), {}), "mass": (np.array(mass_names), {})}
+            "axis": (np.array(OUTPUT_AXES), {}), "mass": (np.array(mass_names), {})}
 
 
 def _batch_dataset(trajectories: dict, per_sample: dict, draws: dict, indices: np.ndarray, coords: dict,
@@ -341,23 +340,32 @@ def _value_text(value) -> str:
     return str(value)
 
 
-class _RateColumn(ProgressColumn):
-    """Samples per second (rich's estimate over the recent batches)."""
+def _rate_column():
+    """A rich column with the samples per second (rich's estimate over the recent batches)."""
+    from rich.progress import ProgressColumn
+    from rich.text import Text
 
-    def render(self, task) -> Text:
-        speed = task.finished_speed or task.speed
-        return Text(f"{speed:.1f}/s" if speed else "–/s", style="progress.data.speed")
+    class RateColumn(ProgressColumn):
+        def render(self, task) -> Text:
+            speed = task.finished_speed or task.speed
+            return Text(f"{speed:.1f}/s" if speed else "–/s", style="progress.data.speed")
+
+    return RateColumn()
 
 
 @contextmanager
 def _progress_bar(enabled: bool, total: int, done: int, label: str):
     """Yields ``advance(samples)``: a rich bar on stderr (samples done, rate, elapsed, ETA), updated per
-    completed batch, or a no-op when disabled."""
+    completed batch, or a no-op when disabled (rich is then not imported)."""
     if not enabled:
         yield lambda samples: None
         return
+    from rich.console import Console
+    from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn,
+                               TimeRemainingColumn)
+
     progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TextColumn("samples"),
-                        _RateColumn(), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
+                        _rate_column(), TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
                         console=Console(stderr=True))
     with progress:
         task = progress.add_task(label, total=total, completed=done)
