@@ -82,7 +82,8 @@ BENCHMARKS["aero.db_build"] = db_build
 
 def mesh_4orbit():
     """4-orbit closed loop of examples/mesh_6u.toml (sample 0: LQR, magnetorquers, database in the loop),
-    best of 3 after a warm-up run: seconds of the compiled loop."""
+    best of 3 after a warm-up run: seconds of ``run.simulate`` (run set-up, compiled loop, result; the CPU
+    time is printed to stderr as a check on a loaded machine)."""
     from pathlib import Path
 
     from shiftmass.simulation import engine

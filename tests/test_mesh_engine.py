@@ -246,3 +246,31 @@ def test_controllers_a_mesh_host_cannot_fly_are_named_with_the_reason(tmp_path, 
     document["controller"] = controller
     with pytest.raises(ScenarioError, match=f"{key}.*{phrase}"):
         load_scenario(_write(document, tmp_path / "bad.toml"))
+
+
+def test_dispersed_mesh_campaign_under_quaternion_feedback_is_the_same_in_worker_processes(tmp_path):
+    from campaign_support import assert_bit_identical
+
+    from shiftmass.simulation.campaign import load_campaign, run_campaign
+    from shiftmass.simulation.scenario import with_overrides
+
+    dispersions = {
+        "accommodation": {"distribution": "uniform", "low": 0.8, "high": 1.0},
+        "initial_attitude": "uniform_so3", "initial_rate_deg_s": 0.2,
+        "density_scale": {"distribution": "lognormal", "median": 1.0, "sigma": 0.15},
+        "com_offset_m": {"distribution": "normal", "mean": 0.0, "std": 1e-3},
+        "inertia_error": {"distribution": "normal", "mean": 0.0, "std": 0.05},
+        "axis_misalignment_deg": {"distribution": "uniform", "low": 0.0, "high": 2.0},
+        "residual_dipole_am2": {"distribution": "normal", "mean": 0.0, "std": 1e-3},
+    }
+    _, mesh = _box_and_mesh(tmp_path, 0.02, dispersions, QF_MAGNETORQUERS)
+    mesh = with_overrides(mesh, {"campaign.samples": 2, "campaign.batch_size": 1, "environment.wind": "corotation"})
+    serial = load_campaign(run_campaign(mesh, tmp_path / "serial", "serial", progress=False), lazy=False)
+    processes = load_campaign(run_campaign(mesh, tmp_path / "processes", "processes", workers=2, progress=False),
+                              lazy=False)
+    assert_bit_identical(serial, processes)
+    assert serial["sample"].values.tolist() == [0, 1]
+    # every sample flew its own draw of the truth (CoM offset moves the mesh in B0, σ_a its re-emission)
+    offsets = serial["draw_com_offset_m"].values
+    assert np.unique(offsets[:, 0]).size == 2 and np.unique(serial["draw_accommodation"].values).size == 2
+    assert np.all(serial["status"].values == 0)
