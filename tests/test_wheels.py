@@ -123,3 +123,16 @@ def test_unloading_by_the_masses_keeps_the_wheel_momentum_bounded_over_30_orbits
     assert not savings.unloading_bounded(locked.wheel_momentum.values, capacity)
     high = _cubesat_unloading(450.0, lock=False)
     assert not savings.unloading_bounded(high.wheel_momentum.values, capacity)
+
+
+def test_wheels_example_runs():
+    """examples/wheels/wheels_unloading.py (short): the masses keep less momentum in the wheels than locked."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "wheels" / "wheels_unloading.py"
+    spec = importlib.util.spec_from_file_location("wheels_unloading", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    peaks = module.main(orbits=3.0)
+    assert peaks["masses unload the wheels"] < peaks["masses locked"]
