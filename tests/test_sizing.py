@@ -17,7 +17,7 @@ from shiftmass.simulation.scenario import parse_scenario, with_overrides
 from shiftmass.simulation import statistics
 from shiftmass.simulation.engine import build_sample, simulate_sample
 from shiftmass.simulation.sizing import (CLOSED_LOOP_MODEL_ERROR, Evaluation, campaign_evaluator, closed_loop_estimate,
-                                         frontier_search, linear_closed_loop, refinement_order, linear_estimate, monotone_search, nominal_flow,
+                                         frontier_search, linear_closed_loop, refinement_order, screened_search, linear_estimate, monotone_search, nominal_flow,
                                          parse_requirement, pid_yaw_model)
 from shiftmass.simulation.statistics import RequirementCheck, requirement_met
 
@@ -110,6 +110,8 @@ def test_search_equals_brute_force_sweep_with_common_random_numbers(tmp_path):
                                       coverage=0.5, confidence=0.5, max_samples=4)  # the sweep's 4 samples
         result = monotone_search(grid, evaluate)
         assert result.answer == brute == 0.03 and result.monotone
+        screened = screened_search(grid, evaluate, evaluate.screen)  # first stages, then full counts
+        assert screened.answer == brute and screened.monotone
         for evaluation in result.evaluations:  # same samples as the sweep point of the same value
             index = grid.index(evaluation.value)
             assert evaluation.feasible == feasible[index]
@@ -163,7 +165,9 @@ def test_cli_search_writes_the_evaluated_designs_and_answers_infeasible_with_exi
     assert main([*common, "--require", "max_abs_travel[y] <= 1e-6 mm", "--out", str(tmp_path / "none")]) == 0
     (row,) = json.loads(capsys.readouterr().out)["rows"]
     assert row["answer"] is None and not row["feasible"] and "no design" in row["notes"][0]
-    assert [e["value"] for e in row["evaluated"]] == [0.03]  # the largest fails: nothing smaller is tried
+    # the first stages (1 run each) cannot rule the designs out (1 run above the limit can still pass at 4),
+    # so the full search starts at the smallest, fails, and the largest fails too: nothing between is tried
+    assert [e["value"] for e in row["evaluated"]] == [0.01, 0.03] and all(e["samples"] == 4 for e in row["evaluated"])
     assert main([*common, "--require", "max_abs_travel[y] <= 1 m", "--require", "max_abs_euler[yaw] <= 90 deg",
                  "--out", str(tmp_path / "easy")]) == 0
     (row,) = json.loads(capsys.readouterr().out)["rows"]
@@ -374,3 +378,33 @@ def test_exhaustive_grid_finds_the_feasible_island_a_bisection_would_miss():
     evaluate, calls = synthetic(0.0, margins)
     result = monotone_search(grid, evaluate, exhaustive=True)
     assert calls == grid and result.answer == 2.0 and result.used_grid and not result.monotone
+
+
+@pytest.mark.parametrize("hopeless_below, feasible_from", [(0.0, 0.0), (0.2, 0.5), (0.5, 0.5), (0.5, 0.95), (0.3, 2.0)])
+def test_screened_search_spends_full_counts_only_at_the_frontier(hopeless_below, feasible_from):
+    """Screening verdicts (hopeless below one threshold, provisional above) then full evaluations (feasible
+    from a second, larger threshold): the answer is the brute-force one, and the designs evaluated in full
+    are the screened frontier and the few above it, not the whole bisection."""
+    grid = list(np.round(np.linspace(0.0, 1.0, 21), 12))
+    full_calls, screen_calls = [], []
+
+    def make(calls, threshold, screened):
+        def evaluate(value):
+            calls.append(value)
+            ok = value >= threshold
+            check = RequirementCheck(met=ok, limit=1.0, bound=0.5 if ok else 2.0, margin=0.5 if ok else -1.0, n=300,
+                                     n_exceeding=0, n_needed=299, coverage=0.99, confidence=0.95,
+                                     confidence_achieved=0.95)
+            return Evaluation(value=value, checks=(check,), screened=ok if screened else None)
+        return evaluate
+
+    def full(value):  # hopeless designs are decided by their first stage in the full evaluation too
+        return make(full_calls, hopeless_below, True)(value) if value < hopeless_below else \
+            make(full_calls, feasible_from, False)(value)
+
+    result = screened_search(grid, full, make(screen_calls, hopeless_below, True))
+    brute = next((v for v in grid if v >= feasible_from), None)
+    assert result.answer == brute
+    assert len(screen_calls) <= 2 + int(np.ceil(np.log2(len(grid))))
+    if brute is not None:
+        assert min(full_calls) >= grid[max(0, grid.index(min(v for v in grid if v >= hopeless_below)) - 1)]

@@ -151,7 +151,7 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
     from shiftmass.simulation.scenario import PidYawSpec, with_overrides
     from shiftmass.simulation.sizing import (campaign_evaluator, closed_loop_estimate, design_overrides,
                                              evaluations_dataset, frontier_search, linear_estimate, monotone_search,
-                                             nominal_flow, parse_requirement)
+                                             nominal_flow, parse_requirement, screened_search)
 
     if not args.require:
         raise ValueError("give at least one --require 'METRIC <= VALUE UNIT' (or --estimate)")
@@ -195,7 +195,10 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
                                           executor=executor, coverage=args.coverage, confidence=args.confidence,
                                           max_samples=args.max_samples)
             if len(keys) == 1:
-                result = monotone_search(grids[0], evaluate, start=start, exhaustive=args.grid)
+                if args.grid:
+                    result = monotone_search(grids[0], evaluate, exhaustive=True)
+                else:
+                    result = screened_search(grids[0], evaluate, evaluate.screen, start=start)
                 chosen = next((e for e in result.evaluations if e.value == result.answer), result.best)
                 objective = None
             else:

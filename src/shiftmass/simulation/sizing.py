@@ -316,9 +316,14 @@ class Evaluation:
     checks: tuple[RequirementCheck, ...]
     directory: str = ""
     second: float | None = None
+    screened: bool | None = None
+    """A screening verdict (first stage only): True = not yet hopeless (provisional), False = hopeless
+    (final); None for a full evaluation."""
 
     @property
     def feasible(self) -> bool:
+        if self.screened is not None:
+            return self.screened
         return all(check.met for check in self.checks)
 
     @property
@@ -605,15 +610,11 @@ def campaign_evaluator(scenario, key: str | Sequence[str], requirements: Sequenc
         return tuple(requirement_met(requirement.values(metrics), requirement.limit, coverage, confidence, failed)
                      for requirement in requirements)
 
-    def evaluate(*values: float) -> Evaluation:
+    def run(values, counts, screen=False) -> Evaluation:
         if len(values) != len(keys):
             raise ValueError(f"evaluate: {len(keys)} value(s) for {list(keys)}, got {list(values)}")
-        overrides = design_overrides(keys, values)
-        point = with_overrides(scenario, overrides)
+        point = with_overrides(scenario, design_overrides(keys, values))
         name = design_point_name(0, dict(zip(keys, values)))[4:]
-        counts = ([first_stage] if first_stage < start else []) + [start]
-        while counts[-1] * 2 <= ceiling:
-            counts.append(counts[-1] * 2)
         for samples in counts:
             directory = Path(out_dir) / name / f"samples={samples}"
             run_campaign(point, directory, executor=executor, samples=samples, progress=False, workers=workers)
@@ -622,9 +623,46 @@ def campaign_evaluator(scenario, key: str | Sequence[str], requirements: Sequenc
             if hopeless or (samples >= start and all(c.met for c in checks)):
                 break
         return Evaluation(value=float(values[0]), checks=checks, directory=str(directory),
-                          second=float(values[1]) if len(values) > 1 else None)
+                          second=float(values[1]) if len(values) > 1 else None,
+                          screened=(not hopeless) if screen and not (samples >= start and not hopeless) else None)
 
+    full = ([first_stage] if first_stage < start else []) + [start]
+    while full[-1] * 2 <= ceiling:
+        full.append(full[-1] * 2)
+
+    def evaluate(*values: float) -> Evaluation:
+        return run(values, full)
+
+    def screen(*values: float) -> Evaluation:
+        """The first stage only: ``feasible`` False when hopeless (final), True when not yet (provisional)."""
+        return run(values, full[:1], screen=True)
+
+    evaluate.screen = screen
     return evaluate
+
+
+def screened_search(grid: Sequence[float], evaluate: Callable[[float], Evaluation],
+                    screen: Callable[[float], Evaluation], start: int | None = None,
+                    margin_tolerance: float = MARGIN_TOLERANCE) -> SearchResult:
+    """:func:`monotone_search` in two passes, so that full sample counts go to the frontier only: first on
+    the ``screen`` verdicts (the first stage of every design: "hopeless" is final, "not yet" provisional)
+    from ``start``, giving the smallest design not yet hopeless; then the full evaluation from there (its
+    lower neighbour is already decided: hopeless). The hopeless designs are part of the result (their
+    first-stage evaluations), the provisional ones are not (their campaigns stay on disk)."""
+    first = monotone_search(grid, screen, margin_tolerance, start=start)
+    if first.answer is None:
+        return first
+    second = monotone_search(grid, evaluate, margin_tolerance, start=list(map(float, grid)).index(first.answer))
+    values = {e.value for e in second.evaluations}
+    evaluations = sorted(second.evaluations + [e for e in first.evaluations if not e.feasible and e.value not in values],
+                         key=lambda e: e.value)
+    done = dict(enumerate(evaluations))
+    monotone = second.monotone and first.monotone and _is_monotone(done, margin_tolerance)
+    notes = [note for note in first.notes + second.notes if "no design" not in note or second.answer is None]
+    if not monotone and not second.used_grid:
+        notes.append("non-monotone response across the screening and the full evaluations")
+    return SearchResult(answer=second.answer, evaluations=evaluations, monotone=monotone,
+                        used_grid=first.used_grid or second.used_grid, notes=list(dict.fromkeys(notes)))
 
 
 def linear_travel_map(estimates: dict[float, ClosedLoopEstimate], fractions: Sequence[float]) -> np.ndarray:
