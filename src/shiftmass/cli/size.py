@@ -1,12 +1,14 @@
-"""``shiftmass size SCENARIO --require "METRIC <= VALUE UNIT" … --vary KEY=LOW..HIGH [--altitudes …]``: the
-smallest value of one design variable whose requirements hold as one-sided tolerance bounds (coverage
-``--coverage`` of the runs, confidence ``--confidence``; failed samples count as violations), per altitude.
+"""``shiftmass size SCENARIO --require "METRIC <= VALUE UNIT" … --vary KEY=LOW..HIGH [--vary KEY2=…]
+[--altitudes …]``: per altitude, the smallest value of one design variable — or, for two, the design of least
+total shifting mass — whose requirements hold as one-sided tolerance bounds (coverage ``--coverage`` of the
+runs, confidence ``--confidence``; failed samples count as violations).
 
-``--estimate`` gives the instant static-balance answer (Eq. 37) without any Monte Carlo: the travel each
-mass needs and the smallest mass fraction that keeps it within its travel limit. Otherwise a monotone
-search (bisection over ``--steps`` grid values, the scenario's seed in every design: common random numbers;
-each evaluated design is a resumable campaign under ``--out``) with a check of monotonicity and a fallback
-to the whole grid. Infeasible requirements are an answer (exit 0), not an error.
+``--estimate`` gives the linear answer without any Monte Carlo: the static balance (Eq. 37) and, for the
+yaw PID, the linear closed loop (Eqs. 38–42). Otherwise a monotone search (one variable: screened bisection
+started at the linear prediction; two: the grid refined around the frontier; ``--grid``: every value), the
+scenario's seed in every design (common random numbers), each evaluated design a resumable campaign under
+``--out``, monotonicity checked with a fallback to the whole grid; a table, ``size.nc`` and the chart
+``size.png`` (``analyses/sizing.py``). Infeasible requirements are an answer (exit 0), not an error.
 """
 
 from __future__ import annotations

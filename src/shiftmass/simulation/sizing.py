@@ -5,15 +5,23 @@ A requirement is "metric ≤ limit" on a per-sample campaign metric (``max_abs_e
 ``coverage`` of the runs with ``confidence`` — a one-sided Wilks tolerance bound
 (:func:`statistics.requirement_met`), failed samples counting as violations.
 
-Two ways to an answer:
+Linear answers, instant, no Monte Carlo (the ``--estimate`` path imports neither statistics nor xarray):
 
-- :func:`linear_estimate`: the static balance of Eq. (37) on the scenario's nominal environment track: a
-  mass moving along body j (k) must shift the CoM by d_p tan ψ_flow (d_p tan θ_flow) to cancel the
-  aerodynamic torque, so its travel is that shift × M_total/m; the smallest mass that keeps the travel within
-  its limit follows. Instant, no Monte Carlo, no dynamics (it ignores the transients and tracking lag).
-- :func:`monotone_search`: bisection over a grid of one design variable, each evaluated design a campaign
-  with the same seed (common random numbers), assuming feasibility is monotone in the variable — which is
-  checked on every evaluated point; a violation is reported and the search falls back to the full grid.
+- :func:`linear_estimate`: the static balance of Eq. (37) over the scenario's nominal flow
+  (:func:`nominal_flow`): a mass moving along body j (k) must shift the CoM by d_p tan ψ_flow
+  (d_p tan θ_flow) to cancel the aerodynamic torque, so its travel is that shift × M_total/m.
+- :func:`closed_loop_estimate`: the linear closed loop of Eqs. (38)–(42) under the engine's yaw PID design
+  (:func:`pid_yaw_model`, :func:`linear_closed_loop`): travel and pointing error of the nominal run and the
+  smallest mass fraction whose travel fits the rails; model error :data:`CLOSED_LOOP_MODEL_ERROR`.
+
+Searches, every evaluated design a campaign with the scenario's seed (common random numbers;
+:func:`campaign_evaluator`, staged sample counts with early rejection), monotonicity checked on the
+evaluated designs with a fallback to the whole grid:
+
+- :func:`monotone_search` (one variable: bisection, optionally from the linear prediction) and
+  :func:`screened_search` (the same on first-stage verdicts, then full counts at the frontier);
+- :func:`frontier_search` (two variables: the grid refined around the frontier; least objective, by default
+  total shifting mass in the CLI).
 """
 
 from __future__ import annotations
