@@ -42,6 +42,40 @@ def estimate() -> tuple[float, str]:
     return best, "s"
 
 
+def _tree_wall_and_cpu(command: list[str]) -> tuple[float, float]:
+    """Wall time (s) of ``command`` and the CPU time (s) of its whole process tree: the pool workers are
+    children of a fork server the command does not reap, so ``RUSAGE_CHILDREN`` misses them; their CPU
+    times are polled (psutil, every 0.2 s; a worker lives for the whole search) and summed."""
+    import subprocess
+    import time
+
+    import psutil
+
+    start = time.perf_counter()
+    process = subprocess.Popen(command, env={**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"},
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    root = psutil.Process(process.pid)
+    seen: dict[int, float] = {}
+    while process.poll() is None:
+        try:
+            members = [root, *root.children(recursive=True)]
+        except psutil.NoSuchProcess:
+            members = []
+        for member in members:
+            try:
+                times = member.cpu_times()
+                seen[member.pid] = max(seen.get(member.pid, 0.0), times.user + times.system)
+            except psutil.NoSuchProcess:
+                pass
+        time.sleep(0.2)
+    wall = time.perf_counter() - start
+    if process.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed:\n{process.stderr.read()}")
+    cpu = sum(seen.values())
+    print(f"# size.paper_10cm: wall {wall:.1f} s, CPU of the process tree {cpu:.1f} s", file=sys.stderr)
+    return wall, cpu
+
+
 def paper_10cm() -> tuple[float, str]:
     """One fresh-process sizing search of the realistic 10 cm sphere at 5 altitudes (s)."""
     from shiftmass.simulation.scenario import load_scenario, with_overrides
@@ -52,9 +86,10 @@ def paper_10cm() -> tuple[float, str]:
         path = Path(folder) / "size_paper_10cm.toml"
         path.write_text(scenario.to_toml())
         print(_load(), file=sys.stderr)
-        wall = _wall([*_shiftmass(), "size", str(path), "--require", "max_abs_euler[yaw] <= 5 deg",
-                      "--vary", "masses[0].mass_fraction=0.01..0.1", "--steps", "10", "--altitudes", ALTITUDES,
-                      "--max-samples", "299", "--workers", "2", "--json", "--out", str(Path(folder) / "out")])
+        wall, _ = _tree_wall_and_cpu([*_shiftmass(), "size", str(path), "--require", "max_abs_euler[yaw] <= 5 deg",
+                                      "--vary", "masses[0].mass_fraction=0.01..0.1", "--steps", "10", "--altitudes",
+                                      ALTITUDES, "--max-samples", "299", "--workers", "2", "--json", "--out",
+                                      str(Path(folder) / "out")])
     print(_load(), file=sys.stderr)
     return wall, "s"
 

@@ -205,7 +205,7 @@ class ClosedLoopEstimate:
 def pid_yaw_model(scenario, density: float, speed: float):
     """(YawModel, (k_p, k_i, k_d), crossover) of the scenario's yaw PID as the engine designs it: Eqs. (40)–(42)
     on the on-board estimate (ρ̂ ``density``, Ĉ_D, the inertial ``speed`` at the start, A = π R²)."""
-    from shiftmass.models.control.pid_yaw import YawModel, closed_loop_bandwidth, design_pid, design_pid_for_bandwidth
+    from shiftmass.models.control.pid_yaw import YawModel, design_pid, design_pid_for_bandwidth
     from shiftmass.simulation.scenario import PidYawSpec, build_mass_system
 
     spec = scenario.controller
