@@ -1,12 +1,14 @@
-"""``shiftmass size SCENARIO --require "METRIC <= VALUE UNIT" … --vary KEY=LOW..HIGH [--altitudes …]``: the
-smallest value of one design variable whose requirements hold as one-sided tolerance bounds (coverage
-``--coverage`` of the runs, confidence ``--confidence``; failed samples count as violations), per altitude.
+"""``shiftmass size SCENARIO --require "METRIC <= VALUE UNIT" … --vary KEY=LOW..HIGH [--vary KEY2=…]
+[--altitudes …]``: per altitude, the smallest value of one design variable — or, for two, the design of least
+total shifting mass — whose requirements hold as one-sided tolerance bounds (coverage ``--coverage`` of the
+runs, confidence ``--confidence``; failed samples count as violations).
 
-``--estimate`` gives the instant static-balance answer (Eq. 37) without any Monte Carlo: the travel each
-mass needs and the smallest mass fraction that keeps it within its travel limit. Otherwise a monotone
-search (bisection over ``--steps`` grid values, the scenario's seed in every design: common random numbers;
-each evaluated design is a resumable campaign under ``--out``) with a check of monotonicity and a fallback
-to the whole grid. Infeasible requirements are an answer (exit 0), not an error.
+``--estimate`` gives the linear answer without any Monte Carlo: the static balance (Eq. 37) and, for the
+yaw PID, the linear closed loop (Eqs. 38–42). Otherwise a monotone search (one variable: screened bisection
+started at the linear prediction; two: the grid refined around the frontier; ``--grid``: every value), the
+scenario's seed in every design (common random numbers), each evaluated design a resumable campaign under
+``--out``, monotonicity checked with a fallback to the whole grid; a table, ``size.nc`` and the chart
+``size.png`` (``analyses/sizing.py``). Infeasible requirements are an answer (exit 0), not an error.
 """
 
 from __future__ import annotations
@@ -151,7 +153,7 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
     from shiftmass.simulation.scenario import PidYawSpec, with_overrides
     from shiftmass.simulation.sizing import (campaign_evaluator, closed_loop_estimate, design_overrides,
                                              evaluations_dataset, frontier_search, linear_estimate, monotone_search,
-                                             nominal_flow, parse_requirement)
+                                             nominal_flow, parse_requirement, screened_search)
 
     if not args.require:
         raise ValueError("give at least one --require 'METRIC <= VALUE UNIT' (or --estimate)")
@@ -195,7 +197,10 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
                                           executor=executor, coverage=args.coverage, confidence=args.confidence,
                                           max_samples=args.max_samples)
             if len(keys) == 1:
-                result = monotone_search(grids[0], evaluate, start=start, exhaustive=args.grid)
+                if args.grid:
+                    result = monotone_search(grids[0], evaluate, exhaustive=True)
+                else:
+                    result = screened_search(grids[0], evaluate, evaluate.screen, start=start)
                 chosen = next((e for e in result.evaluations if e.value == result.answer), result.best)
                 objective = None
             else:
