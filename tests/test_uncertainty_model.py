@@ -15,7 +15,7 @@ from shiftmass.models.environment.activity import SolarActivity
 from shiftmass.models.environment.track import evaluate_environment
 from shiftmass.kernels.rotations import quat_to_dcm
 from shiftmass.simulation.dispersions import DRAW_SLOTS, draw_sample, uniform_direction, uniform_quaternion
-from shiftmass.simulation.engine import build_sample, simulate_sample
+from shiftmass.simulation.engine import build_sample, simulate_sample, stretched_inertia
 from shiftmass.simulation.plants import aerodynamic_force_eci
 from shiftmass.simulation.scenario import ScenarioError, build_mass_system, build_orbit, parse_scenario
 from shiftmass.simulation.scenario.sections import LogNormal, Normal, Uniform
@@ -158,8 +158,11 @@ def test_mass_model_dispersions_reach_the_plant_and_move_only_themselves():
         run = build_sample(scenario, 3)
         truth = run.plant.system
         offset = np.array(draw.com_offset_m)
-        scale = np.sqrt(1.0 + np.array(draw.inertia_error))
-        np.testing.assert_allclose(truth.host.inertia, scale[:, None] * nominal.host.inertia * scale, rtol=1e-14)
+        # the stretched body (closed form checked on boxes below)
+        expected = stretched_inertia(nominal.host.inertia, draw.inertia_error)
+        np.testing.assert_allclose(truth.host.inertia, expected, rtol=1e-14, atol=1e-14 * expected.max())
+        if key == "inertia_error":
+            assert not np.allclose(truth.host.inertia, nominal.host.inertia, rtol=1e-3)
         np.testing.assert_allclose(truth.host.reference_point, nominal.host.reference_point - offset, atol=1e-15)
         for n, (mass, reference) in enumerate(zip(truth.masses, nominal.masses)):
             np.testing.assert_allclose(mass.home, reference.home - offset, atol=1e-15)
@@ -183,3 +186,23 @@ def test_misaligned_rail_on_the_one_dof_plant():
     axis = run.plant.system.masses[0].axis
     assert math.degrees(math.acos(axis[1])) == pytest.approx(5.0, rel=1e-9)
     assert run.simulate().status == 0
+
+
+def test_inertia_error_stretches_a_box_into_the_box_of_stretched_sides():
+    """The truth inertia of a uniform box with an inertia error equals the closed-form inertia of the box whose
+    sides are √(1 + e_i) longer, and draws that would break the triangle inequality by scaling I stay physical."""
+    def box(mass, sides):
+        x, y, z = np.square(sides)
+        return mass / 12.0 * np.diag([y + z, x + z, x + y])
+
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        sides, e = rng.uniform(0.01, 0.4, 3), rng.uniform(-0.5, 0.5, 3)
+        np.testing.assert_allclose(stretched_inertia(box(2.0, sides), e), box(2.0, sides * np.sqrt(1.0 + e)),
+                                   rtol=1e-13, atol=1e-16)
+    thin = box(1.0, [0.3, 0.2, 1e-4])  # a plate: I_zz ≈ I_xx + I_yy
+    e = np.array([-0.05, -0.05, 0.05])
+    old = np.diag(1.0 + e) @ thin
+    assert old[2, 2] > old[0, 0] + old[1, 1]  # scaling I itself describes no body
+    moments = np.linalg.eigvalsh(stretched_inertia(thin, e))
+    assert moments[2] <= moments[0] + moments[1] * (1.0 + 1e-12)

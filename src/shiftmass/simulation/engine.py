@@ -166,17 +166,31 @@ def _tilted(axis: np.ndarray, tilt: float, azimuth: float) -> np.ndarray:
     return tilted / np.linalg.norm(tilted)
 
 
+def stretched_inertia(inertia: np.ndarray, error) -> np.ndarray:
+    """The inertia of a body whose second moments of mass ∫ r_i² dm along the B0 axes are (1 + e_i) times
+    those of the body of ``inertia`` (the body stretched by √(1 + e_i) along axis i)."""
+    inertia = np.asarray(inertia, dtype=float)
+    second = 0.5 * np.trace(inertia) * np.eye(3) - inertia
+    scale = np.sqrt(1.0 + np.asarray(error, dtype=float))
+    second = scale[:, None] * second * scale[None, :]
+    return np.trace(second) * np.eye(3) - second
+
+
 def truth_system(scenario: Scenario, draw: SampleDraw) -> MassSystem:
     """The mass model the plant flies: the nominal one (what the controller assumes) with the drawn host CoM
     offset δ (the CoM moves by δ in the structure, so in B0 the body and the rails move by −δ), host inertia
-    error I = S I S (S = diag(√(1 + e))) and rail misalignments."""
+    error and rail misalignments.
+
+    The inertia error stretches the host's mass distribution: the second moments J = ∫ r rᵀ dm = ½ tr(I) 𝟙 − I
+    become S J S with S = diag(√(1 + e)) (e_i: relative error of ∫ r_i² dm), and I = tr(J) 𝟙 − J. J stays
+    positive semidefinite, so every draw is a body that exists (the triangle inequality of the principal
+    moments holds); scaling I itself would not be one for a flat host whose I_xx + I_yy ≈ I_zz."""
     system = build_mass_system(scenario)
     offset = np.asarray(draw.com_offset_m, dtype=float)
     if not (offset.any() or any(draw.inertia_error) or draw.axis_misalignment):
         return system
     host = system.host
-    scale = np.sqrt(1.0 + np.asarray(draw.inertia_error, dtype=float))
-    rigid = RigidHost(host.mass, scale[:, None] * host.inertia * scale[None, :],
+    rigid = RigidHost(host.mass, stretched_inertia(host.inertia, draw.inertia_error),
                       np.asarray(host.reference_point, dtype=float) - offset)
     masses = []
     for n, mass in enumerate(system.masses):

@@ -362,8 +362,10 @@ SCHEMA: tuple[Section, ...] = (
         Key("com_offset_m", Distribution(), "Truth host CoM offset from where the controller assumes it, each "
             "B0 axis drawn independently (the body and the mass rails move by −offset in B0). Default 0.", "m",
             UNSET),
-        Key("inertia_error", Distribution(Number(-0.5, 0.5)), "Relative error of the truth host inertia, one "
-            "draw per B0 axis: I = S I_nominal S with S = diag(√(1 + e)). Default 0.", "", UNSET),
+        Key("inertia_error", Distribution(Number(-0.5, 0.5)), "Relative error of the truth host's second "
+            "moment of mass ∫ r_i² dm, one draw per B0 axis (the body stretched by √(1 + e_i) along axis i, so every "
+            "draw is a realisable inertia): J = ½ tr(I) 𝟙 − I → S J S with S = diag(√(1 + e)), I = tr(J) 𝟙 − J. "
+            "Default 0.", "", UNSET),
         Key("axis_misalignment_deg", Distribution(Number(0.0, 10.0)), "Tilt of each mass rail from its nominal "
             "axis (azimuth uniform around it), up to 3 masses. Default 0.", "deg", UNSET),
         Key("residual_dipole_am2", Distribution(), "Residual magnetic dipole, each B0 axis drawn independently, "
