@@ -241,3 +241,16 @@ def steer(tau, force, total_mass, influence, base_moment, s_min, s_max, compleme
     rest[1] = tau[1] - inv_mass * (fz * sx - fx * sz)
     rest[2] = tau[2] - inv_mass * (fx * sy - fy * sx)
     return residual
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def magnetorquer_torque(rx, ry, rz, bx, by, bz, max_dipole):
+    """Torque m × B (N·m, body) of magnetorquers asked for the torque ``(rx, ry, rz)`` in the field B (T, body):
+    the dipole m = B × τ / |B|² (⟂ B, the smallest that delivers the part of τ ⟂ B), scaled as a whole into
+    the per-rod limit ``max_dipole`` (A·m²)."""
+    b2 = bx * bx + by * by + bz * bz
+    mx, my, mz = (by * rz - bz * ry) / b2, (bz * rx - bx * rz) / b2, (bx * ry - by * rx) / b2
+    largest = max(abs(mx), abs(my), abs(mz))
+    shrink = max_dipole / largest if largest > max_dipole else 1.0
+    mx, my, mz = shrink * mx, shrink * my, shrink * mz
+    return my * bz - mz * by, mz * bx - mx * bz, mx * by - my * bx

@@ -9,6 +9,7 @@ of the signal, even inside one long sample) and the hook set with :func:`set_chu
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -77,14 +78,16 @@ class Schedule:
 
 @dataclass(frozen=True)
 class RunResult:
-    """Decimated output rows (n_outputs, columns; NaN after a failure), status code, failure time (s) and
-    the plant state at the end of the run (or at the failure)."""
+    """Decimated output rows (n_outputs, columns; NaN after a failure), status code, failure time (s), the
+    plant state at the end of the run (or at the failure) and the compiled controller's state then (e.g. the
+    adaptive law's estimate log; None from the Python-controller loop)."""
 
     times: np.ndarray
     rows: np.ndarray
     status: int
     failure_time: float
     final_state: np.ndarray
+    controller_state: np.ndarray | None = None
 
     @property
     def reason(self) -> str:
@@ -129,7 +132,7 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
         hook = _chunk_hook[0]
         if hook is not None:
             hook()
-    return run.result(schedule, status, step)
+    return dataclasses.replace(run.result(schedule, status, step), controller_state=control_state)
 
 
 @dataclass

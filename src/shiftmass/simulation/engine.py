@@ -18,6 +18,7 @@ import numpy as np
 
 from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
+from shiftmass.models.control.adaptive import AdaptiveFeedback
 from shiftmass.models.control.mass_driver import MassDriver
 from shiftmass.models.control.lqr import ANGLE_ON, RATE_OFF, RATE_ON, MagneticLqr, design_magnetic_lqr
 from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid, design_pid_for_bandwidth
@@ -27,6 +28,7 @@ from shiftmass.models.control.quaternion_feedback import (
     gains_from_bandwidth,
 )
 from shiftmass.models.environment.flow import flow_angles, relative_velocity_orbit
+from shiftmass.models.environment.frames import earth_angular_velocity_eci
 from shiftmass.models.environment.track import EnvironmentSamples, EnvironmentTrack, environment_track
 from shiftmass.models.mass import MassSystem, RigidHost
 from shiftmass.simulation.closed_loop import Schedule, result_dataset, simulate
@@ -37,6 +39,7 @@ from shiftmass.simulation.mesh_host import MeshPlant, mesh_and_database
 from shiftmass.simulation.python_controller import PythonController, load_function, simulate_python
 from shiftmass.simulation.plants import Disturbances, SpherePlant, YawPlant
 from shiftmass.simulation.scenario import (
+    AdaptiveSpec,
     LqrSpec,
     PidYawSpec,
     PythonControllerSpec,
@@ -86,7 +89,7 @@ def _plant_class(scenario: Scenario):
 
 
 _CONTROLLER_CLASSES = ((LqrSpec, MagneticLqr), (QuaternionFeedbackSpec, QuaternionFeedback), (PidYawSpec, PidYaw),
-                       (PythonControllerSpec, PythonController))
+                       (PythonControllerSpec, PythonController), (AdaptiveSpec, AdaptiveFeedback))
 
 
 def required_channels(scenario: Scenario) -> frozenset:
@@ -98,7 +101,8 @@ def required_channels(scenario: Scenario) -> frozenset:
     for spec, controller in _CONTROLLER_CLASSES:
         if isinstance(scenario.controller, spec):
             needed |= controller.environment_channels
-    if isinstance(scenario.controller, QuaternionFeedbackSpec) and scenario.controller.roll_actuator == "magnetorquers":
+    if (isinstance(scenario.controller, (QuaternionFeedbackSpec, AdaptiveSpec))
+            and scenario.controller.roll_actuator == "magnetorquers"):
         needed.add("magnetic_field")  # the magnetometer of the magnetorquers
     if any(c != 0.0 for c in scenario.disturbances.residual_dipole) or scenario.dispersions.residual_dipole is not None:
         needed.add("magnetic_field")  # the residual dipole's torque m × B needs the IGRF field
@@ -192,15 +196,21 @@ def _truth_track(scenario: Scenario, plant, draw: SampleDraw, track: Environment
     sample's σ_a (Eqs. 23–28; for a sphere its C_D along the track, for a box per panel inside the loop)."""
     samples = track.samples
     fixed = scenario.aerodynamics.model == "fixed_cd"
-    interaction = None if fixed else build_surface_interaction(scenario, draw.accommodation)
     if isinstance(plant, BoxPlant):
-        return plant.truth_track(samples, drag_coefficient=draw.cd) if fixed else plant.truth_track(samples, interaction)
-    if fixed:
-        return plant.truth_track(samples, draw.cd)
+        if fixed:
+            return plant.truth_track(samples, drag_coefficient=draw.cd)
+        return plant.truth_track(samples, build_surface_interaction(scenario, draw.accommodation))
+    return plant.truth_track(samples, sphere_drag_coefficient(scenario, draw, samples))
+
+
+def sphere_drag_coefficient(scenario: Scenario, draw: SampleDraw, samples: EnvironmentSamples):
+    """The truth C_D of a sphere host: the sample's fixed value, or Sentman's along the track (Eqs. 23–28)."""
+    if scenario.aerodynamics.model == "fixed_cd":
+        return draw.cd
+    interaction = build_surface_interaction(scenario, draw.accommodation)
     speed = np.linalg.norm(relative_flow_eci(samples), axis=1)
-    cd = aero.sphere_cd(speed, samples.temperature, samples.number_density, interaction.accommodation,
-                        interaction.wall_temperature, law=interaction.law.value, mixture=interaction.mixture.value)
-    return plant.truth_track(samples, cd)
+    return aero.sphere_cd(speed, samples.temperature, samples.number_density, interaction.accommodation,
+                          interaction.wall_temperature, law=interaction.law.value, mixture=interaction.mixture.value)
 
 
 _LQR_DESIGNS: dict[tuple, object] = {}  # per process: (scenario hash, ρ̂, |r0|) → the designed MagneticLqr
@@ -238,15 +248,18 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
     host = plant.system.host
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
     drag = drag_scale * speed**2
-    if isinstance(spec, QuaternionFeedbackSpec):
+    if isinstance(spec, (QuaternionFeedbackSpec, AdaptiveSpec)):
         inertia = plant.system.inertia_about_com(np.zeros(plant.n_masses))
         omega_n = aerodynamic_natural_frequency(drag, host.d_c, max(inertia[1, 1], inertia[2, 2]))
-        kp, kd = gains_from_bandwidth(spec.bandwidth_factor * omega_n, spec.damping)  # Eq. (44)
         if spec.roll_actuator in ("none", "magnetorquers"):
             roll_limit = 0.0
         else:
             roll_limit = math.inf if spec.max_roll_torque is None else spec.max_roll_torque
         dipole = spec.max_dipole if spec.roll_actuator == "magnetorquers" else 0.0
+        if isinstance(spec, AdaptiveSpec):
+            return adaptive_controller(scenario, spec, plant, spec.bandwidth_factor * omega_n, drag_scale, speed,
+                                       roll_limit, dipole)
+        kp, kd = gains_from_bandwidth(spec.bandwidth_factor * omega_n, spec.damping)  # Eq. (44)
         return QuaternionFeedback(plant.system, kp, kd, host.reference_point, drag_scale, roll_limit, dipole)
     mass = plant.system.masses[0]
     model = YawModel.from_paper(host.inertia[2, 2], host.mass, mass.mass, mass.home[0], mass.home[1], drag, host.d_c)
@@ -257,6 +270,26 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
                                               spec.phase_margin)
     return PidYaw(kp, ki, kd, spec.period, mass.s_min, mass.s_max,
                   math.inf if spec.anti_windup == "none" else None)
+
+
+def adaptive_controller(scenario: Scenario, spec: AdaptiveSpec, plant, closed_loop_frequency: float,
+                        drag_scale: float, speed: float, roll_limit: float, dipole: float) -> AdaptiveFeedback:
+    """The adaptive law (``models/control/adaptive.py``) of the nominal ``plant``, starting from the mean-density
+    ``drag_scale`` k₀ (kg/m); its estimate logged once per output interval (every update when the interval is
+    not a whole number of controller periods)."""
+    host = plant.system.host
+    ratio = scenario.outputs.interval / spec.period
+    log_every = max(1, round(ratio)) if abs(ratio - round(ratio)) <= 1e-9 * max(1.0, ratio) else 1
+    rows = int(math.ceil(scenario.orbit.duration / spec.period)) // log_every + 1
+    return AdaptiveFeedback(plant.system, closed_loop_frequency, spec.damping, host.reference_point, drag_scale,
+                            speed, spec.adaptation_time * scenario.orbit.period, ADAPTATION_LEVER * abs(host.d_c),
+                            spec.rho_cd_range, spec.max_cop_offset, roll_limit, dipole, spec.period, log_every, rows,
+                            earth_rate=earth_angular_velocity_eci(np.array([scenario.orbit.epoch]))[0]
+                            if spec.corotation else np.zeros(3))
+
+
+ADAPTATION_LEVER = 0.1
+"""ℓ of (A9) as a fraction of the CoM–CoP distance d_c."""
 
 
 def _initial_state(plant, draw: SampleDraw, r0: np.ndarray, v0: np.ndarray) -> np.ndarray:
@@ -287,6 +320,7 @@ class SampleRun:
     schedule: Schedule
     draw: SampleDraw
     sensors: object = None
+    truth_samples: EnvironmentSamples | None = None
 
     def simulate(self):
         if isinstance(self.controller, PythonController):
@@ -306,6 +340,7 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
     track = context.nominal_track if _environment_key(draw) == context.nominal_key else _track(scenario, draw)
     plant = _plant(scenario, draw)
     samples = track.samples
+    truth_samples = _scaled(samples, draw)
     r0, v0 = samples.r_eci[0], samples.v_eci[0]
     spec = scenario.driver
     schedule = Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
@@ -315,12 +350,13 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
         controller=_controller(scenario, _plant(scenario), context.density_estimate, r0, v0, context.scenario_hash),
         driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed,
                           lag=scenario.sensors.driver_lag),
-        truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=_scaled(samples, draw))),
+        truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=truth_samples)),
         navigation=navigation_track(samples),
         initial_state=_initial_state(plant, draw, r0, v0),
         schedule=schedule,
         draw=draw,
         sensors=sensors_for(scenario, draw, plant, schedule),
+        truth_samples=truth_samples,
     )
 
 
@@ -367,11 +403,35 @@ def sensors_for(scenario: Scenario, draw: SampleDraw, plant, schedule: Schedule)
                    yaw=isinstance(plant, YawPlant))
 
 
+def estimate_variables(scenario: Scenario, run: SampleRun, result) -> dict:
+    """The adaptive law's estimate beside the truth, at the output times: ``rho_cd_estimate`` (ρ̂ Ĉ_D × r̂),
+    ``rho_cd_truth`` (ρ C_D of the sample's truth environment) and ``cop_offset_estimate`` (δĉ, B0)."""
+    import xarray as xr
+
+    ratio, offset = run.controller.estimates_at(result.controller_state, result.times)
+    scale = 2.0 / run.plant.reference_area  # k = ½ ρ C_D A_ref
+    samples = run.truth_samples
+    truth = samples.density * sphere_drag_coefficient(scenario, run.draw, samples)
+    truth = np.interp(result.times, samples.t_s, np.broadcast_to(truth, samples.t_s.shape))
+    ended = ~np.isfinite(result.rows[:, 0])
+    truth[ended] = np.nan
+    unit = {"units": "kg m-3"}
+    return {
+        "rho_cd_estimate": xr.Variable("time", scale * run.controller.drag_scale * ratio,
+                                       dict(unit, long_name="on-board estimate of density × drag coefficient")),
+        "rho_cd_truth": xr.Variable("time", truth, dict(unit, long_name="truth density × drag coefficient")),
+        "cop_offset_estimate": xr.Variable(("time", "axis"), offset, {
+            "units": "m", "long_name": "on-board estimate of the centre-of-pressure offset from nominal, B0"}),
+    }
+
+
 def simulate_sample(scenario: Scenario, index: int, context: EngineContext | None = None) -> xr.Dataset:
     """Simulate sample ``index`` of ``scenario``; dims time × (axis | mass), attrs status, reason,
     failure_time, index and the draws (``draw_*``)."""
     run, result = run_sample(scenario, index, context)
     data = result_dataset(run.plant, result)
+    if isinstance(run.controller, AdaptiveFeedback):
+        data = data.assign(estimate_variables(scenario, run, result))
     data.attrs["index"] = int(index)
     data.attrs.update(draw_record(scenario, run.draw))
     return data

@@ -45,6 +45,7 @@ from shiftmass.simulation.profiles import apply_profile, profile_keys
 from shiftmass.simulation.python_function import load_function
 from shiftmass.simulation.scenario_schema import SECTIONS, read_document
 from shiftmass.simulation.scenario_sections import (
+    AdaptiveSpec,
     AerodynamicsSpec,
     BoxHostSpec,
     CampaignSpec,
@@ -88,7 +89,7 @@ __all__ = [
     "sweep_grid", "parse_override_value", "parse_sweep_values", "build_mass_system", "build_orbit",
     "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
     "SphereHostSpec", "BoxHostSpec", "MeshHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
-    "EstimateSpec", "QuaternionFeedbackSpec", "PidYawSpec", "LqrSpec", "PythonControllerSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
+    "EstimateSpec", "QuaternionFeedbackSpec", "AdaptiveSpec", "PidYawSpec", "LqrSpec", "PythonControllerSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
     "CampaignSpec", "DispersionsSpec", "DisturbancesSpec", "SensorsSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
 ]
 
@@ -418,9 +419,25 @@ class _Checks:
             crossover = table.get("bandwidth_factor", table.get("crossover_factor", 4.0))  # deprecated alias
             return PidYawSpec(table["rate_hz"], crossover, math.radians(table["phase_margin_deg"]),
                               table.get("closed_loop_bandwidth_factor"), table["anti_windup"])
+        if kind == "adaptive":
+            return self.adaptive(table, host)
         return QuaternionFeedbackSpec(table["rate_hz"], table["bandwidth_factor"], table["damping"],
                                       table["roll_actuator"], table.get("max_roll_torque_nm"),
                                       table.get("magnetorquer_dipole_am2"))
+
+    def adaptive(self, table: dict, host: HostSpec) -> AdaptiveSpec:
+        low, high = table["rho_cd_range"]
+        if not low <= 1.0 <= high:
+            self.add("controller.rho_cd_range", "expected [low, high] with low ≤ 1 ≤ high: the bounds of the ρ C_D "
+                     "estimate as factors on the mean-density estimate ρ̂ Ĉ_D, which it starts from", [low, high])
+        radius = getattr(host, "radius", None)
+        if radius is not None and table["max_cop_offset_m"] > radius:
+            self.add("controller.max_cop_offset_m", f"must be ≤ host.radius_m = {radius:g} m (the centre of "
+                     "pressure offset bound of the estimate)", table["max_cop_offset_m"])
+        return AdaptiveSpec(table["rate_hz"], table["bandwidth_factor"], table["damping"], table["roll_actuator"],
+                            table.get("max_roll_torque_nm"), table.get("magnetorquer_dipole_am2"),
+                            table["adaptation_time_orbits"], (low, high), table["max_cop_offset_m"],
+                            table["corotation"])
 
     def driver(self, table: dict, controller: ControllerSpec) -> DriverSpec:
         if table["rate_hz"] < controller.rate:

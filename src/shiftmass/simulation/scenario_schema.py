@@ -129,7 +129,7 @@ def _sphere_radius_share(divisor: float) -> Derived:
 
 
 def _controller_bandwidth(table):
-    return {"quaternion_feedback": 2.0, "pid_yaw": UNSET}.get(table.get("kind"))
+    return {"quaternion_feedback": 2.0, "adaptive": 2.0, "pid_yaw": UNSET}.get(table.get("kind"))
 
 
 MAX_SAMPLES = 10**12
@@ -244,15 +244,17 @@ SCHEMA: tuple[Section, ...] = (
             "inertial"),
     )),
     Section("controller", "Attitude controller (discrete, zero-order hold).", (
-        Key("kind", Choice(("quaternion_feedback", "pid_yaw", "lqr", "python")), "Quaternion feedback with partial feedback "
+        Key("kind", Choice(("quaternion_feedback", "pid_yaw", "lqr", "python", "adaptive")), "Quaternion feedback with partial feedback "
             "linearisation (paper Eq. 43, 3 DOF, sphere host), the yaw PID of the reduced 1-DOF model (Eqs. 38-42, "
-            "sphere host) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box host), or a Python function (`function`)."),
+            "sphere host) or the gain-scheduled LQR with magnetorquers of the 3U CubeSat (box host), or a Python function (`function`), "
+            "or the adaptive law estimating ρ C_D and the centre-of-pressure offset on line (sphere host; docs/controllers.md)."),
         Key("rate_hz", POSITIVE, "Update rate.", "Hz", 1.0),
         Key("bandwidth_factor", POSITIVE, "Quaternion feedback: closed-loop natural frequency ω_cl of Eq. (44) "
             "as a multiple of the natural frequency ω_n of the aerodynamic spring (paper: 2). pid_yaw: deprecated "
             "alias of crossover_factor (the paper's \"bandwidth\" of the PID is its loop crossover).", "",
-            Derived("2 (quaternion_feedback); unset (pid_yaw)", lambda document, table: _controller_bandwidth(table),
-                    ("controller.kind",)), when(kind=("quaternion_feedback", "pid_yaw"))),
+            Derived("2 (quaternion_feedback, adaptive); unset (pid_yaw)",
+                    lambda document, table: _controller_bandwidth(table), ("controller.kind",)),
+            when(kind=("quaternion_feedback", "pid_yaw", "adaptive"))),
         Key("crossover_factor", POSITIVE, "Gain crossover of the PID loop C·T (Eq. 39) as a multiple of ω_n "
             "(paper: 4). The closed-loop −3 dB bandwidth is then ≈ 1.5× higher (30° phase margin).", "", 4.0,
             when(kind="pid_yaw")),
@@ -262,16 +264,31 @@ SCHEMA: tuple[Section, ...] = (
         Key("anti_windup", Choice(("back_calculation", "none")), "PID integrator anti-windup at the travel limits: "
             "back-calculation with T_t = √(T_i T_d), or none.", "", "back_calculation", when(kind="pid_yaw")),
         Key("damping", POSITIVE, "Closed-loop damping ratio ξ (Eq. 44).", "", 0.7,
-            when(kind="quaternion_feedback")),
+            when(kind=("quaternion_feedback", "adaptive"))),
         Key("roll_actuator", Choice(("ideal", "none", "magnetorquers")), "Ideal torquer about roll (the shifting "
             "masses cannot produce torque along the flow), none, or magnetorquers (torques ⟂ B from the "
-            "magnetometer field; with three masses the Shift-Mass Sat's actuator set).", "", "ideal",
-            when(kind="quaternion_feedback")),
+            "magnetometer field; with three masses the Shift-Mass Sat's actuator set).", "",
+            Derived("ideal (quaternion_feedback); magnetorquers (adaptive)",
+                    lambda document, table: "magnetorquers" if table.get("kind") == "adaptive" else "ideal",
+                    ("controller.kind",)), when(kind=("quaternion_feedback", "adaptive"))),
         Key("max_roll_torque_nm", POSITIVE, "Saturation of the ideal roll torque (default effectively "
             "unlimited: the paper's aerodynamic torques are ~1e-6 N·m).", "N·m", 1.0,
-            when(kind="quaternion_feedback", roll_actuator="ideal")),
+            when(kind=("quaternion_feedback", "adaptive"), roll_actuator="ideal")),
         Key("magnetorquer_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod when roll_actuator = "
-            "\"magnetorquers\".", "A·m²", 0.2, when(kind="quaternion_feedback", roll_actuator="magnetorquers")),
+            "\"magnetorquers\".", "A·m²", 0.2,
+            when(kind=("quaternion_feedback", "adaptive"), roll_actuator="magnetorquers")),
+        Key("adaptation_time_orbits", POSITIVE, "Adaptive: time constant T_a of the estimate's convergence (Eq. A9 "
+            "of docs/controllers.md), in nodal periods; shorter follows the density faster but passes more "
+            "sensor noise into the estimate.", "", 0.5, when(kind="adaptive")),
+        Key("rho_cd_range", Vector(2, POSITIVE), "Adaptive: projection bounds [low, high] of the ρ C_D estimate as "
+            "factors on the mean-density estimate ρ̂ Ĉ_D it starts from (low ≤ 1 ≤ high; keeps ρ C_D > 0).", "",
+            [0.1, 10.0], when(kind="adaptive")),
+        Key("max_cop_offset_m", POSITIVE, "Adaptive: projection bound of each component of the estimated offset "
+            "of the centre of pressure from its nominal position (≤ host.radius_m).", "m", 0.01,
+            when(kind="adaptive")),
+        Key("corotation", Flag(), "Adaptive: the controller's flow model is the velocity relative to the "
+            "co-rotating atmosphere, v − ω_E × r from the navigation state (false: the inertial velocity, as "
+            "quaternion feedback); the unknown winds stay unmodelled.", "", True, when(kind="adaptive")),
         Key("phase_margin_deg", Number(0.0, 90.0, low_open=True, high_open=True), "Phase margin of the PID "
             "design (paper: 30°).", "deg", 30.0, when(kind="pid_yaw")),
         Key("max_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod (COTS 3U class).", "A·m²", 0.2,

@@ -307,7 +307,28 @@ class PythonControllerSpec(PeriodicTask):
     kind: str = field(default="python", init=False)
 
 
-ControllerSpec = QuaternionFeedbackSpec | PidYawSpec | LqrSpec | PythonControllerSpec
+@dataclass(frozen=True)
+class AdaptiveSpec(PeriodicTask):
+    """Adaptive control of ρ C_D and the CoP offset (``models/control/adaptive.py``): ``rate`` (Hz), ω_cl =
+    ``bandwidth_factor`` × ω_n, ``damping`` ξ, the complement as quaternion feedback (``roll_actuator``,
+    ``max_roll_torque`` N·m, ``max_dipole`` A·m²), ``adaptation_time`` (orbits), ``rho_cd_range`` (factors on
+    the mean-density estimate), ``max_cop_offset`` (m) and ``corotation`` (the flow model includes the
+    atmosphere's co-rotation)."""
+
+    rate: float
+    bandwidth_factor: float
+    damping: float
+    roll_actuator: str
+    max_roll_torque: float | None
+    max_dipole: float | None
+    adaptation_time: float
+    rho_cd_range: tuple[float, float]
+    max_cop_offset: float
+    corotation: bool = True
+    kind: str = field(default="adaptive", init=False)
+
+
+ControllerSpec = QuaternionFeedbackSpec | PidYawSpec | LqrSpec | PythonControllerSpec | AdaptiveSpec
 
 
 @dataclass(frozen=True)

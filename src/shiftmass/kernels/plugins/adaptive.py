@@ -1,0 +1,164 @@
+"""Controller: adaptive attitude control by centre-of-mass shifting in the line of Chesi, Gong & Romano (2017,
+J. Guidance, Control, and Dynamics, "Aerodynamic three-axis attitude stabilization of a spacecraft by
+center-of-mass shifting"): the drag scale ρ C_D and the offset of the centre of pressure are estimated on
+line by a Lyapunov-based update, the shifting masses take the torque ⟂ the estimated flow and the
+magnetorquers (or an ideal roll actuator) the rest. Derivation and the choice of gains:
+``models/control/adaptive.py`` and docs/controllers.md ("Adaptive control"); equation numbers (A1)–(A9)
+refer to that derivation.
+
+Model of the controller (body axes B0, SI). The aerodynamic force is F = k f with the known direction and
+speed part ``f = −R_BI |v_a| v_a`` (m²/s²; v_a = v − Ω × r the velocity relative to the atmosphere
+co-rotating at ``earth_rate`` Ω (ECI), or the inertial velocity, the paper's estimate, with Ω = 0) and the
+unknown scale k = ½ ρ C_D A_ref; it acts through the torque-wise centre of pressure c = c₀ + δc (the
+sphere centre; c₀ nominal). With the masses' first moment S (about the host CoM) the torque about the host
+CoM is (Eqs. 32, 45)
+
+    τ_aero = k f × (S/M − c₀) − f × (k δc) = k₀ Y θ,   Y = [u, −[f]×],   u = f × (S/M − c₀)      (A1)
+
+with θ = (r, η): r = k/k₀ the ratio of the drag scale to the mean-density estimate k₀ = ½ ρ̂ Ĉ_D A_ref
+and η = r δc (m). τ_aero is linear in θ.
+
+Errors: q = (q₀, q_v) = q_OB (scalar part ≥ 0), ω_e = ω − ω_t with ω_t = R_BI ω_O (orbit-frame rate), and
+the composite error ``s = ω_e + λ q_v`` (A2). Requested torque (A3):
+
+    τ_req = ω × I ω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v,   ω̇_t = −ω × ω_t,   q̇_v = ½ (q₀ ω_e + q_v × ω_e)
+
+realised as τ_req = k₀ Y(S) θ̂ + τ_c (masses through ``kernels/steering.py`` with F̂ = k₀ r̂ f and the estimated
+CoP c₀ + η̂/r̂; complement τ_c). Update (A5), forward Euler over the controller period T and projected onto
+the box Θ = [r_min, r_max] × [−η_max, η_max]³ (A6):
+
+    r̂ ← Π(r̂ + T γ_r u · s),   η̂ ← Π(η̂ + T γ_η f × s)
+
+with u evaluated at the measured travels (the first moment the masses actually have).
+
+Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
+s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
+share_floor, period, log_every, earth_rate)``: ``drag_scale`` k₀ (kg/m), ``influence`` (3, N) = [m_n u_n] (kg),
+``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the ideal roll actuator's limit (N·m, 0 = none),
+``max_dipole`` > 0 (A·m² per rod) replaces it by magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3))
+are scratch. State ``[r̂, η̂ (3), updates, shortfall, log (rows × 4)]``: every ``log_every``-th update appends
+(r̂, η̂) after the update to the log while it has room. Command ``[s_ref (N), τ_act (3)]``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
+from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
+from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, magnetorquer_torque, steer
+
+HEADER = 6
+"""Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
+(1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0)."""
+SHORTFALL = 1e-3
+"""Relative shortfall |P⊥(τ_delivered − τ_req)| / |P⊥ τ_req| above which the next update is skipped."""
+LOG_WIDTH = 4
+"""Entries per log row: r̂, η̂ (3)."""
+
+
+@njit(cache=True, error_model="numpy")
+def step(t, y, nav, p, state, command):
+    """One update: errors (A2), parameter update with projection (A5)–(A6), requested torque (A3), mass
+    travels (Eqs. 45–46 generalised) and the complement along the flow."""
+    inertia, k_q, kappa, lam, centre, drag_scale, total_mass = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    influence, home_moment, s_min, s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole = (
+        p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
+    gamma_r, gamma_eta, r_min, r_max, eta_max, share_floor, period, log_every, earth_rate = (
+        p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
+    n_masses = s_min.shape[0]
+    conj = (y[0], -y[1], -y[2], -y[3])
+    w0, w1, w2 = y[4], y[5], y[6]
+    # errors: q_OB (scalar part ≥ 0) and ω_e = ω − ω_t, the composite error s (A2)
+    hx, hy, hz = attitude_in_orbit_frame(y, nav, r_ib, r_ob)
+    dcm_to_quat(r_ob, q_err)
+    q0, q1, q2, q3 = q_err[0], q_err[1], q_err[2], q_err[3]
+    tx, ty, tz = quat_rotate_xyz(conj, hx, hy, hz)  # ω_t, body
+    ex, ey, ez = w0 - tx, w1 - ty, w2 - tz
+    sx, sy, sz = ex + lam * q1, ey + lam * q2, ez + lam * q3
+    # f = −R_BI |v_a| v_a (m²/s²): the force per unit drag scale, v_a = v − Ω × r the velocity relative to
+    # the co-rotating atmosphere (Ω = 0: the inertial velocity); u = f × (S/M − c₀) at the measured travels (A1)
+    wx, wy, wz = earth_rate[0], earth_rate[1], earth_rate[2]
+    vx = nav[3] - (wy * nav[2] - wz * nav[1])
+    vy = nav[4] - (wz * nav[0] - wx * nav[2])
+    vz = nav[5] - (wx * nav[1] - wy * nav[0])
+    vn = math.sqrt(vx * vx + vy * vy + vz * vz)
+    fx, fy, fz = quat_rotate_xyz(conj, -vn * vx, -vn * vy, -vn * vz)
+    inv_mass = 1.0 / total_mass
+    lx, ly, lz = home_moment[0], home_moment[1], home_moment[2]
+    for n in range(n_masses):
+        lx += influence[0, n] * y[7 + n]
+        ly += influence[1, n] * y[7 + n]
+        lz += influence[2, n] * y[7 + n]
+    lx, ly, lz = inv_mass * lx - centre[0], inv_mass * ly - centre[1], inv_mass * lz - centre[2]
+    ux, uy, uz = fy * lz - fz * ly, fz * lx - fx * lz, fx * ly - fy * lx
+    # (A5)–(A6): gradient update along Yᵀ s, projected onto the box of physical values (ρ C_D > 0); skipped
+    # after an allocation that fell short of the request ⟂ F̂ (saturated masses or complement): the error
+    # it leaves in s is not a parameter error (an unmet request looks like a smaller ρ C_D)
+    if state[5] == 0.0:
+        state[0] = min(max(state[0] + period * gamma_r * (ux * sx + uy * sy + uz * sz), r_min), r_max)
+        state[1] = min(max(state[1] + period * gamma_eta * (fy * sz - fz * sy), -eta_max), eta_max)
+        state[2] = min(max(state[2] + period * gamma_eta * (fz * sx - fx * sz), -eta_max), eta_max)
+        state[3] = min(max(state[3] + period * gamma_eta * (fx * sy - fy * sx), -eta_max), eta_max)
+    ratio, e0, e1, e2 = state[0], state[1], state[2], state[3]
+    updates = int(state[4])
+    state[4] += 1.0
+    if updates % log_every == 0:
+        row = HEADER + LOG_WIDTH * (updates // log_every)
+        if row + LOG_WIDTH <= state.shape[0]:
+            for c in range(LOG_WIDTH):
+                state[row + c] = state[c]
+    # the estimated force F̂ = k₀ r̂ f and the estimated aerodynamic torque c₀ × F̂ + k₀ η̂ × f (A1)
+    scale = drag_scale * ratio
+    gx, gy, gz = scale * fx, scale * fy, scale * fz
+    ax = centre[1] * gz - centre[2] * gy + drag_scale * (e1 * fz - e2 * fy)
+    ay = centre[2] * gx - centre[0] * gz + drag_scale * (e2 * fx - e0 * fz)
+    az = centre[0] * gy - centre[1] * gx + drag_scale * (e0 * fy - e1 * fx)
+    # (A3): τ_req = ω × Iω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v, with ω̇_t = −ω × ω_t
+    dx = -(w1 * tz - w2 * ty)
+    dy = -(w2 * tx - w0 * tz)
+    dz = -(w0 * ty - w1 * tx)
+    half = 0.5 * lam
+    dx -= half * (q0 * ex + q2 * ez - q3 * ey) + kappa * sx
+    dy -= half * (q0 * ey + q3 * ex - q1 * ez) + kappa * sy
+    dz -= half * (q0 * ez + q1 * ey - q2 * ex) + kappa * sz
+    gyro_x = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
+    gyro_y = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
+    gyro_z = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
+    tau, force, axis, rest, travel = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    tau[0] = inertia[0, 0] * dx + inertia[0, 1] * dy + inertia[0, 2] * dz + (w1 * gyro_z - w2 * gyro_y) - k_q * q1 - ax
+    tau[1] = inertia[1, 0] * dx + inertia[1, 1] * dy + inertia[1, 2] * dz + (w2 * gyro_x - w0 * gyro_z) - k_q * q2 - ay
+    tau[2] = inertia[2, 0] * dx + inertia[2, 1] * dy + inertia[2, 2] * dz + (w0 * gyro_y - w1 * gyro_x) - k_q * q3 - az
+    force[0], force[1], force[2] = gx, gy, gz
+    # masses for the torque ⟂ F̂ (kernels/steering.py); the complement for the rest
+    if max_dipole > 0.0:
+        bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])  # magnetometer, body
+        axis[0], axis[1], axis[2] = bx, by, bz
+        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_PLANE, axis, share_floor,
+              travel[:n_masses], rest)
+        command[n_masses], command[n_masses + 1], command[n_masses + 2] = magnetorquer_torque(
+            rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
+    else:
+        axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
+        complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
+        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, complement, axis, share_floor,
+              travel[:n_masses], rest)
+        command[n_masses] = min(max(rest[0], -roll_limit), roll_limit)
+        command[n_masses + 1] = 0.0
+        command[n_masses + 2] = 0.0
+    for n in range(n_masses):
+        command[n] = travel[n]
+    # shortfall ⟂ F̂: the request τ_req (= tau + τ̂_aero) minus the masses' torque (tau − rest) and the
+    # complement's command, projected off the flow
+    f2 = gx * gx + gy * gy + gz * gz
+    mx, my, mz = rest[0] - command[n_masses], rest[1] - command[n_masses + 1], rest[2] - command[n_masses + 2]
+    px, py, pz = tau[0] + ax, tau[1] + ay, tau[2] + az
+    if f2 > 0.0:
+        along = (mx * gx + my * gy + mz * gz) / f2
+        mx, my, mz = mx - along * gx, my - along * gy, mz - along * gz
+        along = (px * gx + py * gy + pz * gz) / f2
+        px, py, pz = px - along * gx, py - along * gy, pz - along * gz
+    short = mx * mx + my * my + mz * mz
+    state[5] = 1.0 if short > SHORTFALL * SHORTFALL * (px * px + py * py + pz * pz) else 0.0

@@ -1,0 +1,174 @@
+"""Adaptive attitude control by centre-of-mass shifting (in the line of Chesi, Gong & Romano 2017, JGCD): the
+drag scale ρ C_D and the centre-of-pressure offset estimated on line with a Lyapunov-based update; kernel in
+``kernels/plugins/adaptive.py``, derivation in docs/controllers.md ("Adaptive control").
+
+Derivation (body axes; I the controller's inertia, constant; the masses' own motion neglected as in Eq. 43):
+
+* (A1) aerodynamic torque about the host CoM, linear in θ = (r, η): τ_aero = k₀ Y θ, Y = [u, −[f]×],
+  u = f × (S/M − c₀), f = −R_BI |v| v, r = k/k₀ (k = ½ ρ C_D A_ref, k₀ its mean-density estimate), η = r δc
+  (δc the offset of the torque-wise centre of pressure from its nominal position c₀);
+* (A2) s = ω_e + λ q_v;
+* (A3) τ_req = ω × Iω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v, realised as k₀ Y θ̂ + τ_c = τ_req;
+* (A4) closed loop: I ṡ = −κ I s − k_q q_v + k₀ Y θ̃ (θ̃ = θ − θ̂; exact when the masses and the complement
+  deliver τ_req);
+* Lyapunov function (A5)
+  V = ½ sᵀ I s + 2 k_q (1 − q₀) + ½ k₀ θ̃ᵀ Γ⁻¹ θ̃,   Γ = diag(γ_r, γ_η, γ_η, γ_η),
+  with d(1 − q₀)/dt = ½ q_vᵀ ω_e = ½ q_vᵀ s − ½ λ |q_v|²:
+  V̇ = −κ sᵀ I s − λ k_q |q_v|² + k₀ θ̃ᵀ (Yᵀ s − Γ⁻¹ dθ̂/dt);
+* (A6) update dθ̂/dt = Γ Yᵀ s, i.e. dr̂/dt = γ_r u · s and dη̂/dt = γ_η f × s, so that
+  (A7) V̇ = −κ sᵀ I s − λ k_q |q_v|² ≤ 0: s and q_v → 0 (Barbalat), θ̂ bounded;
+* (A8) projection onto the box Θ = [r_min, r_max] × [−η_max, η_max]³ (which holds the truth): a component
+  whose update would leave Θ stops at the bound; since then θ̃_i and the dropped update have opposite
+  signs, the dropped term only lowers V̇ and (A7) becomes V̇ ≤ −κ sᵀ I s − λ k_q |q_v|²; r̂ ≥ r_min > 0
+  keeps ρ̂ C_D positive;
+* (A9) gains: per axis of inertia J the linearised loop (q_v ≈ α/2) is
+  α̈ + (κ + λ/2) α̇ + (κ λ/2 + k_q/(2J)) α = 0. Matching quaternion feedback (Eq. 44: ω_cl, ξ) on the
+  transverse axes (J = max(I_yy, I_zz)): κ = λ/2 = ξ ω_cl and k_q = 2 J ω_cl² (1 − ξ²) for ξ ≤ 1;
+  κ, λ/2 = ω_cl (ξ ∓ √(ξ² − 1)) and k_q = 0 for ξ > 1. Adaptation gains from the quasi-static response
+  s ≈ λ e/(2 J ω_cl²) to a torque error e: γ_η = 2 J ω_cl²/(λ k₀ |f₀|² T_a) makes the CoP-offset error
+  decay with the time constant T_a (``adaptation_time``), γ_r = γ_η/ℓ² the drag-scale error with T_a when the
+  regressor |u| = |f₀| ℓ (``lever``, m; the regressor of r is the lever of the aerodynamic and mass torques
+  ⟂ the flow, zero when the flow is along roll and the masses are at home: r is learnt from the attitude and
+  mass motion, the persistent excitation of the orbit's changing flow and density).
+
+The discrete controller realises (A6) by forward Euler over its period (the closed-loop time constants are
+~10³ s, the period ~1 s) with u at the measured travels.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from shiftmass.kernels.plugins import adaptive as kernel
+from shiftmass.kernels.steering import MAX_MASSES, SHARE_FLOOR
+from shiftmass.models import validation as check
+from shiftmass.models.mass import MassSystem
+
+
+def sliding_gains(closed_loop_frequency: float, damping: float, inertia: float) -> tuple[float, float, float]:
+    """(κ (1/s), λ (1/s), k_q (N·m)) of (A9): the linearised loop of inertia ``inertia`` has the natural
+    frequency ``closed_loop_frequency`` (rad/s) and the damping ratio ``damping`` of quaternion feedback."""
+    omega, xi = closed_loop_frequency, damping
+    if xi <= 1.0:
+        return xi * omega, 2.0 * xi * omega, 2.0 * inertia * omega**2 * (1.0 - xi * xi)
+    root = math.sqrt(xi * xi - 1.0)
+    return omega * (xi - root), 2.0 * omega * (xi + root), 0.0
+
+
+@dataclass(frozen=True)
+class AdaptiveFeedback:
+    """Controller parameters (SI, body frame B0).
+
+    ``closed_loop_frequency`` ω_cl (rad/s) and ``damping`` ξ as quaternion feedback (Eq. 44); ``centre`` c₀
+    (nominal sphere centre, m); ``drag_scale`` k₀ = ½ ρ̂ Ĉ_D A_ref (kg/m), the initial estimate; ``speed`` |v|
+    (m/s) for the gain normalisation; ``adaptation_time`` T_a (s) and ``lever`` ℓ (m) of (A9);
+    ``ratio_bounds`` (r_min, r_max) of ρ C_D/(ρ̂ Ĉ_D); ``max_offset`` (m) the bound of each component of the
+    CoP offset (η_max = r_max × max_offset); ``roll_limit`` (N·m; 0 = no roll actuator) or ``max_dipole``
+    (A·m² per rod, magnetorquers); ``period`` (s) of the controller; the estimate is logged every
+    ``log_every`` updates into ``log_rows`` rows; ``share_floor`` φ of the steering's complement share;
+    ``earth_rate`` Ω (rad/s, ECI) of the co-rotating atmosphere of the flow model (zeros: inertial flow).
+    """
+
+    system: MassSystem
+    closed_loop_frequency: float
+    damping: float
+    centre: np.ndarray
+    drag_scale: float
+    speed: float
+    adaptation_time: float
+    lever: float
+    ratio_bounds: tuple[float, float]
+    max_offset: float
+    roll_limit: float
+    max_dipole: float
+    period: float
+    log_every: int = 1
+    log_rows: int = 0
+    share_floor: float = SHARE_FLOOR
+    earth_rate: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        for name, value, unit in (("controller.closed_loop_frequency", self.closed_loop_frequency, "rad/s"),
+                                  ("controller.damping", self.damping, ""),
+                                  ("controller.drag_scale", self.drag_scale, "kg/m"),
+                                  ("controller.speed", self.speed, "m/s"),
+                                  ("controller.adaptation_time", self.adaptation_time, "s"),
+                                  ("controller.lever", self.lever, "m"),
+                                  ("controller.max_offset", self.max_offset, "m"),
+                                  ("controller.period", self.period, "s")):
+            check.positive(name, value, unit)
+        low, high = (float(b) for b in self.ratio_bounds)
+        if not (0.0 < low <= 1.0 <= high < math.inf):
+            raise ValueError(f"controller.rho_cd_range = {list(self.ratio_bounds)!r}: expected [low, high] with "
+                             "0 < low ≤ 1 ≤ high (factors on the mean-density estimate ρ̂ Ĉ_D)")
+        object.__setattr__(self, "ratio_bounds", (low, high))
+        if not self.roll_limit >= 0.0:
+            raise ValueError(f"controller.roll_limit = {self.roll_limit!r}: must be ≥ 0 N·m")
+        if not (self.max_dipole >= 0.0 and math.isfinite(self.max_dipole)):
+            raise ValueError(f"controller.max_dipole = {self.max_dipole!r}: must be ≥ 0 A·m² (0: no magnetorquers)")
+        if self.max_dipole > 0.0 and self.roll_limit > 0.0:
+            raise ValueError("controller: magnetorquers (max_dipole > 0) replace the ideal roll actuator; set "
+                             "roll_limit = 0")
+        if not 0.0 < self.share_floor <= 1.0:
+            raise ValueError(f"controller.share_floor = {self.share_floor!r}: must be in (0, 1]")
+        if int(self.log_every) < 1 or int(self.log_rows) < 0:
+            raise ValueError(f"controller log: log_every = {self.log_every!r} must be ≥ 1, log_rows = "
+                             f"{self.log_rows!r} ≥ 0")
+        object.__setattr__(self, "centre", check.vector3("controller.centre", self.centre))
+        object.__setattr__(self, "earth_rate", check.vector3("controller.earth_rate", self.earth_rate))
+        if len(self.system.masses) > MAX_MASSES:
+            raise ValueError(f"masses: {len(self.system.masses)} shifting masses; the steering solves its bounded "
+                             f"least squares exactly for at most {MAX_MASSES}")
+
+    environment_channels = frozenset()
+    """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
+    kernel = staticmethod(kernel.step)
+
+    @property
+    def inertia(self) -> np.ndarray:
+        """The controller's inertia about the system CoM with the masses at home (kg·m²)."""
+        return self.system.inertia_about_com(np.zeros(len(self.system.masses)))
+
+    def gains(self) -> dict:
+        """κ, λ, k_q (A9) and the adaptation gains γ_r, γ_η (A9), SI."""
+        inertia = self.inertia
+        transverse = float(max(inertia[1, 1], inertia[2, 2]))
+        kappa, lam, k_q = sliding_gains(self.closed_loop_frequency, self.damping, transverse)
+        f2 = self.speed**4  # |f|² = |v|⁴
+        gamma_eta = 2.0 * transverse * self.closed_loop_frequency**2 / (lam * self.drag_scale * f2 * self.adaptation_time)
+        return {"kappa": kappa, "lam": lam, "k_q": k_q, "gamma_r": gamma_eta / self.lever**2, "gamma_eta": gamma_eta}
+
+    def parameters(self) -> tuple:
+        masses = self.system.masses
+        n = len(masses)
+        gains = self.gains()
+        influence = np.ascontiguousarray(np.array([mass.mass * mass.axis for mass in masses]).T.reshape(3, n))
+        low, high = self.ratio_bounds
+        return (np.ascontiguousarray(self.inertia), float(gains["k_q"]), float(gains["kappa"]), float(gains["lam"]),
+                self.centre.copy(), float(self.drag_scale), float(self.system.total_mass), influence,
+                self.system.first_moment(np.zeros(n)), np.array([mass.s_min for mass in masses], dtype=float),
+                np.array([mass.s_max for mass in masses], dtype=float), float(self.roll_limit), np.zeros((3, 3)),
+                np.zeros((3, 3)), np.zeros(4), np.zeros((5, max(n, 3))), float(self.max_dipole),
+                float(gains["gamma_r"]), float(gains["gamma_eta"]), float(low), float(high),
+                float(high * self.max_offset), float(self.share_floor), float(self.period), int(self.log_every),
+                self.earth_rate.copy())
+
+    def state(self) -> np.ndarray:
+        """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
+        state = np.full(kernel.HEADER + kernel.LOG_WIDTH * int(self.log_rows), np.nan)
+        state[:kernel.HEADER] = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        return state
+
+    def estimates_at(self, state: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """From a final controller state: the ρ C_D ratio r̂ and the CoP-offset estimate δĉ = η̂/r̂ ((n, 3), m)
+        in force at ``times`` (s after the start; the last logged update at or before each time, NaN where
+        the run or the log ended before it)."""
+        rows = np.asarray(state[kernel.HEADER:], dtype=float).reshape(-1, kernel.LOG_WIDTH)
+        index = np.floor(np.asarray(times, dtype=float) / (self.period * self.log_every) + 1e-9).astype(int)
+        valid = (index >= 0) & (index < rows.shape[0])
+        picked = np.full((index.shape[0], kernel.LOG_WIDTH), np.nan)
+        picked[valid] = rows[index[valid]]
+        return picked[:, 0], picked[:, 1:] / picked[:, :1]
