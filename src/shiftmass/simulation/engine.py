@@ -285,9 +285,13 @@ def adaptive_controller(scenario: Scenario, spec: AdaptiveSpec, plant, closed_lo
                             speed, spec.adaptation_time * scenario.orbit.period, ADAPTATION_LEVER * abs(host.d_c),
                             spec.rho_cd_range, spec.max_cop_offset, roll_limit, dipole, spec.period, log_every, rows,
                             earth_rate=earth_angular_velocity_eci(np.array([scenario.orbit.epoch]))[0]
-                            if spec.corotation else np.zeros(3))
+                            if spec.corotation else np.zeros(3),
+                            dither=DITHER * min(min(-m.s_min, m.s_max) for m in plant.system.masses),
+                            dither_rate=DITHER_RATE * closed_loop_frequency)
 
 
+DITHER, DITHER_RATE = 0.1, 6.0
+"""Excitation (A12): travel amplitude as a fraction of the smallest travel limit, frequency × ω_cl."""
 ADAPTATION_LEVER = 0.1
 """ℓ of (A9) as a fraction of the CoM–CoP distance d_c."""
 

@@ -33,10 +33,11 @@ with u evaluated at the measured travels (the first moment the masses actually h
 
 Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
 s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
-share_floor, period, log_every, earth_rate)``: ``drag_scale`` k₀ (kg/m), ``influence`` (3, N) = [m_n u_n] (kg),
+share_floor, period, log_every, earth_rate, weight, alpha)``: ``weight`` ϖ of
+the prediction error, ``alpha`` = T/τ_f of its filters: ``drag_scale`` k₀ (kg/m), ``influence`` (3, N) = [m_n u_n] (kg),
 ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the ideal roll actuator's limit (N·m, 0 = none),
 ``max_dipole`` > 0 (A·m² per rod) replaces it by magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3))
-are scratch. State ``[r̂, η̂ (3), updates, shortfall, log (rows × 4)]``: every ``log_every``-th update appends
+are scratch. State ``[r̂, η̂ (3), updates, shortfall, filters (15), log (rows × 4)]`` (:data:`HEADER`): every ``log_every``-th update appends
 (r̂, η̂) after the update to the log while it has room. Command ``[s_ref (N), τ_act (3)]``.
 """
 
@@ -50,9 +51,13 @@ from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, magnetorquer_torque, steer
 
-HEADER = 6
+HEADER = 21
 """Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
-(1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0)."""
+(1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0), then the filter
+states of the prediction error (A10): I ω (3), ω × I ω − τ_c (3), u (3), f (3), and the complement torque
+τ_c held since the last update (3)."""
+FILTERS = 6
+"""Index of the first filter state."""
 SHORTFALL = 1e-3
 """Relative shortfall |P⊥(τ_delivered − τ_req)| / |P⊥ τ_req| above which the next update is skipped."""
 LOG_WIDTH = 4
@@ -68,6 +73,7 @@ def step(t, y, nav, p, state, command):
         p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
     gamma_r, gamma_eta, r_min, r_max, eta_max, share_floor, period, log_every, earth_rate = (
         p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
+    weight, alpha, dither, dither_rate = p[26], p[27], p[28], p[29]
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     w0, w1, w2 = y[4], y[5], y[6]
@@ -94,14 +100,44 @@ def step(t, y, nav, p, state, command):
         lz += influence[2, n] * y[7 + n]
     lx, ly, lz = inv_mass * lx - centre[0], inv_mass * ly - centre[1], inv_mass * lz - centre[2]
     ux, uy, uz = fy * lz - fz * ly, fz * lx - fx * lz, fx * ly - fy * lx
-    # (A5)–(A6): gradient update along Yᵀ s, projected onto the box of physical values (ρ C_D > 0); skipped
-    # after an allocation that fell short of the request ⟂ F̂ (saturated masses or complement): the error
-    # it leaves in s is not a parameter error (an unmet request looks like a smaller ρ C_D)
-    if state[5] == 0.0:
-        state[0] = min(max(state[0] + period * gamma_r * (ux * sx + uy * sy + uz * sz), r_min), r_max)
-        state[1] = min(max(state[1] + period * gamma_eta * (fy * sz - fz * sy), -eta_max), eta_max)
-        state[2] = min(max(state[2] + period * gamma_eta * (fz * sx - fx * sz), -eta_max), eta_max)
-        state[3] = min(max(state[3] + period * gamma_eta * (fx * sy - fy * sx), -eta_max), eta_max)
+    # (A10): first-order filters (time constant τ_f, α = T/τ_f) of I ω, of the known torques ω × Iω − τ_c and
+    # of the regressor columns u and f; the filtered aerodynamic torque is (Iω − [Iω]_f)/τ_f + [ω × Iω − τ_c]_f
+    gyro_x = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
+    gyro_y = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
+    gyro_z = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
+    f0 = FILTERS
+    known_x = (w1 * gyro_z - w2 * gyro_y) - state[f0 + 12]
+    known_y = (w2 * gyro_x - w0 * gyro_z) - state[f0 + 13]
+    known_z = (w0 * gyro_y - w1 * gyro_x) - state[f0 + 14]
+    if state[4] == 0.0:
+        state[f0], state[f0 + 1], state[f0 + 2] = gyro_x, gyro_y, gyro_z
+    signal = (gyro_x, gyro_y, gyro_z, known_x, known_y, known_z, ux, uy, uz, fx, fy, fz)
+    for c in range(12):
+        state[f0 + c] += alpha * (signal[c] - state[f0 + c])
+    rate = alpha / period  # 1/τ_f
+    measured_x = (gyro_x - state[f0]) * rate + state[f0 + 3]
+    measured_y = (gyro_y - state[f0 + 1]) * rate + state[f0 + 4]
+    measured_z = (gyro_z - state[f0 + 2]) * rate + state[f0 + 5]
+    # prediction error ε = [τ_aero]_f / k₀ − W θ̂ with W = [[u]_f, −[[f]_f]×]
+    ufx, ufy, ufz, ffx, ffy, ffz = (state[f0 + 6], state[f0 + 7], state[f0 + 8], state[f0 + 9], state[f0 + 10],
+                                    state[f0 + 11])
+    ratio, e0, e1, e2 = state[0], state[1], state[2], state[3]
+    px = measured_x / drag_scale - (ratio * ufx - (ffy * e2 - ffz * e1))
+    py = measured_y / drag_scale - (ratio * ufy - (ffz * e0 - ffx * e2))
+    pz = measured_z / drag_scale - (ratio * ufz - (ffx * e1 - ffy * e0))
+    # (A11): composite update Γ (Yᵀ s + ϖ Wᵀ ε), projected onto the box of physical values (ρ C_D > 0); the
+    # tracking term Yᵀ s is skipped after an allocation that fell short of the request ⟂ F̂ (saturated masses
+    # or complement): the error it leaves in s is not a parameter error (an unmet request looks like a
+    # smaller ρ C_D); the prediction term sees the torque that was applied and stays
+    track = 1.0 if state[5] == 0.0 else 0.0
+    grad_r = track * (ux * sx + uy * sy + uz * sz) + weight * (ufx * px + ufy * py + ufz * pz)
+    grad_0 = track * (fy * sz - fz * sy) + weight * (ffy * pz - ffz * py)
+    grad_1 = track * (fz * sx - fx * sz) + weight * (ffz * px - ffx * pz)
+    grad_2 = track * (fx * sy - fy * sx) + weight * (ffx * py - ffy * px)
+    state[0] = min(max(ratio + period * gamma_r * grad_r, r_min), r_max)
+    state[1] = min(max(e0 + period * gamma_eta * grad_0, -eta_max), eta_max)
+    state[2] = min(max(e1 + period * gamma_eta * grad_1, -eta_max), eta_max)
+    state[3] = min(max(e2 + period * gamma_eta * grad_2, -eta_max), eta_max)
     ratio, e0, e1, e2 = state[0], state[1], state[2], state[3]
     updates = int(state[4])
     state[4] += 1.0
@@ -124,9 +160,6 @@ def step(t, y, nav, p, state, command):
     dx -= half * (q0 * ex + q2 * ez - q3 * ey) + kappa * sx
     dy -= half * (q0 * ey + q3 * ex - q1 * ez) + kappa * sy
     dz -= half * (q0 * ez + q1 * ey - q2 * ex) + kappa * sz
-    gyro_x = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
-    gyro_y = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
-    gyro_z = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
     tau, force, axis, rest, travel = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
     tau[0] = inertia[0, 0] * dx + inertia[0, 1] * dy + inertia[0, 2] * dz + (w1 * gyro_z - w2 * gyro_y) - k_q * q1 - ax
     tau[1] = inertia[1, 0] * dx + inertia[1, 1] * dy + inertia[1, 2] * dz + (w2 * gyro_x - w0 * gyro_z) - k_q * q2 - ay
@@ -148,8 +181,12 @@ def step(t, y, nav, p, state, command):
         command[n_masses] = min(max(rest[0], -roll_limit), roll_limit)
         command[n_masses + 1] = 0.0
         command[n_masses + 2] = 0.0
+    # (A12) excitation: a known travel dither (mass n: phase n π/2) well above the loop bandwidth makes ρ C_D
+    # observable on station, where the masses otherwise just hold the CoM on the flow line through the CoP
+    # (there any ρ C_D gives zero torque); the regressor sees it through the measured travels
     for n in range(n_masses):
-        command[n] = travel[n]
+        wobble = dither * math.sin(dither_rate * t + 0.5 * math.pi * n) if dither > 0.0 else 0.0
+        command[n] = min(max(travel[n] + wobble, s_min[n]), s_max[n])
     # shortfall ⟂ F̂: the request τ_req (= tau + τ̂_aero) minus the masses' torque (tau − rest) and the
     # complement's command, projected off the flow
     f2 = gx * gx + gy * gy + gz * gz
@@ -162,3 +199,5 @@ def step(t, y, nav, p, state, command):
         px, py, pz = px - along * gx, py - along * gy, pz - along * gz
     short = mx * mx + my * my + mz * mz
     state[5] = 1.0 if short > SHORTFALL * SHORTFALL * (px * px + py * py + pz * pz) else 0.0
+    for c in range(3):
+        state[FILTERS + 12 + c] = command[n_masses + c]  # τ_c held until the next update

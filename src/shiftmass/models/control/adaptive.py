@@ -48,6 +48,11 @@ from shiftmass.models import validation as check
 from shiftmass.models.mass import MassSystem
 
 
+PREDICTION_WEIGHT = 5.0
+"""ϖ of (A11) relative to 1/(T_a γ_η |f₀|²) (which makes the prediction term alone pull the CoP-offset error
+down with T_a): the prediction term dominates, the tracking term only adds what V needs."""
+
+
 def sliding_gains(closed_loop_frequency: float, damping: float, inertia: float) -> tuple[float, float, float]:
     """(κ (1/s), λ (1/s), k_q (N·m)) of (A9): the linearised loop of inertia ``inertia`` has the natural
     frequency ``closed_loop_frequency`` (rad/s) and the damping ratio ``damping`` of quaternion feedback."""
@@ -89,6 +94,8 @@ class AdaptiveFeedback:
     log_rows: int = 0
     share_floor: float = SHARE_FLOOR
     earth_rate: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    dither: float = 0.0
+    dither_rate: float = 0.0
 
     def __post_init__(self):
         for name, value, unit in (("controller.closed_loop_frequency", self.closed_loop_frequency, "rad/s"),
@@ -139,7 +146,9 @@ class AdaptiveFeedback:
         kappa, lam, k_q = sliding_gains(self.closed_loop_frequency, self.damping, transverse)
         f2 = self.speed**4  # |f|² = |v|⁴
         gamma_eta = 2.0 * transverse * self.closed_loop_frequency**2 / (lam * self.drag_scale * f2 * self.adaptation_time)
-        return {"kappa": kappa, "lam": lam, "k_q": k_q, "gamma_r": gamma_eta / self.lever**2, "gamma_eta": gamma_eta}
+        weight = PREDICTION_WEIGHT / (self.adaptation_time * gamma_eta * f2)
+        return {"kappa": kappa, "lam": lam, "k_q": k_q, "gamma_r": gamma_eta / self.lever**2, "gamma_eta": gamma_eta,
+                "weight": weight, "filter_time": 1.0 / max(self.closed_loop_frequency, self.dither_rate)}
 
     def parameters(self) -> tuple:
         masses = self.system.masses
@@ -154,12 +163,14 @@ class AdaptiveFeedback:
                 np.zeros((3, 3)), np.zeros(4), np.zeros((5, max(n, 3))), float(self.max_dipole),
                 float(gains["gamma_r"]), float(gains["gamma_eta"]), float(low), float(high),
                 float(high * self.max_offset), float(self.share_floor), float(self.period), int(self.log_every),
-                self.earth_rate.copy())
+                self.earth_rate.copy(), float(gains["weight"]), float(self.period / gains["filter_time"]),
+                float(self.dither), float(self.dither_rate))
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
         state = np.full(kernel.HEADER + kernel.LOG_WIDTH * int(self.log_rows), np.nan)
-        state[:kernel.HEADER] = (1.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        state[:kernel.HEADER] = 0.0
+        state[0] = 1.0
         return state
 
     def estimates_at(self, state: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

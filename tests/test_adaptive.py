@@ -1,0 +1,219 @@
+"""The adaptive controller (controller.kind = "adaptive", models/control/adaptive.py): Lyapunov function along
+a trajectory of the exact model, projection bounds, validation, and the ρ C_D estimate and pointing error
+under the realistic profile against quaternion feedback with the mean-density estimate."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from shiftmass.kernels.interpolation import cubic_evaluate
+from shiftmass.kernels.plugins import adaptive as kernel
+from shiftmass.simulation.closed_loop import result_dataset
+from shiftmass.simulation.engine import build_sample, estimate_variables, prepare, simulate_sample
+from shiftmass.simulation.scenario import ScenarioError, load_scenario, parse_scenario
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "adaptive_sphere.toml"
+
+
+def _given():
+    return copy.deepcopy(dict(load_scenario(EXAMPLE).given))
+
+
+# ------------------------------------------------------------------------------------------- Lyapunov
+def _exact_run(factor: float, orbits: float, **controller):
+    """A run whose truth is the controller's model structure: constant density (``factor`` × the estimate),
+    air at rest in inertial space (the controller's flow: the inertial velocity), fixed C_D = Ĉ_D, no
+    disturbances, perfect sensors and mass properties, ideal roll actuator; start 2° off the orbit frame."""
+    given = _given()
+    given["scenario"]["profile"] = "none"
+    given["environment"] = {"wind": "corotation"}
+    given["aerodynamics"] = {"model": "fixed_cd", "cd": 2.2}
+    given["orbit"]["duration_orbits"] = orbits
+    given["controller"].update(roll_actuator="ideal", corotation=False, **controller)
+    given["controller"].pop("magnetorquer_dipole_am2")
+    given["outputs"] = {"interval_s": 10.0}
+    given["dispersions"] = {}
+    scenario = parse_scenario(given)
+    context = prepare(scenario)
+    run = build_sample(scenario, 0, context)
+    samples = run.truth_samples
+    exact = dataclasses.replace(samples, density=np.full_like(samples.density, factor * context.density_estimate),
+                                air_velocity_eci=np.zeros_like(samples.air_velocity_eci))
+    q_tilt = Rotation.from_rotvec(np.radians(2.0) * np.array([0.3, 0.6, -0.74]) / np.linalg.norm([0.3, 0.6, -0.74]))
+    x, y, z, w = (Rotation.from_quat(np.r_[run.initial_state[1:4], run.initial_state[0]]) * q_tilt).as_quat()
+    start = run.initial_state.copy()
+    start[:4] = (w, x, y, z)
+    # φ small: the roll actuator's share makes the rest exactly achievable by the masses (kernels/steering.py)
+    controller = dataclasses.replace(run.controller, share_floor=0.01)
+    run = dataclasses.replace(run, truth=run.plant.truth_track(exact, 2.2), truth_samples=exact, initial_state=start,
+                              controller=controller)
+    return scenario, run
+
+
+def _lyapunov(run, result, data, factor: float) -> np.ndarray:
+    """V = ½ sᵀ I s + 2 k_q (1 − q₀) + ½ k₀ θ̃ᵀ Γ⁻¹ θ̃ (Eq. A5) at the output times, from the truth state
+    and the controller's logged estimate (truth θ = (factor, 0))."""
+    controller = run.controller
+    gains = controller.gains()
+    inertia = controller.inertia
+    ratio, offset = controller.estimates_at(result.controller_state, result.times)
+    eta = offset * ratio[:, None]
+    gamma = np.array([gains["gamma_r"], gains["gamma_eta"], gains["gamma_eta"], gains["gamma_eta"]])
+    nav = np.zeros(run.navigation.coefficients.shape[1])
+    values = []
+    for j, t in enumerate(result.times):
+        cubic_evaluate(*run.navigation.as_kernel_tuple(), float(t), nav)
+        r, v = nav[:3], nav[3:6]
+        rate = np.linalg.norm(np.cross(r, v)) / (r @ r)  # orbit-frame rate, about −j
+        roll, pitch, yaw = data.euler.values[j]
+        r_ob = Rotation.from_euler("ZYX", [yaw, pitch, roll]).as_matrix()
+        q = Rotation.from_matrix(r_ob).as_quat()
+        q = -q if q[3] < 0.0 else q
+        s = data.omega.values[j] - r_ob.T @ np.array([0.0, -rate, 0.0]) + gains["lam"] * q[:3]
+        error = np.r_[ratio[j] - factor, eta[j]]
+        values.append(0.5 * s @ inertia @ s + 2.0 * gains["k_q"] * (1.0 - q[3])
+                      + 0.5 * controller.drag_scale * np.sum(error**2 / gamma))
+    return np.array(values)
+
+
+def test_lyapunov_function_does_not_increase_along_the_exact_model():
+    """(A7′): with the model structure exact and nothing saturating, V is non-increasing (up to the error of
+    the discrete controller, the mass driver and RK4: increments ≤ 1e-6 V(0)) and the estimate learns."""
+    factor = 2.0
+    scenario, run = _exact_run(factor, 1.0)
+    result = run.simulate()
+    assert result.status == 0
+    data = result_dataset(run.plant, result)
+    values = _lyapunov(run, result, data, factor)
+    steps = np.diff(values)
+    assert steps.max() <= 1e-6 * values[0], (steps.max(), values[0])
+    assert values[-1] < 0.5 * values[0]
+    # the state saw no allocation shortfall at the end (masses unsaturated) and the ratio moved towards 2
+    assert result.controller_state[5] == 0.0
+    ratio, _ = run.controller.estimates_at(result.controller_state, result.times)
+    assert ratio[-1] > 1.3
+
+
+# ------------------------------------------------------------------------------------------ projection
+def test_projection_keeps_the_estimate_inside_its_bounds():
+    """A truth at 2× the estimate with the range capped at 1.2: the estimate reaches the cap and never
+    leaves [0.8, 1.2] ρ̂ Ĉ_D; each CoP-offset component stays within r_max × max_cop_offset."""
+    scenario, run = _exact_run(2.0, 0.5, rho_cd_range=[0.8, 1.2], max_cop_offset_m=1e-4)
+    result = run.simulate()
+    rows = result.controller_state[kernel.HEADER:].reshape(-1, kernel.LOG_WIDTH)
+    rows = rows[np.isfinite(rows[:, 0])]
+    assert rows.shape[0] > 100
+    assert rows[:, 0].min() >= 0.8 and rows[:, 0].max() <= 1.2
+    assert rows[:, 0].max() == pytest.approx(1.2)
+    assert np.abs(rows[:, 1:]).max() <= 1.2 * 1e-4 * (1.0 + 1e-12)
+
+
+def test_projection_keeps_rho_cd_positive_under_a_violent_error():
+    """One kernel update with an absurd rate error: r̂ is clipped to r_min > 0, never below."""
+    scenario, run = _exact_run(1.0, 0.1)
+    controller = run.controller
+    p, state = controller.parameters(), controller.state()
+    nav = np.zeros(run.navigation.coefficients.shape[1])
+    cubic_evaluate(*run.navigation.as_kernel_tuple(), 0.0, nav)
+    y = run.initial_state.copy()
+    command = np.zeros(run.plant.input_size())
+    for sign in (1.0, -1.0):
+        for _ in range(5):
+            y[4:7] = sign * np.array([0.3, -0.5, 0.4])
+            y[7:7 + run.plant.n_masses] = sign * 0.1
+            controller.kernel(0.0, y, nav, p, state, command)
+            low, high = controller.ratio_bounds
+            assert low <= state[0] <= high
+    assert state[0] > 0.0
+
+
+# ------------------------------------------------------------------------------------------ validation
+@pytest.mark.parametrize(("key", "value", "message"), [
+    ("rho_cd_range", [2.0, 5.0], r"controller\.rho_cd_range = \[2\.0, 5\.0\]: expected \[low, high\] with low ≤ 1 ≤ high"),
+    ("rho_cd_range", [0.0, 5.0], r"controller\.rho_cd_range"),
+    ("adaptation_time_orbits", -1.0, r"controller\.adaptation_time_orbits = -1\.0"),
+    ("max_cop_offset_m", 0.5, r"controller\.max_cop_offset_m = 0\.5: must be ≤ host\.radius_m = 0\.25 m"),
+    ("share", 1.0, r"controller\.share = 1\.0: unknown key"),
+])
+def test_bad_controller_parameters_give_one_clear_message(key, value, message):
+    given = _given()
+    given["controller"][key] = value
+    with pytest.raises(ScenarioError, match=message) as error:
+        parse_scenario(given)
+    assert len(error.value.issues) == 1
+
+
+def test_adaptive_keys_only_apply_to_the_adaptive_controller():
+    given = _given()
+    given["controller"]["kind"] = "quaternion_feedback"
+    with pytest.raises(ScenarioError, match=r"controller\.adaptation_time_orbits.*only allowed when controller\.kind"):
+        parse_scenario(given)
+
+
+# ------------------------------------------------------------------------- realistic profile, 250–450 km
+ALTITUDES = (250.0, 350.0, 450.0)
+SAMPLES = 2
+
+
+@pytest.fixture(scope="module")
+def realistic_runs():
+    """Adaptive and quaternion feedback (mean-density estimate, same masses and magnetorquers) on the same
+    samples (common random numbers: same seed, same draws) at each altitude, 4 orbits."""
+    runs = {}
+    for altitude in ALTITUDES:
+        given = _given()
+        given["orbit"]["altitude_km"] = altitude
+        adaptive = parse_scenario(given)
+        given["controller"] = {"kind": "quaternion_feedback", "rate_hz": 1.0, "bandwidth_factor": 2.0,
+                               "damping": 0.7, "roll_actuator": "magnetorquers", "magnetorquer_dipole_am2": 0.05}
+        feedback = parse_scenario(given)
+        context = prepare(adaptive)
+        runs[altitude] = [(simulate_sample(adaptive, i, context), simulate_sample(feedback, i)) for i in range(SAMPLES)]
+    return runs
+
+
+def _last_orbit(data, period):
+    return data.time.values >= data.time.values[-1] - period
+
+
+@pytest.mark.parametrize("altitude", ALTITUDES)
+def test_rho_cd_estimate_converges_to_the_truth(realistic_runs, altitude):
+    """Over the last of 4 orbits the estimate's mean is within 10 % of the truth's mean (the truth varies
+    along the orbit; the estimate starts from the mean-density value, off by the sample's solar activity,
+    atmosphere-model and density-scale draws)."""
+    period = load_scenario(EXAMPLE).orbit.period
+    for adaptive, _ in realistic_runs[altitude]:
+        assert adaptive.attrs["status"] == 0
+        last = _last_orbit(adaptive, period)
+        estimate, truth = adaptive.rho_cd_estimate.values, adaptive.rho_cd_truth.values
+        assert abs(estimate[last].mean() / truth[last].mean() - 1.0) <= 0.10, (
+            estimate[0] / truth[last].mean(), estimate[last].mean() / truth[last].mean())
+
+
+@pytest.mark.parametrize("altitude", ALTITUDES)
+def test_pointing_no_worse_than_quaternion_feedback(realistic_runs, altitude):
+    """RMS attitude error (all axes) over the last orbit: adaptive ≤ quaternion feedback, sample by sample
+    summed over the samples (same draws for both)."""
+    period = load_scenario(EXAMPLE).orbit.period
+    adaptive_rms, feedback_rms = [], []
+    for adaptive, feedback in realistic_runs[altitude]:
+        assert feedback.attrs["status"] == 0
+        for data, store in ((adaptive, adaptive_rms), (feedback, feedback_rms)):
+            euler = data.euler.values[_last_orbit(data, period)]
+            store.append(np.sqrt(np.mean(euler**2)))
+    assert np.mean(adaptive_rms) <= np.mean(feedback_rms), (np.degrees(adaptive_rms), np.degrees(feedback_rms))
+
+
+def test_estimate_channels_are_recorded():
+    data_vars = simulate_sample(parse_scenario({**_given(), "orbit": {"altitude_km": 300.0, "duration_orbits": 0.2}}),
+                                0)
+    assert {"rho_cd_estimate", "rho_cd_truth", "cop_offset_estimate"} <= set(data_vars.data_vars)
+    assert data_vars.rho_cd_estimate.attrs["units"] == "kg m-3"
+    assert np.all(np.isfinite(data_vars.rho_cd_estimate.values))
+    assert estimate_variables  # the engine's public helper
