@@ -274,26 +274,16 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
 
 def adaptive_controller(scenario: Scenario, spec: AdaptiveSpec, plant, closed_loop_frequency: float,
                         drag_scale: float, speed: float, roll_limit: float, dipole: float) -> AdaptiveFeedback:
-    """The adaptive law (``models/control/adaptive.py``) of the nominal ``plant``, starting from the mean-density
+    """The adaptive law of the nominal ``plant`` (``models/control/adaptive.py``), starting from the mean-density
     ``drag_scale`` k₀ (kg/m); its estimate logged once per output interval (every update when the interval is
     not a whole number of controller periods)."""
-    host = plant.system.host
     ratio = scenario.outputs.interval / spec.period
     log_every = max(1, round(ratio)) if abs(ratio - round(ratio)) <= 1e-9 * max(1.0, ratio) else 1
     rows = int(math.ceil(scenario.orbit.duration / spec.period)) // log_every + 1
-    return AdaptiveFeedback(plant.system, closed_loop_frequency, spec.damping, host.reference_point, drag_scale,
-                            speed, spec.adaptation_time * scenario.orbit.period, ADAPTATION_LEVER * abs(host.d_c),
-                            spec.rho_cd_range, spec.max_cop_offset, roll_limit, dipole, spec.period, log_every, rows,
-                            earth_rate=earth_angular_velocity_eci(np.array([scenario.orbit.epoch]))[0]
-                            if spec.corotation else np.zeros(3),
-                            dither=DITHER * min(min(-m.s_min, m.s_max) for m in plant.system.masses),
-                            dither_rate=DITHER_RATE * closed_loop_frequency)
-
-
-DITHER, DITHER_RATE = 0.1, 6.0
-"""Excitation (A12): travel amplitude as a fraction of the smallest travel limit, frequency × ω_cl."""
-ADAPTATION_LEVER = 0.1
-"""ℓ of (A9) as a fraction of the CoM–CoP distance d_c."""
+    earth_rate = earth_angular_velocity_eci(np.array([scenario.orbit.epoch]))[0] if spec.corotation else np.zeros(3)
+    return AdaptiveFeedback.design(plant.system, plant.radius, closed_loop_frequency, spec.damping, drag_scale, speed,
+                                   spec.adaptation_time * scenario.orbit.period, spec.rho_cd_range, spec.max_cop_offset,
+                                   roll_limit, dipole, spec.period, log_every, rows, earth_rate)
 
 
 def _initial_state(plant, draw: SampleDraw, r0: np.ndarray, v0: np.ndarray) -> np.ndarray:

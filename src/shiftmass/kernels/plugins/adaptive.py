@@ -2,43 +2,41 @@
 J. Guidance, Control, and Dynamics, "Aerodynamic three-axis attitude stabilization of a spacecraft by
 center-of-mass shifting"): the drag scale ρ C_D and the offset of the centre of pressure are estimated on
 line by a Lyapunov-based update, the shifting masses take the torque ⟂ the estimated flow and the
-magnetorquers (or an ideal roll actuator) the rest. Derivation and the choice of gains:
-``models/control/adaptive.py`` and docs/controllers.md ("Adaptive control"); equation numbers (A1)–(A9)
-refer to that derivation.
+magnetorquers (or an ideal roll actuator) the rest. Derivation, gains and measured performance:
+docs/controllers.md ("Adaptive control") and ``models/control/adaptive.py``; the equation numbers (A1)–(A13)
+are those of that derivation.
 
-Model of the controller (body axes B0, SI). The aerodynamic force is F = k f with the known direction and
-speed part ``f = −R_BI |v_a| v_a`` (m²/s²; v_a = v − Ω × r the velocity relative to the atmosphere
-co-rotating at ``earth_rate`` Ω (ECI), or the inertial velocity, the paper's estimate, with Ω = 0) and the
-unknown scale k = ½ ρ C_D A_ref; it acts through the torque-wise centre of pressure c = c₀ + δc (the
-sphere centre; c₀ nominal). With the masses' first moment S (about the host CoM) the torque about the host
-CoM is (Eqs. 32, 45)
+Model (body axes B0, SI): F = k f with ``f = −R_BI |v_a| v_a`` (m²/s²; v_a = v − Ω × r relative to the
+atmosphere co-rotating at ``earth_rate`` Ω (ECI); Ω = 0: the inertial velocity, the paper's estimate) and
+k = ½ ρ C_D A_ref unknown, acting through the torque-wise CoP c = c₀ + δc; with the masses' first moment S
+(Eqs. 32, 45)
 
     τ_aero = k f × (S/M − c₀) − f × (k δc) = k₀ Y θ,   Y = [u, −[f]×],   u = f × (S/M − c₀)      (A1)
 
-with θ = (r, η): r = k/k₀ the ratio of the drag scale to the mean-density estimate k₀ = ½ ρ̂ Ĉ_D A_ref
-and η = r δc (m). τ_aero is linear in θ.
+θ = (r, η): r = k/k₀ (k₀ = ½ ρ̂ Ĉ_D A_ref, the mean-density estimate), η = r δc (m).
 
-Errors: q = (q₀, q_v) = q_OB (scalar part ≥ 0), ω_e = ω − ω_t with ω_t = R_BI ω_O (orbit-frame rate), and
-the composite error ``s = ω_e + λ q_v`` (A2). Requested torque (A3):
+Per update (period T): (A13) the gyro bias b̂ (gyro minus the star tracker's mean rate ω_a over the last
+period, low-passed) is removed from the gyro; (A2) s = ω_e + λ q_v with q_OB (scalar part ≥ 0) and
+ω_e = ω − R_BI ω_O; (A10) first-order filters (α = T/τ_f) of I ω_a, ω × Iω − τ_c and of the regressor
+columns u and f give the prediction error ε = [τ_aero]_f/k₀ − W θ̂; (A11) the composite update
+θ̂ ← Π(θ̂ + T Γ (Yᵀ s + ϖ Wᵀ ε)) projected onto the box Θ = [r_min, r_max] × [−η_max, η_max]³ (A8), the
+tracking term skipped after an allocation shortfall ⟂ F̂; (A3) the request
 
     τ_req = ω × I ω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v,   ω̇_t = −ω × ω_t,   q̇_v = ½ (q₀ ω_e + q_v × ω_e)
 
-realised as τ_req = k₀ Y(S) θ̂ + τ_c (masses through ``kernels/steering.py`` with F̂ = k₀ r̂ f and the estimated
-CoP c₀ + η̂/r̂; complement τ_c). Update (A5), forward Euler over the controller period T and projected onto
-the box Θ = [r_min, r_max] × [−η_max, η_max]³ (A6):
-
-    r̂ ← Π(r̂ + T γ_r u · s),   η̂ ← Π(η̂ + T γ_η f × s)
-
-with u evaluated at the measured travels (the first moment the masses actually have).
+realised as k₀ Y(S) θ̂ + τ_c (masses through ``kernels/steering.py`` with F̂ = k₀ r̂ f and the estimated
+aerodynamic torque c₀ × F̂ + k₀ η̂ × f; complement τ_c by magnetorquers or the roll actuator); (A12) a
+known travel dither for excitation. u is evaluated at the measured travels.
 
 Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
 s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
-share_floor, period, log_every, earth_rate, weight, alpha)``: ``weight`` ϖ of
-the prediction error, ``alpha`` = T/τ_f of its filters: ``drag_scale`` k₀ (kg/m), ``influence`` (3, N) = [m_n u_n] (kg),
-``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the ideal roll actuator's limit (N·m, 0 = none),
-``max_dipole`` > 0 (A·m² per rod) replaces it by magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3))
-are scratch. State ``[r̂, η̂ (3), updates, shortfall, filters (15), log (rows × 4)]`` (:data:`HEADER`): every ``log_every``-th update appends
-(r̂, η̂) after the update to the log while it has room. Command ``[s_ref (N), τ_act (3)]``.
+share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta)``: ``drag_scale`` k₀
+(kg/m), ``influence`` (3, N) = [m_n u_n] (kg), ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the
+ideal roll actuator's limit (N·m, 0 = none), ``max_dipole`` > 0 (A·m² per rod) replaces it by
+magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3)) are scratch; ``weight`` ϖ, ``alpha`` T/τ_f,
+``dither`` (m) and ``dither_rate`` (rad/s) of (A12), ``beta`` = T/τ_b of (A13) (0: no gyro-bias estimate).
+State: :data:`HEADER` entries, then the log: every ``log_every``-th update appends (r̂, η̂) after the
+update while it has room. Command ``[s_ref (N), τ_act (3)]``.
 """
 
 from __future__ import annotations
@@ -51,11 +49,12 @@ from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, magnetorquer_torque, steer
 
-HEADER = 21
+HEADER = 28
 """Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
 (1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0), then the filter
-states of the prediction error (A10): I ω (3), ω × I ω − τ_c (3), u (3), f (3), and the complement torque
-τ_c held since the last update (3)."""
+states of the prediction error (A10): I ω_a (3), ω × I ω − τ_c (3), u (3), f (3), the complement torque
+τ_c held since the last update (3), the previous measured attitude q_IB (4) and the gyro-bias estimate b̂
+(3, rad/s)."""
 FILTERS = 6
 """Index of the first filter state."""
 SHORTFALL = 1e-3
@@ -73,10 +72,31 @@ def step(t, y, nav, p, state, command):
         p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
     gamma_r, gamma_eta, r_min, r_max, eta_max, share_floor, period, log_every, earth_rate = (
         p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
-    weight, alpha, dither, dither_rate = p[26], p[27], p[28], p[29]
+    weight, alpha, dither, dither_rate, beta = p[26], p[27], p[28], p[29], p[30]
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     w0, w1, w2 = y[4], y[5], y[6]
+    # ω_a: the mean body rate over the last period from the star tracker's attitudes (δq = q_prevᶜ ⊗ q,
+    # ω_a = 2 δq_v/T): its noise is independent of the gyro noise that drives the masses through s, so the
+    # torque measured from it does not correlate with the noise-driven part of the regressor (the gyro's
+    # would bias ρ̂ C_D high)
+    if state[4] == 0.0:
+        a0, a1, a2 = w0, w1, w2
+    else:
+        b0, b1, b2, b3 = state[FILTERS + 15], -state[FILTERS + 16], -state[FILTERS + 17], -state[FILTERS + 18]
+        c0, c1, c2, c3 = y[0], y[1], y[2], y[3]
+        d0 = b0 * c0 - b1 * c1 - b2 * c2 - b3 * c3
+        sign = 2.0 / period if d0 >= 0.0 else -2.0 / period
+        a0 = sign * (b0 * c1 + b1 * c0 + b2 * c3 - b3 * c2)
+        a1 = sign * (b0 * c2 - b1 * c3 + b2 * c0 + b3 * c1)
+        a2 = sign * (b0 * c3 + b1 * c2 - b2 * c1 + b3 * c0)
+        # (A13) gyro bias b̂: the gyro minus ω_a, low-passed (β = T/τ_b); the controller uses ω − b̂
+        state[FILTERS + 19] += beta * (w0 - a0 - state[FILTERS + 19])
+        state[FILTERS + 20] += beta * (w1 - a1 - state[FILTERS + 20])
+        state[FILTERS + 21] += beta * (w2 - a2 - state[FILTERS + 21])
+    for c in range(4):
+        state[FILTERS + 15 + c] = y[c]
+    w0, w1, w2 = w0 - state[FILTERS + 19], w1 - state[FILTERS + 20], w2 - state[FILTERS + 21]
     # errors: q_OB (scalar part ≥ 0) and ω_e = ω − ω_t, the composite error s (A2)
     hx, hy, hz = attitude_in_orbit_frame(y, nav, r_ib, r_ob)
     dcm_to_quat(r_ob, q_err)
@@ -106,18 +126,21 @@ def step(t, y, nav, p, state, command):
     gyro_y = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
     gyro_z = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
     f0 = FILTERS
+    h0 = inertia[0, 0] * a0 + inertia[0, 1] * a1 + inertia[0, 2] * a2
+    h1 = inertia[1, 0] * a0 + inertia[1, 1] * a1 + inertia[1, 2] * a2
+    h2 = inertia[2, 0] * a0 + inertia[2, 1] * a1 + inertia[2, 2] * a2
     known_x = (w1 * gyro_z - w2 * gyro_y) - state[f0 + 12]
     known_y = (w2 * gyro_x - w0 * gyro_z) - state[f0 + 13]
     known_z = (w0 * gyro_y - w1 * gyro_x) - state[f0 + 14]
     if state[4] == 0.0:
-        state[f0], state[f0 + 1], state[f0 + 2] = gyro_x, gyro_y, gyro_z
-    signal = (gyro_x, gyro_y, gyro_z, known_x, known_y, known_z, ux, uy, uz, fx, fy, fz)
+        state[f0], state[f0 + 1], state[f0 + 2] = h0, h1, h2
+    signal = (h0, h1, h2, known_x, known_y, known_z, ux, uy, uz, fx, fy, fz)
     for c in range(12):
         state[f0 + c] += alpha * (signal[c] - state[f0 + c])
     rate = alpha / period  # 1/τ_f
-    measured_x = (gyro_x - state[f0]) * rate + state[f0 + 3]
-    measured_y = (gyro_y - state[f0 + 1]) * rate + state[f0 + 4]
-    measured_z = (gyro_z - state[f0 + 2]) * rate + state[f0 + 5]
+    measured_x = (h0 - state[f0]) * rate + state[f0 + 3]
+    measured_y = (h1 - state[f0 + 1]) * rate + state[f0 + 4]
+    measured_z = (h2 - state[f0 + 2]) * rate + state[f0 + 5]
     # prediction error ε = [τ_aero]_f / k₀ − W θ̂ with W = [[u]_f, −[[f]_f]×]
     ufx, ufy, ufz, ffx, ffy, ffz = (state[f0 + 6], state[f0 + 7], state[f0 + 8], state[f0 + 9], state[f0 + 10],
                                     state[f0 + 11])

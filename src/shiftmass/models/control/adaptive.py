@@ -15,21 +15,31 @@ Derivation (body axes; I the controller's inertia, constant; the masses' own mot
   V = ½ sᵀ I s + 2 k_q (1 − q₀) + ½ k₀ θ̃ᵀ Γ⁻¹ θ̃,   Γ = diag(γ_r, γ_η, γ_η, γ_η),
   with d(1 − q₀)/dt = ½ q_vᵀ ω_e = ½ q_vᵀ s − ½ λ |q_v|²:
   V̇ = −κ sᵀ I s − λ k_q |q_v|² + k₀ θ̃ᵀ (Yᵀ s − Γ⁻¹ dθ̂/dt);
-* (A6) update dθ̂/dt = Γ Yᵀ s, i.e. dr̂/dt = γ_r u · s and dη̂/dt = γ_η f × s, so that
+* (A6) tracking update dθ̂/dt = Γ Yᵀ s (dr̂/dt = γ_r u · s, dη̂/dt = γ_η f × s) gives
   (A7) V̇ = −κ sᵀ I s − λ k_q |q_v|² ≤ 0: s and q_v → 0 (Barbalat), θ̂ bounded;
 * (A8) projection onto the box Θ = [r_min, r_max] × [−η_max, η_max]³ (which holds the truth): a component
   whose update would leave Θ stops at the bound; since then θ̃_i and the dropped update have opposite
-  signs, the dropped term only lowers V̇ and (A7) becomes V̇ ≤ −κ sᵀ I s − λ k_q |q_v|²; r̂ ≥ r_min > 0
-  keeps ρ̂ C_D positive;
+  signs, the dropped term only lowers V̇; r̂ ≥ r_min > 0 keeps ρ̂ C_D positive;
 * (A9) gains: per axis of inertia J the linearised loop (q_v ≈ α/2) is
   α̈ + (κ + λ/2) α̇ + (κ λ/2 + k_q/(2J)) α = 0. Matching quaternion feedback (Eq. 44: ω_cl, ξ) on the
   transverse axes (J = max(I_yy, I_zz)): κ = λ/2 = ξ ω_cl and k_q = 2 J ω_cl² (1 − ξ²) for ξ ≤ 1;
-  κ, λ/2 = ω_cl (ξ ∓ √(ξ² − 1)) and k_q = 0 for ξ > 1. Adaptation gains from the quasi-static response
-  s ≈ λ e/(2 J ω_cl²) to a torque error e: γ_η = 2 J ω_cl²/(λ k₀ |f₀|² T_a) makes the CoP-offset error
-  decay with the time constant T_a (``adaptation_time``), γ_r = γ_η/ℓ² the drag-scale error with T_a when the
-  regressor |u| = |f₀| ℓ (``lever``, m; the regressor of r is the lever of the aerodynamic and mass torques
-  ⟂ the flow, zero when the flow is along roll and the masses are at home: r is learnt from the attitude and
-  mass motion, the persistent excitation of the orbit's changing flow and density).
+  κ, λ/2 = ω_cl (ξ ∓ √(ξ² − 1)) and k_q = 0 for ξ > 1. From the quasi-static response s ≈ λ e/(2 J ω_cl²)
+  to a torque error e: γ_η = 2 J ω_cl²/(λ k₀ |f₀|² T_a) (CoP-offset error decays with T_a), γ_r = γ_η/ℓ²
+  (ratio error with T_a when the regressor lever |u|/|f| is ℓ);
+* (A10) prediction error (composite adaptation): first-order filters [·]_f of time constant τ_f give the
+  filtered aerodynamic torque [τ_aero]_f = (I ω_a − [I ω_a]_f)/τ_f + [ω × Iω − τ_c]_f (no differentiation)
+  and W = [[u]_f, −[[f]_f]×]; ε = [τ_aero]_f/k₀ − W θ̂ = W θ̃ when the model is exact;
+* (A11) composite update dθ̂/dt = Γ (Yᵀ s + ϖ Wᵀ ε): (A7′) V̇ = −κ sᵀ I s − λ k_q |q_v|² − k₀ ϖ |W θ̃|² ≤ 0;
+  on station the tracking term alone drags r̂ down (an error the masses correct gives u · s < 0 whatever
+  the truth); the prediction term measures the torque the masses actually make;
+* (A12) excitation: a known travel dither well above the loop bandwidth; without it the masses only hold the
+  CoM on the flow line through the CoP, where any ρ C_D gives zero torque;
+* (A13) ω_a is the star tracker's mean rate over the last period (its noise is independent of the gyro noise
+  that moves the masses through s: a gyro-based torque would correlate with the noise-driven regressor and
+  bias r̂ high) and the gyro bias b̂ = [ω_gyro − ω_a] low-passed with τ_b is removed from the gyro.
+
+Observability: attitude motion measures torque/inertia, so r̂ carries the error of the inertia the
+controller assumes (a host 10 % lighter in inertia than assumed reads ρ C_D ~10 % high).
 
 The discrete controller realises (A6) by forward Euler over its period (the closed-loop time constants are
 ~10³ s, the period ~1 s) with u at the measured travels.
@@ -48,9 +58,17 @@ from shiftmass.models import validation as check
 from shiftmass.models.mass import MassSystem
 
 
-PREDICTION_WEIGHT = 5.0
-"""ϖ of (A11) relative to 1/(T_a γ_η |f₀|²) (which makes the prediction term alone pull the CoP-offset error
-down with T_a): the prediction term dominates, the tracking term only adds what V needs."""
+PREDICTION_WEIGHT = 20.0
+"""ϖ of (A11) relative to 1/(T_a γ_η |f₀|²) (which would make the prediction term alone pull the CoP-offset
+error down with T_a): the prediction term dominates, the tracking term adds what V needs."""
+FILTER_TIME = 1.0
+"""τ_f of (A10) × the larger of ω_cl and the dither frequency, inverted: τ_f = FILTER_TIME / max(ω_cl, ω_d)."""
+BIAS_TIME = 2.0
+"""τ_b of (A13) in units of 1/ω_cl."""
+ADAPTATION_LEVER = 0.1
+"""ℓ of (A9) as a fraction of the CoM–CoP distance d_c (at least R/100)."""
+DITHER, DITHER_RATE = 0.1, 6.0
+"""Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl."""
 
 
 def sliding_gains(closed_loop_frequency: float, damping: float, inertia: float) -> tuple[float, float, float]:
@@ -96,6 +114,7 @@ class AdaptiveFeedback:
     earth_rate: tuple[float, float, float] = (0.0, 0.0, 0.0)
     dither: float = 0.0
     dither_rate: float = 0.0
+    gyro_bias: bool = True
 
     def __post_init__(self):
         for name, value, unit in (("controller.closed_loop_frequency", self.closed_loop_frequency, "rad/s"),
@@ -130,6 +149,22 @@ class AdaptiveFeedback:
             raise ValueError(f"masses: {len(self.system.masses)} shifting masses; the steering solves its bounded "
                              f"least squares exactly for at most {MAX_MASSES}")
 
+    @classmethod
+    def design(cls, system: MassSystem, radius: float, closed_loop_frequency: float, damping: float,
+               drag_scale: float, speed: float, adaptation_time: float, ratio_bounds, max_offset: float,
+               roll_limit: float, max_dipole: float, period: float, log_every: int, log_rows: int,
+               earth_rate) -> AdaptiveFeedback:
+        """The controller of a sphere host of ``radius`` (m) with the design rules of (A9) and (A12): lever
+        ℓ = :data:`ADAPTATION_LEVER` × max(|d_c|, R/100), dither :data:`DITHER` × the smallest travel limit at
+        :data:`DITHER_RATE` × ω_cl."""
+        host = system.host
+        lever = ADAPTATION_LEVER * max(abs(host.d_c), 0.01 * radius)
+        dither = DITHER * min(min(-mass.s_min, mass.s_max) for mass in system.masses)
+        return cls(system, closed_loop_frequency, damping, host.reference_point, drag_scale, speed, adaptation_time,
+                   lever, ratio_bounds, max_offset, roll_limit, max_dipole, period, log_every, log_rows,
+                   earth_rate=tuple(float(c) for c in earth_rate), dither=dither,
+                   dither_rate=DITHER_RATE * closed_loop_frequency)
+
     environment_channels = frozenset()
     """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
     kernel = staticmethod(kernel.step)
@@ -148,7 +183,7 @@ class AdaptiveFeedback:
         gamma_eta = 2.0 * transverse * self.closed_loop_frequency**2 / (lam * self.drag_scale * f2 * self.adaptation_time)
         weight = PREDICTION_WEIGHT / (self.adaptation_time * gamma_eta * f2)
         return {"kappa": kappa, "lam": lam, "k_q": k_q, "gamma_r": gamma_eta / self.lever**2, "gamma_eta": gamma_eta,
-                "weight": weight, "filter_time": 1.0 / max(self.closed_loop_frequency, self.dither_rate)}
+                "weight": weight, "filter_time": FILTER_TIME / max(self.closed_loop_frequency, self.dither_rate)}
 
     def parameters(self) -> tuple:
         masses = self.system.masses
@@ -164,7 +199,8 @@ class AdaptiveFeedback:
                 float(gains["gamma_r"]), float(gains["gamma_eta"]), float(low), float(high),
                 float(high * self.max_offset), float(self.share_floor), float(self.period), int(self.log_every),
                 self.earth_rate.copy(), float(gains["weight"]), float(self.period / gains["filter_time"]),
-                float(self.dither), float(self.dither_rate))
+                float(self.dither), float(self.dither_rate),
+                float(self.period / (BIAS_TIME / self.closed_loop_frequency)) if self.gyro_bias else 0.0)
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
@@ -175,10 +211,11 @@ class AdaptiveFeedback:
 
     def estimates_at(self, state: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """From a final controller state: the ρ C_D ratio r̂ and the CoP-offset estimate δĉ = η̂/r̂ ((n, 3), m)
-        in force at ``times`` (s after the start; the last logged update at or before each time, NaN where
-        the run or the log ended before it)."""
+        in force at ``times`` (s after the start; from the last logged update at or before each time, NaN
+        where the log ended before it)."""
         rows = np.asarray(state[kernel.HEADER:], dtype=float).reshape(-1, kernel.LOG_WIDTH)
-        index = np.floor(np.asarray(times, dtype=float) / (self.period * self.log_every) + 1e-9).astype(int)
+        update = np.floor(np.asarray(times, dtype=float) / self.period + 1e-9)
+        index = (np.minimum(update, state[4] - 1.0) // self.log_every).astype(int)  # last logged update ≤ t
         valid = (index >= 0) & (index < rows.shape[0])
         picked = np.full((index.shape[0], kernel.LOG_WIDTH), np.nan)
         picked[valid] = rows[index[valid]]
