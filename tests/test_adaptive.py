@@ -15,7 +15,8 @@ from scipy.spatial.transform import Rotation
 from shiftmass.kernels.interpolation import cubic_evaluate
 from shiftmass.kernels.plugins import adaptive as kernel
 from shiftmass.simulation.closed_loop import result_dataset
-from shiftmass.simulation.engine import build_sample, estimate_variables, prepare, simulate_sample
+from shiftmass.simulation.campaign import assemble_batch, simulate_batch
+from shiftmass.simulation.engine import build_sample, prepare, simulate_sample
 from shiftmass.simulation.scenario import ScenarioError, load_scenario, parse_scenario
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "adaptive_sphere.toml"
@@ -216,10 +217,16 @@ def test_pointing_no_worse_than_quaternion_feedback(realistic_runs, altitude):
     assert np.mean(adaptive_rms) <= np.mean(feedback_rms), (np.degrees(adaptive_rms), np.degrees(feedback_rms))
 
 
-def test_estimate_channels_are_recorded():
-    data_vars = simulate_sample(parse_scenario({**_given(), "orbit": {"altitude_km": 300.0, "duration_orbits": 0.2}}),
-                                0)
-    assert {"rho_cd_estimate", "rho_cd_truth", "cop_offset_estimate"} <= set(data_vars.data_vars)
-    assert data_vars.rho_cd_estimate.attrs["units"] == "kg m-3"
-    assert np.all(np.isfinite(data_vars.rho_cd_estimate.values))
-    assert estimate_variables  # the engine's public helper
+def test_estimate_channels_are_recorded_in_samples_and_batches():
+    """The per-sample datasets and the campaign batches carry the estimate beside the truth, the same bits."""
+    import xarray as xr
+
+    scenario = parse_scenario({**_given(), "orbit": {"altitude_km": 300.0, "duration_orbits": 0.2}})
+    samples = [simulate_sample(scenario, index) for index in (0, 1)]
+    for data in samples:
+        assert {"rho_cd_estimate", "rho_cd_truth", "cop_offset_estimate"} <= set(data.data_vars)
+        assert data.rho_cd_estimate.attrs["units"] == "kg m-3"
+        assert np.all(np.isfinite(data.rho_cd_estimate.values)) and np.all(np.isfinite(data.rho_cd_truth.values))
+        # the estimate starts from the mean-density one: ρ̂ Ĉ_D
+        assert data.rho_cd_estimate.values[0] == pytest.approx(prepare(scenario).density_estimate * 2.2, rel=1e-3)
+    xr.testing.assert_identical(simulate_batch(scenario, 0, 2), assemble_batch(samples, np.arange(2)))

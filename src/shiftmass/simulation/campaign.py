@@ -55,7 +55,7 @@ def simulate_batch(scenario, start: int, stop: int,
     arrays go straight into the batch (no dataset per sample); the batch is the one
     :func:`assemble_batch` makes of the samples' datasets, to the bit.
     """
-    from shiftmass.simulation.engine import draw_record, prepare, run_sample
+    from shiftmass.simulation.engine import draw_record, estimate_variables, prepare, run_sample
 
     context = _prepared.get("context")
     if context is None or not context.serves(scenario):
@@ -71,6 +71,10 @@ def simulate_batch(scenario, start: int, stop: int,
     for name, dim, width, attrs in plant.output_variables():
         trajectories[name] = (("sample", "time", dim), rows[:, :, column:column + width], attrs)
         column += width
+    estimates = [estimate_variables(scenario, run, result) for run, result in runs]  # the adaptive law's
+    for name, variable in estimates[0].items():
+        trajectories[name] = (("sample",) + variable.dims, np.stack([e[name].values for e in estimates]),
+                              variable.attrs)
     per_sample = {"status": [r.status for _, r in runs], "reason": [r.reason for _, r in runs],
                   "failure_time": [r.failure_time for _, r in runs]}
     draws = [draw_record(scenario, run.draw) for run, _ in runs]

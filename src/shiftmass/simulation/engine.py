@@ -399,9 +399,12 @@ def sensors_for(scenario: Scenario, draw: SampleDraw, plant, schedule: Schedule)
 
 def estimate_variables(scenario: Scenario, run: SampleRun, result) -> dict:
     """The adaptive law's estimate beside the truth, at the output times: ``rho_cd_estimate`` (ρ̂ Ĉ_D × r̂),
-    ``rho_cd_truth`` (ρ C_D of the sample's truth environment) and ``cop_offset_estimate`` (δĉ, B0)."""
+    ``rho_cd_truth`` (ρ C_D of the sample's truth environment) and ``cop_offset_estimate`` (δĉ, B0); empty
+    for the other controllers."""
     import xarray as xr
 
+    if not isinstance(run.controller, AdaptiveFeedback):
+        return {}
     ratio, offset = run.controller.estimates_at(result.controller_state, result.times)
     scale = 2.0 / run.plant.reference_area  # k = ½ ρ C_D A_ref
     samples = run.truth_samples
@@ -424,8 +427,7 @@ def simulate_sample(scenario: Scenario, index: int, context: EngineContext | Non
     failure_time, index and the draws (``draw_*``)."""
     run, result = run_sample(scenario, index, context)
     data = result_dataset(run.plant, result)
-    if isinstance(run.controller, AdaptiveFeedback):
-        data = data.assign(estimate_variables(scenario, run, result))
+    data = data.assign(estimate_variables(scenario, run, result))
     data.attrs["index"] = int(index)
     data.attrs.update(draw_record(scenario, run.draw))
     return data
