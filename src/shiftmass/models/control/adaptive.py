@@ -53,8 +53,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from shiftmass.kernels.plugins import adaptive as kernel
-from shiftmass.kernels.steering import MAX_MASSES, SHARE_FLOOR
+from shiftmass.kernels.steering import SHARE_FLOOR
 from shiftmass.models import validation as check
+from shiftmass.models.control.quaternion_feedback import check_actuators
 from shiftmass.models.mass import MassSystem
 
 
@@ -131,13 +132,7 @@ class AdaptiveFeedback:
             raise ValueError(f"controller.rho_cd_range = {list(self.ratio_bounds)!r}: expected [low, high] with "
                              "0 < low ≤ 1 ≤ high (factors on the mean-density estimate ρ̂ Ĉ_D)")
         object.__setattr__(self, "ratio_bounds", (low, high))
-        if not self.roll_limit >= 0.0:
-            raise ValueError(f"controller.roll_limit = {self.roll_limit!r}: must be ≥ 0 N·m")
-        if not (self.max_dipole >= 0.0 and math.isfinite(self.max_dipole)):
-            raise ValueError(f"controller.max_dipole = {self.max_dipole!r}: must be ≥ 0 A·m² (0: no magnetorquers)")
-        if self.max_dipole > 0.0 and self.roll_limit > 0.0:
-            raise ValueError("controller: magnetorquers (max_dipole > 0) replace the ideal roll actuator; set "
-                             "roll_limit = 0")
+        check_actuators(self.system, self.roll_limit, self.max_dipole)
         if not 0.0 < self.share_floor <= 1.0:
             raise ValueError(f"controller.share_floor = {self.share_floor!r}: must be in (0, 1]")
         if int(self.log_every) < 1 or int(self.log_rows) < 0:
@@ -145,9 +140,6 @@ class AdaptiveFeedback:
                              f"{self.log_rows!r} ≥ 0")
         object.__setattr__(self, "centre", check.vector3("controller.centre", self.centre))
         object.__setattr__(self, "earth_rate", check.vector3("controller.earth_rate", self.earth_rate))
-        if len(self.system.masses) > MAX_MASSES:
-            raise ValueError(f"masses: {len(self.system.masses)} shifting masses; the steering solves its bounded "
-                             f"least squares exactly for at most {MAX_MASSES}")
 
     @classmethod
     def design(cls, system: MassSystem, radius: float, closed_loop_frequency: float, damping: float,

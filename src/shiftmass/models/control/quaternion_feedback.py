@@ -25,6 +25,21 @@ def aerodynamic_natural_frequency(drag: float, d_p: float, inertia: float) -> fl
     return math.sqrt(abs(drag * d_p) / inertia)
 
 
+def check_actuators(system: MassSystem, roll_limit: float, max_dipole: float) -> None:
+    """The actuators of a sphere controller: the roll actuator's limit (N·m, ≥ 0) or magnetorquers (A·m² per
+    rod, ≥ 0; not both) and at most MAX_MASSES shifting masses."""
+    if not roll_limit >= 0.0:
+        raise ValueError(f"controller.roll_limit = {roll_limit!r}: must be ≥ 0 N·m")
+    if not (max_dipole >= 0.0 and math.isfinite(max_dipole)):
+        raise ValueError(f"controller.max_dipole = {max_dipole!r}: must be ≥ 0 A·m² (0: no magnetorquers)")
+    if max_dipole > 0.0 and roll_limit > 0.0:
+        raise ValueError("controller: magnetorquers (max_dipole > 0) replace the ideal roll actuator; set "
+                         "roll_limit = 0")
+    if len(system.masses) > MAX_MASSES:
+        raise ValueError(f"masses: {len(system.masses)} shifting masses; the steering solves its bounded "
+                         f"least squares exactly for at most {MAX_MASSES}")
+
+
 @dataclass(frozen=True)
 class QuaternionFeedback:
     """Controller parameters (SI, body frame B0).
@@ -47,17 +62,8 @@ class QuaternionFeedback:
         check.positive("controller.kp", self.kp, "1/s²")
         check.positive("controller.kd", self.kd, "1/s")
         check.positive("controller.drag_scale", self.drag_scale, "kg/m")
-        if not self.roll_limit >= 0.0:
-            raise ValueError(f"controller.roll_limit = {self.roll_limit!r}: must be ≥ 0 N·m")
-        if not (self.max_dipole >= 0.0 and math.isfinite(self.max_dipole)):
-            raise ValueError(f"controller.max_dipole = {self.max_dipole!r}: must be ≥ 0 A·m² (0: no magnetorquers)")
-        if self.max_dipole > 0.0 and self.roll_limit > 0.0:
-            raise ValueError("controller: magnetorquers (max_dipole > 0) replace the ideal roll actuator; set "
-                             "roll_limit = 0")
+        check_actuators(self.system, self.roll_limit, self.max_dipole)
         object.__setattr__(self, "centre", check.vector3("controller.centre", self.centre))
-        if len(self.system.masses) > MAX_MASSES:
-            raise ValueError(f"masses: {len(self.system.masses)} shifting masses; the steering solves its bounded "
-                             f"least squares exactly for at most {MAX_MASSES}")
 
     environment_channels = frozenset()
     """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
