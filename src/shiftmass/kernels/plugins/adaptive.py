@@ -1,0 +1,226 @@
+"""Controller: adaptive attitude control by centre-of-mass shifting in the line of Chesi, Gong & Romano (2017,
+J. Guidance, Control, and Dynamics, "Aerodynamic three-axis attitude stabilization of a spacecraft by
+center-of-mass shifting"): the drag scale ρ C_D and the offset of the centre of pressure are estimated on
+line by a Lyapunov-based update, the shifting masses take the torque ⟂ the estimated flow and the
+magnetorquers (or an ideal roll actuator) the rest. Derivation, gains and measured performance:
+docs/controllers.md ("Adaptive control") and ``models/control/adaptive.py``; the equation numbers (A1)–(A13)
+are those of that derivation.
+
+Model (body axes B0, SI): F = k f with ``f = −R_BI |v_a| v_a`` (m²/s²; v_a = v − Ω × r relative to the
+atmosphere co-rotating at ``earth_rate`` Ω (ECI); Ω = 0: the inertial velocity, the paper's estimate) and
+k = ½ ρ C_D A_ref unknown, acting through the torque-wise CoP c = c₀ + δc; with the masses' first moment S
+(Eqs. 32, 45)
+
+    τ_aero = k f × (S/M − c₀) − f × (k δc) = k₀ Y θ,   Y = [u, −[f]×],   u = f × (S/M − c₀)      (A1)
+
+θ = (r, η): r = k/k₀ (k₀ = ½ ρ̂ Ĉ_D A_ref, the mean-density estimate), η = r δc (m).
+
+Per update (period T): (A13) the gyro bias b̂ (gyro minus the star tracker's mean rate ω_a over the last
+period, low-passed) is removed from the gyro; (A2) s = ω_e + λ q_v with q_OB (scalar part ≥ 0) and
+ω_e = ω − R_BI ω_O; (A10) first-order filters (α = T/τ_f) of I ω_a, ω × Iω − τ_c and of the regressor
+columns u and f give the prediction error ε = [τ_aero]_f/k₀ − W θ̂; (A11) the composite update
+θ̂ ← Π(θ̂ + T Γ (Yᵀ s + ϖ Wᵀ ε)) projected onto the box Θ = [r_min, r_max] × [−η_max, η_max]³ (A8), the
+tracking term skipped after an allocation shortfall ⟂ F̂; (A3) the request
+
+    τ_req = ω × I ω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v,   ω̇_t = −ω × ω_t,   q̇_v = ½ (q₀ ω_e + q_v × ω_e)
+
+realised as k₀ Y(S) θ̂ + τ_c (masses through ``kernels/steering.py`` with F̂ = k₀ r̂ f and the estimated
+aerodynamic torque c₀ × F̂ + k₀ η̂ × f; complement τ_c by magnetorquers or the roll actuator); (A12) a
+known travel dither for excitation. u is evaluated at the measured travels.
+
+Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
+s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
+share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta)``: ``drag_scale`` k₀
+(kg/m), ``influence`` (3, N) = [m_n u_n] (kg), ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the
+ideal roll actuator's limit (N·m, 0 = none), ``max_dipole`` > 0 (A·m² per rod) replaces it by
+magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3)) are scratch; ``weight`` ϖ, ``alpha`` T/τ_f,
+``dither`` (m) and ``dither_rate`` (rad/s) of (A12), ``beta`` = T/τ_b of (A13) (0: no gyro-bias estimate).
+State: :data:`HEADER` entries, then the log: every ``log_every``-th update appends (r̂, η̂) after the
+update while it has room. Command ``[s_ref (N), τ_act (3)]``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
+from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
+from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, magnetorquer_torque, steer
+
+HEADER = 28
+"""Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
+(1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0), then the filter
+states of the prediction error (A10): I ω_a (3), ω × I ω − τ_c (3), u (3), f (3), the complement torque
+τ_c held since the last update (3), the previous measured attitude q_IB (4) and the gyro-bias estimate b̂
+(3, rad/s)."""
+FILTERS = 6
+"""Index of the first filter state."""
+SHORTFALL = 1e-3
+"""Relative shortfall |P⊥(τ_delivered − τ_req)| / |P⊥ τ_req| above which the next update is skipped."""
+LOG_WIDTH = 4
+"""Entries per log row: r̂, η̂ (3)."""
+
+
+@njit(cache=True, error_model="numpy")
+def step(t, y, nav, p, state, command):
+    """One update: errors (A2), parameter update with projection (A5)–(A6), requested torque (A3), mass
+    travels (Eqs. 45–46 generalised) and the complement along the flow."""
+    inertia, k_q, kappa, lam, centre, drag_scale, total_mass = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+    influence, home_moment, s_min, s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole = (
+        p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
+    gamma_r, gamma_eta, r_min, r_max, eta_max, share_floor, period, log_every, earth_rate = (
+        p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
+    weight, alpha, dither, dither_rate, beta = p[26], p[27], p[28], p[29], p[30]
+    n_masses = s_min.shape[0]
+    conj = (y[0], -y[1], -y[2], -y[3])
+    w0, w1, w2 = y[4], y[5], y[6]
+    # ω_a: the mean body rate over the last period from the star tracker's attitudes (δq = q_prevᶜ ⊗ q,
+    # ω_a = 2 δq_v/T): its noise is independent of the gyro noise that drives the masses through s, so the
+    # torque measured from it does not correlate with the noise-driven part of the regressor (the gyro's
+    # would bias ρ̂ C_D high)
+    if state[4] == 0.0:
+        a0, a1, a2 = w0, w1, w2
+    else:
+        b0, b1, b2, b3 = state[FILTERS + 15], -state[FILTERS + 16], -state[FILTERS + 17], -state[FILTERS + 18]
+        c0, c1, c2, c3 = y[0], y[1], y[2], y[3]
+        d0 = b0 * c0 - b1 * c1 - b2 * c2 - b3 * c3
+        sign = 2.0 / period if d0 >= 0.0 else -2.0 / period
+        a0 = sign * (b0 * c1 + b1 * c0 + b2 * c3 - b3 * c2)
+        a1 = sign * (b0 * c2 - b1 * c3 + b2 * c0 + b3 * c1)
+        a2 = sign * (b0 * c3 + b1 * c2 - b2 * c1 + b3 * c0)
+        # (A13) gyro bias b̂: the gyro minus ω_a, low-passed (β = T/τ_b); the controller uses ω − b̂
+        state[FILTERS + 19] += beta * (w0 - a0 - state[FILTERS + 19])
+        state[FILTERS + 20] += beta * (w1 - a1 - state[FILTERS + 20])
+        state[FILTERS + 21] += beta * (w2 - a2 - state[FILTERS + 21])
+    for c in range(4):
+        state[FILTERS + 15 + c] = y[c]
+    w0, w1, w2 = w0 - state[FILTERS + 19], w1 - state[FILTERS + 20], w2 - state[FILTERS + 21]
+    # errors: q_OB (scalar part ≥ 0) and ω_e = ω − ω_t, the composite error s (A2)
+    hx, hy, hz = attitude_in_orbit_frame(y, nav, r_ib, r_ob)
+    dcm_to_quat(r_ob, q_err)
+    q0, q1, q2, q3 = q_err[0], q_err[1], q_err[2], q_err[3]
+    tx, ty, tz = quat_rotate_xyz(conj, hx, hy, hz)  # ω_t, body
+    ex, ey, ez = w0 - tx, w1 - ty, w2 - tz
+    sx, sy, sz = ex + lam * q1, ey + lam * q2, ez + lam * q3
+    # f = −R_BI |v_a| v_a (m²/s²): the force per unit drag scale, v_a = v − Ω × r the velocity relative to
+    # the co-rotating atmosphere (Ω = 0: the inertial velocity); u = f × (S/M − c₀) at the measured travels (A1)
+    wx, wy, wz = earth_rate[0], earth_rate[1], earth_rate[2]
+    vx = nav[3] - (wy * nav[2] - wz * nav[1])
+    vy = nav[4] - (wz * nav[0] - wx * nav[2])
+    vz = nav[5] - (wx * nav[1] - wy * nav[0])
+    vn = math.sqrt(vx * vx + vy * vy + vz * vz)
+    fx, fy, fz = quat_rotate_xyz(conj, -vn * vx, -vn * vy, -vn * vz)
+    inv_mass = 1.0 / total_mass
+    lx, ly, lz = home_moment[0], home_moment[1], home_moment[2]
+    for n in range(n_masses):
+        lx += influence[0, n] * y[7 + n]
+        ly += influence[1, n] * y[7 + n]
+        lz += influence[2, n] * y[7 + n]
+    lx, ly, lz = inv_mass * lx - centre[0], inv_mass * ly - centre[1], inv_mass * lz - centre[2]
+    ux, uy, uz = fy * lz - fz * ly, fz * lx - fx * lz, fx * ly - fy * lx
+    # (A10): first-order filters (time constant τ_f, α = T/τ_f) of I ω, of the known torques ω × Iω − τ_c and
+    # of the regressor columns u and f; the filtered aerodynamic torque is (Iω − [Iω]_f)/τ_f + [ω × Iω − τ_c]_f
+    gyro_x = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
+    gyro_y = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
+    gyro_z = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
+    f0 = FILTERS
+    h0 = inertia[0, 0] * a0 + inertia[0, 1] * a1 + inertia[0, 2] * a2
+    h1 = inertia[1, 0] * a0 + inertia[1, 1] * a1 + inertia[1, 2] * a2
+    h2 = inertia[2, 0] * a0 + inertia[2, 1] * a1 + inertia[2, 2] * a2
+    known_x = (w1 * gyro_z - w2 * gyro_y) - state[f0 + 12]
+    known_y = (w2 * gyro_x - w0 * gyro_z) - state[f0 + 13]
+    known_z = (w0 * gyro_y - w1 * gyro_x) - state[f0 + 14]
+    if state[4] == 0.0:
+        state[f0], state[f0 + 1], state[f0 + 2] = h0, h1, h2
+    signal = (h0, h1, h2, known_x, known_y, known_z, ux, uy, uz, fx, fy, fz)
+    for c in range(12):
+        state[f0 + c] += alpha * (signal[c] - state[f0 + c])
+    rate = alpha / period  # 1/τ_f
+    measured_x = (h0 - state[f0]) * rate + state[f0 + 3]
+    measured_y = (h1 - state[f0 + 1]) * rate + state[f0 + 4]
+    measured_z = (h2 - state[f0 + 2]) * rate + state[f0 + 5]
+    # prediction error ε = [τ_aero]_f / k₀ − W θ̂ with W = [[u]_f, −[[f]_f]×]
+    ufx, ufy, ufz, ffx, ffy, ffz = (state[f0 + 6], state[f0 + 7], state[f0 + 8], state[f0 + 9], state[f0 + 10],
+                                    state[f0 + 11])
+    ratio, e0, e1, e2 = state[0], state[1], state[2], state[3]
+    px = measured_x / drag_scale - (ratio * ufx - (ffy * e2 - ffz * e1))
+    py = measured_y / drag_scale - (ratio * ufy - (ffz * e0 - ffx * e2))
+    pz = measured_z / drag_scale - (ratio * ufz - (ffx * e1 - ffy * e0))
+    # (A11): composite update Γ (Yᵀ s + ϖ Wᵀ ε), projected onto the box of physical values (ρ C_D > 0); the
+    # tracking term Yᵀ s is skipped after an allocation that fell short of the request ⟂ F̂ (saturated masses
+    # or complement): the error it leaves in s is not a parameter error (an unmet request looks like a
+    # smaller ρ C_D); the prediction term sees the torque that was applied and stays
+    track = 1.0 if state[5] == 0.0 else 0.0
+    grad_r = track * (ux * sx + uy * sy + uz * sz) + weight * (ufx * px + ufy * py + ufz * pz)
+    grad_0 = track * (fy * sz - fz * sy) + weight * (ffy * pz - ffz * py)
+    grad_1 = track * (fz * sx - fx * sz) + weight * (ffz * px - ffx * pz)
+    grad_2 = track * (fx * sy - fy * sx) + weight * (ffx * py - ffy * px)
+    state[0] = min(max(ratio + period * gamma_r * grad_r, r_min), r_max)
+    state[1] = min(max(e0 + period * gamma_eta * grad_0, -eta_max), eta_max)
+    state[2] = min(max(e1 + period * gamma_eta * grad_1, -eta_max), eta_max)
+    state[3] = min(max(e2 + period * gamma_eta * grad_2, -eta_max), eta_max)
+    ratio, e0, e1, e2 = state[0], state[1], state[2], state[3]
+    updates = int(state[4])
+    state[4] += 1.0
+    if updates % log_every == 0:
+        row = HEADER + LOG_WIDTH * (updates // log_every)
+        if row + LOG_WIDTH <= state.shape[0]:
+            for c in range(LOG_WIDTH):
+                state[row + c] = state[c]
+    # the estimated force F̂ = k₀ r̂ f and the estimated aerodynamic torque c₀ × F̂ + k₀ η̂ × f (A1)
+    scale = drag_scale * ratio
+    gx, gy, gz = scale * fx, scale * fy, scale * fz
+    ax = centre[1] * gz - centre[2] * gy + drag_scale * (e1 * fz - e2 * fy)
+    ay = centre[2] * gx - centre[0] * gz + drag_scale * (e2 * fx - e0 * fz)
+    az = centre[0] * gy - centre[1] * gx + drag_scale * (e0 * fy - e1 * fx)
+    # (A3): τ_req = ω × Iω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v, with ω̇_t = −ω × ω_t
+    dx = -(w1 * tz - w2 * ty)
+    dy = -(w2 * tx - w0 * tz)
+    dz = -(w0 * ty - w1 * tx)
+    half = 0.5 * lam
+    dx -= half * (q0 * ex + q2 * ez - q3 * ey) + kappa * sx
+    dy -= half * (q0 * ey + q3 * ex - q1 * ez) + kappa * sy
+    dz -= half * (q0 * ez + q1 * ey - q2 * ex) + kappa * sz
+    tau, force, axis, rest, travel = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    tau[0] = inertia[0, 0] * dx + inertia[0, 1] * dy + inertia[0, 2] * dz + (w1 * gyro_z - w2 * gyro_y) - k_q * q1 - ax
+    tau[1] = inertia[1, 0] * dx + inertia[1, 1] * dy + inertia[1, 2] * dz + (w2 * gyro_x - w0 * gyro_z) - k_q * q2 - ay
+    tau[2] = inertia[2, 0] * dx + inertia[2, 1] * dy + inertia[2, 2] * dz + (w0 * gyro_y - w1 * gyro_x) - k_q * q3 - az
+    force[0], force[1], force[2] = gx, gy, gz
+    # masses for the torque ⟂ F̂ (kernels/steering.py); the complement for the rest
+    if max_dipole > 0.0:
+        bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])  # magnetometer, body
+        axis[0], axis[1], axis[2] = bx, by, bz
+        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_PLANE, axis, share_floor,
+              travel[:n_masses], rest)
+        command[n_masses], command[n_masses + 1], command[n_masses + 2] = magnetorquer_torque(
+            rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
+    else:
+        axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
+        complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
+        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, complement, axis, share_floor,
+              travel[:n_masses], rest)
+        command[n_masses] = min(max(rest[0], -roll_limit), roll_limit)
+        command[n_masses + 1] = 0.0
+        command[n_masses + 2] = 0.0
+    # (A12) excitation: a known travel dither (mass n: phase n π/2) well above the loop bandwidth makes ρ C_D
+    # observable on station, where the masses otherwise just hold the CoM on the flow line through the CoP
+    # (there any ρ C_D gives zero torque); the regressor sees it through the measured travels
+    for n in range(n_masses):
+        wobble = dither * math.sin(dither_rate * t + 0.5 * math.pi * n) if dither > 0.0 else 0.0
+        command[n] = min(max(travel[n] + wobble, s_min[n]), s_max[n])
+    # shortfall ⟂ F̂: the request τ_req (= tau + τ̂_aero) minus the masses' torque (tau − rest) and the
+    # complement's command, projected off the flow
+    f2 = gx * gx + gy * gy + gz * gz
+    mx, my, mz = rest[0] - command[n_masses], rest[1] - command[n_masses + 1], rest[2] - command[n_masses + 2]
+    px, py, pz = tau[0] + ax, tau[1] + ay, tau[2] + az
+    if f2 > 0.0:
+        along = (mx * gx + my * gy + mz * gz) / f2
+        mx, my, mz = mx - along * gx, my - along * gy, mz - along * gz
+        along = (px * gx + py * gy + pz * gz) / f2
+        px, py, pz = px - along * gx, py - along * gy, pz - along * gz
+    short = mx * mx + my * my + mz * mz
+    state[5] = 1.0 if short > SHORTFALL * SHORTFALL * (px * px + py * py + pz * pz) else 0.0
+    for c in range(3):
+        state[FILTERS + 12 + c] = command[n_masses + c]  # τ_c held until the next update
