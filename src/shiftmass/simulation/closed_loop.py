@@ -182,7 +182,8 @@ def prepare_run(plant, driver, truth: SplineTrack, navigation: SplineTrack, y0: 
         work=work_buffers(y.shape[0], truth.coefficients.shape[1], navigation.coefficients.shape[1]),
         truth=truth.as_kernel_tuple(), nav=navigation.as_kernel_tuple(), plant_p=plant.parameters(),
         drive_p=driver.parameters(plant.first_travel_index), drive_state=driver.state(),
-        sensor_p=sensors.parameters(plant.first_travel_index, getattr(plant, "extra_states", 0)), sensor_state=sensors.state(), measured=y.copy())
+        sensor_p=sensors.parameters(plant.first_travel_index, getattr(plant, "extra_states", 0)),
+        sensor_state=sensors.state(), measured=y.copy())
 
 
 def result_dataset(plant, result: RunResult) -> xr.Dataset:
