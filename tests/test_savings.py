@@ -39,7 +39,7 @@ def test_quick_run_writes_the_data_and_the_plot(quick):
         for statistic in ("median", "max", "mean"):
             assert f"{name}_{statistic}" in data
     for name in ("failed", "failed_sample", "wheel_capacity", "limit_bounded", "limit_bounded_fraction",
-                 "limit_peak_middle", "limit_peak_last", "invalid_draw"):
+                 "limit_peak_middle", "limit_peak_last", "limit_failed"):
         assert name in data
     assert "What was run" in data.attrs["caption"]
     table = savings.table_markdown(data)

@@ -47,8 +47,13 @@ def map_altitudes(function: Callable, altitudes) -> list:
     functions of their argument, picklable), run by the mapper of :func:`altitudes_mapped_by` when one is set
     (``shiftmass reproduce``: a process pool shared by every analysis), else here in order. The results are
     the same bits either way."""
+    return list(iter_altitudes(function, altitudes))
+
+
+def iter_altitudes(function: Callable, altitudes):
+    """:func:`map_altitudes` yielding each result, in order, as soon as it is there (for a progress bar)."""
     mapper = _MAPPERS[-1] if _MAPPERS else map
-    return list(mapper(function, list(altitudes)))
+    yield from mapper(function, list(altitudes))
 
 
 @contextmanager

@@ -31,10 +31,7 @@ dipole (resistive coils: P ∝ I² ∝ m²; an assumed CubeSat-class figure; the
 over the 10 s output rows of the dipole held at 1 Hz); wheel momentum peak max|h_w|
 (N·m·s, and as a fraction of the per-wheel capacity max_n |h_n|/h_max); unloading events = times the
 magnetorquers switch on (rising edges of |m| > 0 in the 10 s output rows; the hysteresis keeps every event
-longer than that). Failed samples are flagged and counted (+inf in the statistics), never dropped. A draw of
-the profile whose host inertia violates the triangle inequality (the 5 % inertia dispersion on the thin 3U box,
-I_xx + I_yy ≈ I_zz) describes no real vehicle: it is not flown, left out of the statistics and counted
-(``invalid_draws``).
+longer than that). Failed samples are flagged and counted (+inf in the statistics), never dropped.
 
 Quick (``--quick``): the CubeSat and the sphere at 300 km, 2 samples, 1 orbit (seconds, for tests).
 """
@@ -43,13 +40,14 @@ from __future__ import annotations
 
 import copy
 import warnings
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, plural, write_figure
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, iter_altitudes, plural, write_figure
 from shiftmass.analyses.fig9_cubesat import scenario_document as cubesat_document
 from shiftmass.models.control.wheels import RPM, UNLOAD_MAGNETORQUERS, UNLOAD_MASSES, ReactionWheels
 from shiftmass.simulation.closed_loop import result_dataset
@@ -209,92 +207,95 @@ def unloading_run(run, vehicle: str, drag_scale: float):
                                                      mass_gain=MASS_GAIN))
 
 
-def _sample(scenario, index: int, context):
-    """The engine's sample, or None when its draw makes a non-physical host: the realistic profile's 5 % inertia
-    dispersion can break the triangle inequality of the CubeSat's thin-box inertia (I_xx + I_yy ≈ I_zz)."""
-    try:
-        return build_sample(scenario, index, context)
-    except ValueError as exc:
-        if str(exc).startswith("host.inertia"):
-            return None
-        raise
+def _point(item: tuple[str, float], samples: int, orbits: float) -> tuple[dict, np.ndarray]:
+    """The four actuator sets of every sample of one (vehicle, altitude): per-sample metrics (configuration ×
+    sample arrays) and the failed flags. A pure function of its arguments (a task of ``map_altitudes``)."""
+    vehicle, altitude = item
+    wheels = CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS
+    values = {name: np.full((len(CONFIGURATIONS), samples), np.nan) for name in METRICS}
+    failed = np.zeros((len(CONFIGURATIONS), samples), dtype=bool)
+    scenario = parse_scenario(scenario_document(vehicle, altitude, samples, orbits),
+                              source=f"savings {vehicle} {altitude:g} km")
+    context = prepare(scenario)
+    drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
+    period = scenario.orbit.duration / orbits
+    settle = SETTLE_ORBITS * period if orbits > SETTLE_ORBITS else 0.0
+    for k in range(samples):
+        run = build_sample(scenario, k, context)
+        for c, (name, flown) in enumerate(configurations(run, vehicle, drag_scale).items()):
+            result = flown.simulate()
+            if result.status != 0:
+                failed[c, k] = True
+                continue
+            data = result_dataset(flown.plant, result)
+            for metric, value in run_metrics(data, wheels, settle, name.startswith("wheels")).items():
+                values[metric][c, k] = value
+    return values, failed
+
+
+def _limit_point(item: tuple[str, float], samples: int, orbits: float) -> tuple[np.ndarray, ...]:
+    """The long unloading-limit runs of one (vehicle, altitude): middle- and last-third peaks, bounded, failed."""
+    vehicle, altitude = item
+    capacity = (CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS).max_momentum
+    middle, last = np.full(samples, np.nan), np.full(samples, np.nan)
+    bounded, failed = np.zeros(samples, dtype=bool), np.zeros(samples, dtype=bool)
+    document = scenario_document(vehicle, altitude, samples, orbits)
+    document["outputs"]["interval_s"] = 60.0
+    scenario = parse_scenario(document, source=f"unloading limit {vehicle} {altitude:g} km")
+    context = prepare(scenario)
+    drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
+    for k in range(samples):
+        flown = unloading_run(build_sample(scenario, k, context), vehicle, drag_scale)
+        result = flown.simulate()
+        if result.status != 0:
+            failed[k] = True
+            continue
+        momentum = result_dataset(flown.plant, result).wheel_momentum.values
+        middle[k], last[k] = momentum_thirds(momentum)
+        bounded[k] = unloading_bounded(momentum, capacity)
+    return middle, last, bounded, failed
 
 
 def compute(quick: bool = False, samples: int | None = None, altitudes=None, orbits: float | None = None,
             progress: bool = True) -> xr.Dataset:
-    """Run every vehicle × altitude × sample × configuration; per-sample metrics and their statistics."""
-    from shiftmass.simulation.campaign import _progress_bar
-
+    """Run every vehicle × altitude × sample × configuration; per-sample metrics and their statistics. The
+    (vehicle, altitude) points are independent tasks of ``common.map_altitudes`` (a shared pool under
+    ``shiftmass reproduce``, in order here otherwise); the bits do not depend on where they ran."""
     altitudes = tuple(altitudes if altitudes is not None else ((300.0,) if quick else ALTITUDES_KM))
     samples = samples if samples is not None else (2 if quick else SAMPLES)
     orbits = orbits if orbits is not None else (1.0 if quick else ORBITS)
+    items = [(vehicle, float(altitude)) for vehicle in VEHICLES for altitude in altitudes]
+    points = _with_progress(partial(_point, samples=samples, orbits=orbits), items, samples, progress, "savings")
     shape = (len(VEHICLES), len(altitudes), len(CONFIGURATIONS), samples)
-    values = {name: np.full(shape, np.nan) for name in METRICS}
-    failed = np.zeros(shape, dtype=bool)
-    invalid = np.zeros((len(VEHICLES), len(altitudes), samples), dtype=bool)
-    total = len(VEHICLES) * len(altitudes) * samples
-    with _progress_bar(progress, total, 0, "savings") as advance:
-        for v, vehicle in enumerate(VEHICLES):
-            wheels = CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS
-            for a, altitude in enumerate(altitudes):
-                scenario = parse_scenario(scenario_document(vehicle, altitude, samples, orbits),
-                                          source=f"savings {vehicle} {altitude:g} km")
-                context = prepare(scenario)
-                drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
-                period = scenario.orbit.duration / orbits
-                for k in range(samples):
-                    run = _sample(scenario, k, context)
-                    if run is None:  # a non-physical draw: not flown, flagged and counted (invalid_draws)
-                        invalid[v, a, k] = True
-                        advance(1)
-                        continue
-                    for c, (name, flown) in enumerate(configurations(run, vehicle, drag_scale).items()):
-                        result = flown.simulate()
-                        if result.status != 0:
-                            failed[v, a, c, k] = True
-                            continue
-                        data = result_dataset(flown.plant, result)
-                        settle = SETTLE_ORBITS * period if orbits > SETTLE_ORBITS else 0.0
-                        for metric, value in run_metrics(data, wheels, settle, name.startswith("wheels")).items():
-                            values[metric][v, a, c, k] = value
-                    advance(1)
-    limit = _unloading_limit(altitudes, 1 if quick else LIMIT_SAMPLES, 3.0 if quick else LIMIT_ORBITS, progress)
-    data = _dataset(values, failed, invalid, altitudes, samples, orbits).merge(limit)
+    values = {name: np.stack([p[0][name] for p in points]).reshape(shape) for name in METRICS}
+    failed = np.stack([p[1] for p in points]).reshape(shape)
+    limit = _unloading_limit(items, altitudes, 1 if quick else LIMIT_SAMPLES, 3.0 if quick else LIMIT_ORBITS,
+                             progress)
+    data = _dataset(values, failed, altitudes, samples, orbits).merge(limit)
     data.attrs.update(limit.attrs)
     data.attrs["caption"] = _caption(altitudes, samples, orbits, limit.attrs["limit_orbits"], limit.attrs["limit_samples"])
     return data
 
 
-def _unloading_limit(altitudes, samples: int, orbits: float, progress: bool) -> xr.Dataset:
-    """Long runs of wheels + mass unloading without magnetorquers: peaks per third, bounded or not."""
+def _with_progress(function, items, samples: int, progress: bool, label: str) -> list:
+    """``map_altitudes(function, items)`` (through :func:`common.iter_altitudes`) with a bar advancing by
+    ``samples`` as each point ends (in order)."""
     from shiftmass.simulation.campaign import _progress_bar
 
+    results = []
+    with _progress_bar(progress, samples * len(items), 0, label) as advance:
+        for result in iter_altitudes(function, items):
+            results.append(result)
+            advance(samples)
+    return results
+
+
+def _unloading_limit(items, altitudes, samples: int, orbits: float, progress: bool = False) -> xr.Dataset:
+    """Long runs of wheels + mass unloading without magnetorquers: peaks per third, bounded or not."""
     shape = (len(VEHICLES), len(altitudes), samples)
-    middle, last = np.full(shape, np.nan), np.full(shape, np.nan)
-    bounded, failed, invalid = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
-    with _progress_bar(progress, int(np.prod(shape)), 0, "unloading limit") as advance:
-        for v, vehicle in enumerate(VEHICLES):
-            capacity = (CUBESAT_WHEELS if vehicle == "cubesat_3u" else SPHERE_WHEELS).max_momentum
-            for a, altitude in enumerate(altitudes):
-                document = scenario_document(vehicle, altitude, samples, orbits)
-                document["outputs"]["interval_s"] = 60.0
-                scenario = parse_scenario(document, source=f"unloading limit {vehicle} {altitude:g} km")
-                context = prepare(scenario)
-                drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
-                for k in range(samples):
-                    run = _sample(scenario, k, context)
-                    advance(1)
-                    if run is None:
-                        invalid[v, a, k] = True
-                        continue
-                    flown = unloading_run(run, vehicle, drag_scale)
-                    result = flown.simulate()
-                    if result.status != 0:
-                        failed[v, a, k] = True
-                        continue
-                    momentum = result_dataset(flown.plant, result).wheel_momentum.values
-                    middle[v, a, k], last[v, a, k] = momentum_thirds(momentum)
-                    bounded[v, a, k] = unloading_bounded(momentum, capacity)
+    middle, last, bounded, failed = (np.stack(arrays).reshape(shape) for arrays in zip(
+        *_with_progress(partial(_limit_point, samples=samples, orbits=orbits), items, samples, progress,
+                        "unloading limit")))
     dims = ("vehicle", "altitude", "limit_sample")
     return xr.Dataset({
         "limit_peak_middle": (dims, middle, {"units": "N m s", "long_name": "peak per-wheel |h_n| over the middle "
@@ -304,40 +305,34 @@ def _unloading_limit(altitudes, samples: int, orbits: float, progress: bool) -> 
                                                        f"either ≤ {GROWTH_BOUND:g} × the middle-third peak or below "
                                                        f"{100 * FLOOR:g} % of capacity (failed: False)"}),
         "limit_failed": (dims, failed, {"long_name": "long run flagged by the engine (counted as not bounded)"}),
-        "limit_invalid": (dims, invalid, {"long_name": "non-physical draw, not flown (left out of the fraction)"}),
-        "limit_runs": (dims[:-1], (~invalid).sum(axis=-1), {"units": "1", "long_name": "long runs flown"}),
-        "limit_bounded_fraction": (dims[:-1], bounded.sum(axis=-1) / np.maximum((~invalid).sum(axis=-1), 1),
-                                   {"units": "1", "long_name": "fraction of the long runs flown whose wheel momentum "
-                                                               "stays bounded with no magnetorquer use"}),
+        "limit_runs": (dims[:-1], np.full(shape[:-1], samples), {"units": "1", "long_name": "long runs flown"}),
+        "limit_bounded_fraction": (dims[:-1], bounded.sum(axis=-1) / samples,
+                                   {"units": "1", "long_name": "fraction of the long runs whose wheel momentum "
+                                                               "stays bounded with no magnetorquer use (failed runs "
+                                                               "count as not bounded)"}),
     }, coords={"limit_sample": np.arange(samples)}, attrs={"limit_orbits": orbits, "limit_samples": samples})
 
 
-def _dataset(values: dict, failed: np.ndarray, invalid: np.ndarray, altitudes, samples: int,
-             orbits: float) -> xr.Dataset:
+def _dataset(values: dict, failed: np.ndarray, altitudes, samples: int, orbits: float) -> xr.Dataset:
     dims = ("vehicle", "altitude", "configuration", "sample")
     variables = {}
     for name, (units, long_name) in METRICS.items():
         data = values[name]
         variables[name] = (dims, data, {"units": units, "long_name": long_name})
-        # failed samples count as exceeding every value (+inf); invalid draws (not flown, NaN) are left out
+        # failed samples count as exceeding every value (+inf)
         counted = np.where(failed, np.inf, data)
         with warnings.catch_warnings():  # a statistic with no value (unloading events of a set without wheels)
             warnings.simplefilter("ignore", RuntimeWarning)
             median, largest, mean = (np.nanmedian(counted, axis=-1), np.nanmax(counted, axis=-1),
                                      np.nanmean(counted, axis=-1))
         variables[f"{name}_median"] = (dims[:-1], median, {"units": units, "long_name": f"median of {name} (failed "
-                                       "samples count as +inf; invalid draws left out)"})
+                                       "samples count as +inf)"})
         variables[f"{name}_max"] = (dims[:-1], largest,
                                     {"units": units, "long_name": f"largest {name} (+inf when a sample failed)"})
         variables[f"{name}_mean"] = (dims[:-1], mean,
                                      {"units": units, "long_name": f"mean {name} (+inf when a sample failed)"})
     variables["failed_sample"] = (dims, failed, {"long_name": "flagged by the engine (metrics NaN, counted)"})
     variables["failed"] = (dims[:-1], failed.sum(axis=-1), {"units": "1", "long_name": "samples flagged by the engine"})
-    variables["invalid_draw"] = (("vehicle", "altitude", "sample"), invalid, {
-        "long_name": "the profile's draw gave a non-physical host (inertia violating the triangle inequality): not "
-                     "flown, left out of the statistics, counted in invalid_draws"})
-    variables["invalid_draws"] = (("vehicle", "altitude"), invalid.sum(axis=-1), {"units": "1", "long_name": "draws "
-                                  "not flown: the host inertia drawn violates the triangle inequality"})
     wheels = {"cubesat_3u": CUBESAT_WHEELS, "sphere_25cm": SPHERE_WHEELS}
     variables["wheel_capacity"] = (("vehicle",), [wheels[v].max_momentum for v in VEHICLES],
                                    {"units": "N m s", "long_name": "per-wheel momentum capacity J_w Ω_max"})
@@ -366,8 +361,7 @@ def _caption(altitudes, samples: int, orbits: float, limit_orbits: float, limit_
         f"Unloading limit: long runs ({plural(limit_orbits, 'orbit')}, {plural(limit_samples, 'sample')} per point) "
         "of wheels + mass unloading with no magnetorquers at all; bounded = the last third's peak momentum < "
         f"{100 * SATURATION:g} % of capacity and ≤ {GROWTH_BOUND:g} × the middle third's (or < {100 * FLOOR:g} % of "
-        "capacity) (panel annotations). Draws whose host inertia violates the triangle inequality (the realistic "
-        "profile's 5 % inertia dispersion on the thin 3U box) are not flown; they are counted (invalid_draws).")
+        "capacity) (panel annotations).")
 
 
 def _plot(data: xr.Dataset, path: Path) -> None:
@@ -423,8 +417,8 @@ def _plot(data: xr.Dataset, path: Path) -> None:
 def table_markdown(data: xr.Dataset) -> str:
     """The docs table: medians (largest in parentheses) per vehicle, altitude and actuator set."""
     lines = ["| vehicle | altitude (km) | actuators | pointing RMS (deg) | dipole RMS (A·m²) | MTQ energy (J) | "
-             "wheel peak (% capacity) | unloading events | failed | invalid draws |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "wheel peak (% capacity) | unloading events | failed |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for vehicle in data.vehicle.values:
         for altitude in data.altitude.values:
             for configuration in CONFIGURATIONS:
@@ -439,11 +433,11 @@ def table_markdown(data: xr.Dataset) -> str:
                 events = cell("unloading_events", fmt="{:g}") if wheeled else "— (attitude)"
                 lines.append(f"| {vehicle} | {altitude:g} | {CONFIGURATION_LABELS[configuration]} | "
                              f"{cell('pointing_rms')} | {cell('dipole_rms')} | {cell('magnetorquer_energy')} | "
-                             f"{wheel} | {events} | {int(point['failed'])} | {int(point['invalid_draws'])} |")
+                             f"{wheel} | {events} | {int(point['failed'])} |")
     if "limit_bounded_fraction" in data:
         lines += ["", f"Unloading limit ({data.attrs['limit_orbits']:g} orbits, {int(data.attrs['limit_samples'])} "
-                  "samples per point, wheels + mass unloading, no magnetorquers): fraction of the runs flown whose wheel "
-                  "momentum stays bounded (runs flown); median peak per-wheel momentum of the last third (% of "
+                  "samples per point, wheels + mass unloading, no magnetorquers): fraction of the runs whose wheel "
+                  "momentum stays bounded (runs); median peak per-wheel momentum of the last third (% of "
                   "capacity).", "",
                   "| vehicle | " + " | ".join(f"{a:g} km" for a in data.altitude.values) + " |",
                   "|---|" + "---|" * data.sizes["altitude"]]
