@@ -342,9 +342,50 @@ def size(folder: Path) -> list[Claim]:
         "the response is no longer quasi-static")]
 
 
+# ------------------------------------------------------------------------------------- actuator savings
+
+def savings(folder: Path) -> list[Claim]:
+    data = _open(folder, "savings")
+    altitudes = data.altitude.values
+    claims = []
+    for vehicle in data.vehicle.values:
+        point = data.sel(vehicle=vehicle)
+        energy = point.magnetorquer_energy_median
+        without, with_masses = energy.sel(configuration="mtq_only").values, energy.sel(configuration="masses_mtq").values
+        pointing = point.pointing_rms_median
+        unloading = point.sel(configuration="wheels_masses")
+        bounded = point.limit_bounded_fraction.values
+        failed = int(point.failed.sum()) + int(point.limit_failed.sum())
+        spared = without / np.where(with_masses > 0.0, with_masses, np.nan)
+        claims.append(Claim(
+            "savings",
+            f"{vehicle}: shifting masses spare the traditional actuators (the paper's premise; no figure): with the "
+            "masses the magnetorquers should work less, and the masses alone should be able to unload reaction wheels.",
+            f"median magnetorquer energy per {float(data.attrs['orbits_per_run']):g}-orbit run at {_km(altitudes)}: "
+            f"{_fmt(without, 'J')} with magnetorquers only vs {_fmt(with_masses, 'J')} with the masses "
+            f"(×{_fmt(spared, '', 2)} less); RMS pointing {_fmt(pointing.sel(configuration='mtq_only').values, '°')} "
+            f"vs {_fmt(pointing.sel(configuration='masses_mtq').values, '°')}; wheels + mass unloading: median dipole "
+            f"RMS {_fmt(unloading.dipole_rms_median.values, 'A·m²')}, wheel peak "
+            f"{_fmt(100 * unloading.wheel_capacity_peak_median.values, '% of capacity')}; "
+            f"{float(data.attrs['limit_orbits']):g}-orbit runs with no magnetorquers bounded in "
+            f"{_fmt(100 * bounded, '%', 3)} of the runs; {failed} failed runs counted",
+            "new",
+            "a study the paper promises but does not show; the wheel sizes, unloading thresholds and rod power are our "
+            "choices (docs/savings.md); the masses-locked sets fly controllers designed for the masses, so they are "
+            "the masses' saving for this design, not against a magnetorquer-only design; mass unloading is bounded "
+            f"with no magnetorquer use in every long run up to {_bounded_up_to(altitudes, bounded)}"))
+    return claims
+
+
+def _bounded_up_to(altitudes: np.ndarray, fraction: np.ndarray) -> str:
+    """The highest altitude below which every long run stayed bounded ('no altitude' when the lowest did not)."""
+    ok = np.cumprod(fraction >= 1.0).astype(bool)
+    return f"{altitudes[ok][-1]:g} km" if ok.any() else "no altitude studied"
+
+
 ASSESSORS: dict[str, Callable[[Path], list[Claim]]] = {
     "fig2": fig2, "fig3": fig3, "fig4": fig4, "fig5": fig5, "fig6": fig6, "fig7": fig7, "fig8": fig8, "fig9": fig9,
-    "size": size,
+    "size": size, "savings": savings,
 }
 
 
