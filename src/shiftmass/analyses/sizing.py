@@ -54,7 +54,7 @@ def plot_design_space(data: xr.Dataset, path: Path) -> None:
     top = float(np.nanmax(data.value.values)) * scale
     if "grid" in data.coords:
         top = float(data.grid.values[-1]) * scale
-    shown = np.isfinite(answer)
+    shown = np.isfinite(answer) & data.monotone.values.astype(bool)  # non-monotone: no region is implied
     if shown.any():
         axes.fill_between(altitude, np.where(shown, answer, top), top, where=shown, color="tab:green", alpha=0.12,
                           step=None, label="feasible region (monotone: above the answer)")

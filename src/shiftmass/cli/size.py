@@ -216,7 +216,7 @@ def _search(scenario, args, altitudes: list[float]) -> list[dict]:
     finally:
         if executor is not None:
             executor.close()
-    caption = _caption(scenario, args, keys, grids, requirements)
+    caption = _caption(scenario, args, keys, grids, requirements, bool(estimates))
     data = evaluations_dataset(results, keys, requirements, args.coverage, args.confidence, grids, estimates or None,
                                static or None, caption, "total shifting mass (kg)" if len(keys) == 2 else keys[0])
     png, netcdf = write_design_space(data, root)
@@ -253,7 +253,8 @@ def _row(altitude, keys, result, chosen, requirements, objective, estimate, star
     return row
 
 
-def _caption(scenario, args, keys, grids, requirements) -> str:
+def _caption(scenario, args, keys, grids, requirements, linear: bool) -> str:
+    from shiftmass.analyses.common import plural
     from shiftmass.simulation.sizing import CLOSED_LOOP_MODEL_ERROR
 
     grid_text = "; ".join(f"{key} ∈ {{{', '.join(f'{v:g}' for v in grid)}}}" for key, grid in zip(keys, grids))
@@ -262,19 +263,22 @@ def _caption(scenario, args, keys, grids, requirements) -> str:
     objective = ("objective: the smallest value of the variable" if len(keys) == 1 else
                  "objective: total shifting mass (kg), ties to the smaller first then second variable")
     return (f"What was run: `shiftmass size` on scenario {scenario.name!r} (profile {profile!r}), "
-            f"{orbit.duration / orbit.period:g} orbits per run from the scenario's initial conditions; requirements "
+            f"{plural(orbit.duration / orbit.period, 'orbit')} per run from the scenario's initial conditions; requirements "
             f"{'; '.join(r.text for r in requirements)} for {100 * args.coverage:g} % of the runs with "
             f"{100 * args.confidence:g} % confidence (one-sided Wilks bound; failed samples count as violations); "
             f"{grid_text}; {objective}.\n"
             f"Samples: every design is a campaign with the scenario's seed (common random numbers), "
             f"≥ {max(scenario.campaign.samples, 1)} samples raised to what the bound needs, a first stage of 1/8 that "
             f"rejects hopeless designs, doubling while undecided up to "
-            f"{args.max_samples or 'four times the start'}; monotone search (bisection / frontier refinement) with "
-            f"its monotonicity checked on the evaluated designs.\n"
-            f"Linear estimates on the nominal (dispersion-free) run: static balance of Eq. 37 and the linear closed "
+            f"{args.max_samples or 'four times the start'}; "
+            + ("every grid value evaluated (--grid); " if args.grid else
+               "monotone search (screened bisection / frontier refinement); ")
+            + "monotonicity checked on the evaluated designs (no feasible region drawn where it fails).\n"
+            + (f"Linear estimates on the nominal (dispersion-free) run: static balance of Eq. 37 and the linear closed "
             f"loop of Eqs. 38–42 under the engine's PID design (stated model error ±"
             f"{100 * CLOSED_LOOP_MODEL_ERROR['travel']:g} % travel, ±{100 * CLOSED_LOOP_MODEL_ERROR['pointing']:g} % "
-            f"pointing); contours: its travel, scaled with M_total/m.")
+            f"pointing); contours: its travel, scaled with M_total/m." if linear else
+               "No linear estimate for this scenario (it needs the yaw PID on a sphere host)."))
 
 
 def _mass_fraction_index(key: str) -> int | None:
