@@ -53,8 +53,7 @@ COMPLEMENT_AXIS = 1
 COMPLEMENT_PLANE = 2
 """Magnetorquers: torques perpendicular to a direction (the magnetic field, C = plane ⟂ axis)."""
 
-MAX_MASSES = 6
-"""Largest number of masses the exact face enumeration (3^N faces) is used for."""
+from shiftmass.kernels.limits import MAX_MASSES  # noqa: E402  (the size the scenario checks read without numba)
 
 SHARE_FLOOR = 1.0
 """φ of the controllers: the complement's share is P_C of the request along F̂ (see the module docstring)."""

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shiftmass.kernels import sentman
 from shiftmass.models import validation as check
 from shiftmass.models.environment.atmosphere import SPECIES
 
@@ -42,6 +41,8 @@ class ReemissionLaw(enum.Enum):
     @property
     def code(self) -> int:
         """Integer code of the law for ``kernels.sentman.reemission_speed_ratio``."""
+        from shiftmass.kernels import sentman  # numba: imported when a load is computed, not by scenario checks
+
         return sentman.KOPPENWALLNER if self is ReemissionLaw.KOPPENWALLNER else sentman.REFLECTED_TEMPERATURE
 
 
@@ -125,6 +126,8 @@ def flow_terms(speed, temperature, number_densities, interaction: SurfaceInterac
     else:
         molar_masses = total * AVOGADRO / np.sum(densities, axis=-1, keepdims=True)
         weights = np.ones_like(total)
+    from shiftmass.kernels import sentman
+
     vr = sentman.reemission_speed_ratio_ufunc(speed, MOLAR_GAS_CONSTANT / molar_masses,
                                               interaction.wall_temperature, interaction.accommodation,
                                               interaction.law.code)
@@ -134,5 +137,7 @@ def flow_terms(speed, temperature, number_densities, interaction: SurfaceInterac
 
 def sphere_drag_coefficient(terms: FlowTerms):
     """Mixture sphere C_D (A_ref = pi R^2) = sum of mass-fraction-weighted species closed forms."""
+    from shiftmass.kernels import sentman
+
     species_cd = sentman.sphere_drag_coefficient_ufunc(terms.speed_ratios, terms.vr_ratios)
     return np.sum(terms.weights * species_cd, axis=-1)

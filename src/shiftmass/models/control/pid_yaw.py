@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shiftmass.kernels.plugins import pid_yaw as kernel
 from shiftmass.models import validation as check
 
 INTEGRAL_RATIO = 10.0
@@ -142,7 +141,12 @@ class PidYaw:
 
     environment_channels = frozenset()
     """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
-    kernel = staticmethod(kernel.step)
+    @property
+    def kernel(self):
+        """The compiled controller step (imported on first use: the yaw design needs no numba)."""
+        from shiftmass.kernels.plugins import pid_yaw
+
+        return pid_yaw.step
 
     def tracking(self) -> float:
         """Back-calculation share per update, period / T_t, at most 1 (0 without integral action)."""

@@ -14,7 +14,6 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients
 from shiftmass.models.environment.activity import SolarActivity, solar_activity
 from shiftmass.models.environment.atmosphere import MODELS, SPECIES, atmosphere_si
 from shiftmass.models.validation import array_in_range, choice, finite_array
@@ -115,6 +114,8 @@ class EnvironmentSamples:
 def _spline_onto(t_coarse: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Not-a-knot cubic spline of ``values`` (m, k) on the uniform ``t_coarse``, evaluated at ``t`` (n,)."""
     step = float(t_coarse[1] - t_coarse[0])
+    from shiftmass.kernels.interpolation import cubic_spline_coefficients  # numba: on demand, not for scenario checks
+
     coefficients = cubic_spline_coefficients(np.ascontiguousarray(values.reshape(len(t_coarse), -1)), step)
     x = (t - t_coarse[0]) / step
     i = np.clip(np.floor(x).astype(np.int64), 0, coefficients.shape[0] - 1)
@@ -213,6 +214,8 @@ class TrackInterpolant:
         """All channels at time ``t`` (s after the epoch), as a new array (convenience; the integrator calls
         ``cubic_evaluate`` with its own buffer)."""
         out = np.empty(len(self.channels))
+        from shiftmass.kernels.interpolation import cubic_evaluate
+
         cubic_evaluate(self.coefficients, self.t0, self.step, self.exp_mask, float(t), out)
         return out
 
@@ -251,6 +254,8 @@ class EnvironmentTrack:
             values = s.number_density[:, k]
             if np.all(values > 0.0):
                 add(f"n_{species}", values, log=True)
+        from shiftmass.kernels.interpolation import cubic_spline_coefficients
+
         coefficients = cubic_spline_coefficients(np.ascontiguousarray(np.stack(columns, axis=-1)), self.step_s)
         return TrackInterpolant(coefficients, float(s.t_s[0]), self.step_s, np.array(logs), tuple(names))
 

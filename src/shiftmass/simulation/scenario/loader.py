@@ -24,13 +24,12 @@ import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import fields
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shiftmass.kernels.steering import MAX_MASSES
+from shiftmass.kernels.limits import MAX_MASSES
 from shiftmass.models.aero.gas import SurfaceInteraction
-from shiftmass.models.aero.panels import PanelBody, box
-from shiftmass.models.aero.sphere import SphereBody
 from shiftmass.models.environment.activity import SolarActivity, solar_activity
 from shiftmass.models.environment.constants import R_EARTH
 from shiftmass.models.environment.orbit import (
@@ -41,6 +40,10 @@ from shiftmass.models.environment.orbit import (
 )
 from shiftmass.models.environment.time import after
 from shiftmass.models.mass import MassSystem
+
+if TYPE_CHECKING:  # the aerodynamic bodies import the compiled Sentman kernels (numba): built on demand
+    from shiftmass.models.aero.panels import PanelBody
+    from shiftmass.models.aero.sphere import SphereBody
 from shiftmass.simulation.profiles import apply_profile, profile_keys
 from shiftmass.simulation.python_function import load_function
 from shiftmass.simulation.scenario.schema import SECTIONS, read_document
@@ -661,8 +664,11 @@ def build_activity(scenario: Scenario, f107: float | None = None, f107a: float |
                          nominal.ap if ap is None else ap)
 
 
-def build_aero_body(scenario: Scenario) -> SphereBody | PanelBody:
+def build_aero_body(scenario: Scenario) -> "SphereBody | PanelBody":
     """The host's aerodynamic body in B0: the sphere at its centre, or the box at its geometric centre."""
+    from shiftmass.models.aero.panels import box
+    from shiftmass.models.aero.sphere import SphereBody
+
     host = scenario.host
     if isinstance(host, SphereHostSpec):
         return SphereBody(host.radius, tuple(host.centre))
