@@ -3,6 +3,7 @@ its numbers come from the data files."""
 
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
 from html.parser import HTMLParser
@@ -83,7 +84,7 @@ def test_quick_report_has_every_figure_and_a_verdict_per_claim(quick_reproductio
         assert image.shape[0] > 200 and image.shape[1] > 200 and np.ptp(image) > 0.5
     assert len(parser.rows) >= len(PARTS)
     figures = {row[0] for row in parser.rows}
-    assert {name for name in PARTS} <= {f[:4] for f in figures}
+    assert all(any(f.startswith(name) for f in figures) for name in PARTS), figures
     for row in parser.rows:
         assert len(row) == 5 and row[3] in VERDICTS and row[3] != "failed", row
         assert row[1] and row[2] and row[4]
@@ -148,3 +149,14 @@ def test_report_renders_in_headless_chromium_without_broken_images(quick_reprodu
     page.unlink()
     assert 'data-broken="0"' in result.stdout, result.stderr[-2000:]
     assert 'data-images="0"' not in result.stdout
+
+
+def test_parts_option_runs_the_named_parts_and_rejects_unknown_ones(tmp_path, capsys):
+    assert main(["reproduce", "--parts", "fig8,fig99", "--out", str(tmp_path / "bad"), "--quiet"]) == 2
+    error = capsys.readouterr().err
+    assert "--parts" in error and "'fig99'" in error and "savings" in error
+    out = tmp_path / "one"
+    assert main(["reproduce", "--quick", "--parts", "fig8", "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "reproduction.json").read_text(encoding="utf-8"))
+    assert [part["name"] for part in summary["parts"]] == ["fig8"]
+    assert sorted(p.name for p in (out / "figures").glob("*.png")) == ["fig8_cubesat_model.png"]

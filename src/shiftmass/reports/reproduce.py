@@ -30,8 +30,11 @@ from pathlib import Path
 from shiftmass import __version__
 from shiftmass.reports.claims import VERDICTS, Claim, assess
 
-PARTS: tuple[str, ...] = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "size")
-"""Figure analyses of the registry run by a reproduction, in report order."""
+PARTS: tuple[str, ...] = ("fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "fig9", "size", "savings")
+"""Figure analyses of the registry run by a reproduction, in report order: the paper's figures, then the new
+studies (vehicle size, actuator savings)."""
+PAPER_PARTS: tuple[str, ...] = PARTS[:8]
+"""The analyses behind the paper's own figures (``--parts paper``)."""
 PROFILES = ("paper", "realistic")
 VERSION_PACKAGES = ("numpy", "scipy", "numba", "pymsis", "ppigrf", "pyerfa", "xarray", "h5netcdf", "matplotlib",
                     "control")
@@ -177,7 +180,7 @@ def reproduce(out: Path, quick: bool = False, profile: str = "realistic", worker
     return reproduction
 
 
-SPLIT_PARTS = ("fig7", "fig5", "fig6", "size")
+SPLIT_PARTS = ("fig7", "fig5", "fig6", "size", "savings")
 """Analyses whose independent per-altitude computations (``analyses.common.map_altitudes``) run as separate
 tasks of the shared worker pool: each of these runs in a thread of this process, the others as whole tasks."""
 QUEUE_WAIT_S = 60.0
@@ -231,6 +234,6 @@ def _run_parallel(order: list[str], workers: int, figures: str, quick: bool, pro
                     yield name, PartResult(name, "failed", error=f"worker process ended: {exc!r}")
 
 
-_EXPECTED_SECONDS = {"fig7": 40.0, "fig5": 30.0, "fig6": 30.0, "size": 15.0, "fig9": 8.0, "fig4": 6.0, "fig3": 6.0,
+_EXPECTED_SECONDS = {"savings": 300.0, "fig7": 40.0, "fig5": 30.0, "fig6": 30.0, "size": 15.0, "fig9": 8.0, "fig4": 6.0, "fig3": 6.0,
                      "fig2": 4.0, "fig8": 1.0}
 """Rough wall time of each part at the paper's counts (s), only used to start the longest first."""
