@@ -3,15 +3,16 @@ numba caches warm).
 
 - ``reproduce.quick``: ``shiftmass reproduce --quick`` (every figure on coarse grids). Target ≤ 30 s.
 - ``reproduce.full``: ``shiftmass reproduce`` at the paper's sample counts (Figs. 5–6: 100 samples × 4 orbits
-  per design point; Fig. 7: 25 samples per altitude). Target ≤ 90 s (≤ 60 s with the throughput work).
-- ``reproduce.figures``: the same as ``reproduce.full`` (Figs. 2–9 at the paper's counts in one command),
-  under the name the throughput issue uses. Target ≤ 60 s.
+  per design point; Fig. 7: 25 samples per altitude) with the new studies (vehicle size; actuator savings:
+  25 samples × 4 orbits × 4 actuator sets × 2 vehicles × 5 altitudes). Target ≤ 90 s (≤ 60 s with the
+  throughput work).
+- ``reproduce.figures``: ``shiftmass reproduce --parts paper`` (the paper's Figs. 2–9 only, at its counts),
+  the name the throughput issue uses. Target ≤ 60 s.
 Each prints its wall time; the parts run on all cores.
 """
 
 from __future__ import annotations
 
-import functools
 import subprocess
 import sys
 import tempfile
@@ -33,10 +34,12 @@ def quick() -> tuple[float, str]:
     return _reproduce("--quick"), "s"
 
 
-@functools.lru_cache(maxsize=1)
 def full() -> tuple[float, str]:
-    """Measured once per benchmark run; ``reproduce.figures`` reports the same command."""
     return _reproduce(), "s"
 
 
-BENCHMARKS = {"reproduce.quick": quick, "reproduce.full": full, "reproduce.figures": full}
+def figures() -> tuple[float, str]:
+    return _reproduce("--parts", "paper"), "s"
+
+
+BENCHMARKS = {"reproduce.quick": quick, "reproduce.full": full, "reproduce.figures": figures}
