@@ -51,7 +51,9 @@ def test_front_side_drag_is_positive(gamma, s, vr):
 @given(gammas, speed_ratios, vrs)
 def test_lift_is_nonnegative_and_normal_load_pushes_inward(gamma, s, vr):
     c_d, c_l_per_sine = sentman.drag_and_lift_per_sine(gamma, s, vr)
-    assert c_l_per_sine >= 0.0
+    # ≥ 0 up to rounding: behind the plate at high s the lift is a difference of nearly equal O(1) terms
+    # (hypothesis found −5.8e-20 at γ = −0.127, s = 44.75, v_r = 1)
+    assert c_l_per_sine >= -1e-15
     # normal component of dF/(qA) = (C_l/l) gamma - C_d) gamma - C_l/l: pressure never pulls
     assert (c_l_per_sine * gamma - c_d) * gamma - c_l_per_sine <= 1e-12
 

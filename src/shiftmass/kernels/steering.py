@@ -243,13 +243,19 @@ def steer(tau, force, total_mass, influence, base_moment, s_min, s_max, compleme
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def magnetorquer_torque(rx, ry, rz, bx, by, bz, max_dipole):
-    """Torque m × B (N·m, body) of magnetorquers asked for the torque ``(rx, ry, rz)`` in the field B (T, body):
-    the dipole m = B × τ / |B|² (⟂ B, the smallest that delivers the part of τ ⟂ B), scaled as a whole into
-    the per-rod limit ``max_dipole`` (A·m²)."""
+def magnetorquer_dipole(rx, ry, rz, bx, by, bz, max_dipole):
+    """Dipole (A·m², body) of magnetorquers asked for the torque ``(rx, ry, rz)`` in the field B (T, body):
+    m = B × τ / |B|² (⟂ B, the smallest that delivers the part of τ ⟂ B), scaled as a whole into the per-rod
+    limit ``max_dipole`` (A·m²)."""
     b2 = bx * bx + by * by + bz * bz
     mx, my, mz = (by * rz - bz * ry) / b2, (bz * rx - bx * rz) / b2, (bx * ry - by * rx) / b2
     largest = max(abs(mx), abs(my), abs(mz))
     shrink = max_dipole / largest if largest > max_dipole else 1.0
-    mx, my, mz = shrink * mx, shrink * my, shrink * mz
+    return shrink * mx, shrink * my, shrink * mz
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def magnetorquer_torque(rx, ry, rz, bx, by, bz, max_dipole):
+    """Torque m × B (N·m, body) of the dipole :func:`magnetorquer_dipole` for the torque ``(rx, ry, rz)``."""
+    mx, my, mz = magnetorquer_dipole(rx, ry, rz, bx, by, bz, max_dipole)
     return my * bz - mz * by, mz * bx - mx * bz, mx * by - my * bx

@@ -28,7 +28,8 @@ from numba import njit
 
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
-from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, SHARE_FLOOR, steer
+from shiftmass.kernels.steering import (COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, SHARE_FLOOR,
+                                        magnetorquer_dipole, magnetorquer_torque, steer)
 
 
 @njit(cache=True, error_model="numpy")
@@ -72,18 +73,12 @@ def step(t, y, nav, p, state, command):
         steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_PLANE, axis, SHARE_FLOOR,
               travel[:n_masses], rest)
         # magnetorquers: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit; the plant gets m × B_B
-        rx, ry, rz = rest[0], rest[1], rest[2]
-        b2 = bx * bx + by * by + bz * bz
-        mx, my, mz = (by * rz - bz * ry) / b2, (bz * rx - bx * rz) / b2, (bx * ry - by * rx) / b2
-        largest = max(abs(mx), abs(my), abs(mz))
-        shrink = max_dipole / largest if largest > max_dipole else 1.0
-        mx, my, mz = shrink * mx, shrink * my, shrink * mz
         if p[16]:  # the plant's magnetorquers take the dipole
-            command[n_masses], command[n_masses + 1], command[n_masses + 2] = mx, my, mz
+            command[n_masses], command[n_masses + 1], command[n_masses + 2] = magnetorquer_dipole(
+                rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
         else:
-            command[n_masses] = my * bz - mz * by
-            command[n_masses + 1] = mz * bx - mx * bz
-            command[n_masses + 2] = mx * by - my * bx
+            command[n_masses], command[n_masses + 1], command[n_masses + 2] = magnetorquer_torque(
+                rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
     else:
         axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
         complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
