@@ -259,3 +259,14 @@ def magnetorquer_torque(rx, ry, rz, bx, by, bz, max_dipole):
     """Torque m × B (N·m, body) of the dipole :func:`magnetorquer_dipole` for the torque ``(rx, ry, rz)``."""
     mx, my, mz = magnetorquer_dipole(rx, ry, rz, bx, by, bz, max_dipole)
     return my * bz - mz * by, mz * bx - mx * bz, mx * by - my * bx
+
+
+@njit(cache=True, error_model="numpy")
+def steer_with_roll_torquer(tau, force, total_mass, influence, base_moment, s_min, s_max, share_floor, roll_limit,
+                            axis, travel, rest):
+    """:func:`steer` with the ideal roll torquer about body x as complement (none when ``roll_limit`` is 0);
+    returns the roll torque command (N·m), ``rest`` clipped to ±``roll_limit``. ``axis`` is scratch."""
+    axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
+    complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
+    steer(tau, force, total_mass, influence, base_moment, s_min, s_max, complement, axis, share_floor, travel, rest)
+    return min(max(rest[0], -roll_limit), roll_limit)

@@ -28,8 +28,8 @@ from numba import njit
 
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
-from shiftmass.kernels.steering import (COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, SHARE_FLOOR,
-                                        magnetorquer_dipole, magnetorquer_torque, steer)
+from shiftmass.kernels.steering import (COMPLEMENT_PLANE, SHARE_FLOOR, magnetorquer_dipole, magnetorquer_torque,
+                                        steer, steer_with_roll_torquer)
 
 
 @njit(cache=True, error_model="numpy")
@@ -80,11 +80,8 @@ def step(t, y, nav, p, state, command):
             command[n_masses], command[n_masses + 1], command[n_masses + 2] = magnetorquer_torque(
                 rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
     else:
-        axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
-        complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
-        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, complement, axis, SHARE_FLOOR,
-              travel[:n_masses], rest)
-        command[n_masses] = min(max(rest[0], -roll_limit), roll_limit)
+        command[n_masses] = steer_with_roll_torquer(tau, force, total_mass, influence, home_moment, s_min, s_max,
+                                                    SHARE_FLOOR, roll_limit, axis, travel[:n_masses], rest)
         command[n_masses + 1] = 0.0
         command[n_masses + 2] = 0.0
     for n in range(n_masses):
