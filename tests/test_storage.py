@@ -8,6 +8,7 @@ import re
 
 import numpy as np
 import pytest
+import xarray as xr
 
 from campaign_support import assert_bit_identical, quick_scenario
 from shiftmass.simulation.campaign import assemble_batch, campaign_plan, load_campaign, run_campaign
@@ -160,3 +161,42 @@ def test_zarr_campaign_holds_the_same_results_and_resumes(tmp_path):
     assert sorted(p.name for p in (root / "batches").iterdir()) == stores
     assert (root / "batches" / "batch-000000.zarr").stat().st_mtime_ns == kept
     np.testing.assert_array_equal(load_campaign(root, lazy=False)["euler"].values, expected["euler"].values)
+
+def test_netcdf_image_is_the_file_xarray_writes():
+    """The batch writer (h5netcdf's own API after xarray's CF encoding) gives back the dataset exactly (NaN,
+    booleans, text, integer coordinates, attributes; no _FillValue on numbers) and the same HDF5 objects,
+    dtypes and attributes as ``to_netcdf(engine="h5netcdf")``."""
+    import io
+
+    import h5py
+
+    from shiftmass.simulation.storage import netcdf_image
+
+    data = xr.Dataset(
+        {"euler": (("sample", "time", "axis"), np.arange(24.0).reshape(2, 4, 3), {"units": "rad"}),
+         "failed": ("sample", np.array([True, False])),
+         "reason": ("sample", np.array(["", "non-finite state"], dtype=object)),
+         "stabilisation_time": ("sample", np.array([np.nan, 12.5]), {"units": "s"}),
+         "draw_q_OB": (("sample", "draw_q_OB_component"), np.ones((2, 4)))},
+        coords={"sample": np.array([4, 5], dtype=np.int64), "time": [0.0, 1.0, 2.0, 3.0],
+                "axis": np.array(["roll", "pitch", "yaw"])},
+        attrs={"scenario": "x", "threshold": 0.5})
+    image = netcdf_image(data)
+    back = xr.load_dataset(io.BytesIO(image), engine="h5netcdf")
+    assert back.identical(data)
+    reference = data.to_netcdf(engine="h5netcdf", encoding={name: {"_FillValue": None} for name in data.variables
+                                                            if data[name].dtype.kind in "fiub"})
+
+    def objects(content: bytes) -> dict:
+        found = {}
+        with h5py.File(io.BytesIO(content), "r") as file:
+            file.visititems(lambda name, item: found.update({name: (
+                str(item.dtype), item.shape,
+                sorted((key, str(value)) for key, value in item.attrs.items()
+                       if key not in ("DIMENSION_LIST", "REFERENCE_LIST")))}))
+            found["/"] = sorted((key, str(value)) for key, value in file.attrs.items())
+        return found
+
+    ours, theirs = objects(image), objects(reference)
+    assert ours == theirs
+    assert not any("_FillValue" in str(attrs) for _, _, attrs in (v for k, v in ours.items() if k != "/"))

@@ -144,12 +144,18 @@ def test_kernel_reproduces_cubics_and_log_channels():
 def test_model_grid_track_is_within_the_documented_tolerance_on_every_channel(altitude, activity):
     """The air models on the MODEL_STEP_S grid, splined onto the 10 s track, against their direct evaluation
     at every track time (2 orbits, HWM14 with its disturbance winds): every channel within
-    MODEL_GRID_TOLERANCE; the channels that do not come from the air models are the same bits."""
+    MODEL_GRID_TOLERANCE, the IGRF field too (1 nT; ≈ 0.16 nT measured); the channels that do not come from
+    the coarse grid are the same bits."""
     from shiftmass.models.environment.track import MODEL_GRID_TOLERANCE, MODEL_STEP_S
 
+    tolerance_of = MODEL_GRID_TOLERANCE.__getitem__
     orbit = sun_synchronous_orbit(altitude, 10.5, EPOCH)
     fast = environment_track(orbit, 2.0 * orbit.period, 10.0, activity, "hwm14").samples
     direct = environment_track(orbit, 2.0 * orbit.period, 10.0, activity, "hwm14", model_step_s=None).samples
+    field_error = np.max(np.abs(fast.b_eci - direct.b_eci))
+    assert field_error < tolerance_of("magnetic_field_T")
+    assert 1e-12 < field_error  # really splined from the coarse grid
+    assert np.min(np.linalg.norm(direct.b_eci, axis=1)) > 1.5e-5  # the field is there (≥ 15,000 nT in LEO)
     assert MODEL_STEP_S >= 30.0
     tolerance = MODEL_GRID_TOLERANCE
     assert np.max(np.abs(fast.density / direct.density - 1.0)) < tolerance["density"]
@@ -165,5 +171,5 @@ def test_model_grid_track_is_within_the_documented_tolerance_on_every_channel(al
     for name in ("theta_flow", "psi_flow"):
         assert np.max(np.abs(getattr(fast, name) - getattr(direct, name))) < tolerance["flow_angle_rad"], name
     assert np.max(np.abs(direct.wind_eci)) > 50.0  # the winds are really there
-    for name in ("t_s", "r_eci", "v_eci", "latitude", "longitude", "altitude", "b_eci", "sun_eci", "shadow_margin"):
+    for name in ("t_s", "r_eci", "v_eci", "latitude", "longitude", "altitude", "sun_eci", "shadow_margin"):
         np.testing.assert_array_equal(getattr(fast, name), getattr(direct, name), err_msg=name)

@@ -280,17 +280,16 @@ class CampaignStore:
             stored = self.read_manifest()["identity"]["scenario_hash"]
             if stored != scenario_hash:
                 raise CampaignMismatchError(f"{self.root} now holds another campaign; batch {number} not written")
-        encoding = {name: {"_FillValue": None} for name in list(batch.variables)
-                    if batch[name].dtype.kind in "fiub"}
         path = self.batch_path(number)
         if self.storage == "zarr":
+            encoding = {name: {"_FillValue": None} for name in list(batch.variables)
+                        if batch[name].dtype.kind in "fiub"}
             _atomic_write_folder(path, lambda temporary: batch.to_zarr(temporary, mode="w-", encoding=encoding,
                                                                       consolidated=False, zarr_format=ZARR_FORMAT))
         else:
             # The netCDF image is made in memory and written with plain file I/O: a full disk or a file-size limit
             # is then an ordinary OSError, never a failure inside HDF5 (which can leave the library unusable).
-            with _local_scheduler():
-                image = batch.to_netcdf(engine="h5netcdf", encoding=encoding)
+            image = netcdf_image(batch)
             _atomic_write(path, lambda temporary: Path(temporary).write_bytes(image))
         return path
 
@@ -495,17 +494,41 @@ def _atomic_write(path: Path, write) -> None:
     _fsync(path.parent)
 
 
-def _local_scheduler():
-    """A context in which xarray takes a plain thread lock for an in-memory write: inside a Dask worker it would
-    otherwise ask the cluster for a distributed lock named after the (nameless) memory buffer, and fail. In a
-    process that has not imported ``distributed``, no cluster can be in use: :func:`without_dask_probes`."""
-    import sys
+def netcdf_image(data: xr.Dataset) -> bytes:
+    """The netCDF-4 file of the NumPy-backed ``data`` as bytes, numbers without a ``_FillValue`` (NaN is a value
+    of a batch: a sample that ended): xarray's CF encoding of the variables (booleans, strings), written with
+    h5netcdf's own API. Reads back identical to ``data``; the same file as ``data.to_netcdf(engine="h5netcdf")``
+    in half the time (xarray's writer looks up every dimension of every variable again: ≈ 10 ms a variable)."""
+    import io
 
-    if "distributed" not in sys.modules:
-        return without_dask_probes()
-    import dask
+    import h5netcdf
+    import h5py
+    from xarray import conventions
 
-    return dask.config.set(scheduler="synchronous")
+    def without_fill(variable: xr.Variable) -> xr.Variable:
+        variable = variable.copy(deep=False)
+        if variable.dtype.kind in "fiub":
+            variable.encoding = {**variable.encoding, "_FillValue": None}
+        return variable
+
+    with without_dask_probes():
+        variables, attrs = conventions.cf_encoder({name: without_fill(variable)
+                                                   for name, variable in data.variables.items()}, dict(data.attrs))
+    buffer = io.BytesIO()
+    with h5netcdf.File(buffer, "w") as file:
+        file.dimensions = dict(data.sizes)
+        for name, variable in variables.items():
+            values = np.asarray(variable.values)
+            if values.dtype.kind in "UO":  # text (xarray leaves strings to the backend)
+                written = file.create_variable(name, variable.dims, dtype=h5py.string_dtype(),
+                                               data=values.astype(object))
+            else:
+                written = file.create_variable(name, variable.dims, data=values)
+            for key, value in variable.attrs.items():
+                written.attrs[key] = value
+        for key, value in attrs.items():
+            file.attrs[key] = value
+    return buffer.getvalue()
 
 
 @contextmanager

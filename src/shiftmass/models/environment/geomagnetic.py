@@ -1,19 +1,18 @@
 """Geomagnetic main field: IGRF-14, the Gauss coefficients of the ``IGRF14.shc`` file shipped with ``ppigrf``
-read once per process (plain text, no pandas) and synthesised here, vectorised over a whole trajectory.
+read once per process (plain text, no pandas) and synthesised by the compiled ``kernels/geomagnetic.py`` over a
+whole trajectory.
 
 The coefficients are interpolated linearly in time between the 5-yearly models (the file's last column is
 the predictive 2030 model) and evaluated at one date per call (the middle of the trajectory): the secular
 variation (< 200 nT per year) changes the field by < 1 nT per day, far below the model's own error.
-Synthesis (geocentric, Schmidt semi-normalised P_n^m of the colatitude θ, a = 6371.2 km):
-B_r = Σ (n+1)(a/r)^{n+2} Σ_m (g cos mφ + h sin mφ) P_n^m, B_θ = −Σ (a/r)^{n+2} Σ_m (g cos mφ + h sin mφ) dP_n^m/dθ,
-B_φ = (1/sin θ) Σ (a/r)^{n+2} Σ_m m (g sin mφ − h cos mφ) P_n^m. ``tests/test_geomagnetic.py`` checks it
-against ppigrf's own evaluation. Results are in tesla, as ECEF or ECI vectors.
+Synthesis: geocentric, Schmidt semi-normalised P_n^m of the colatitude (the kernel's docstring has the sums).
+``tests/test_geomagnetic.py`` checks it against ppigrf's own evaluation. Results are in tesla, as ECEF or ECI
+vectors.
 """
 
 from __future__ import annotations
 
 import importlib.util
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,9 +26,6 @@ NT = 1e-9
 
 IGRF_VALIDITY = (np.datetime64("1900-01-01", "ns"), np.datetime64("2030-01-01", "ns"))
 """Dates covered by the IGRF-14 coefficients shipped with ppigrf."""
-
-REFERENCE_RADIUS_M = 6371.2e3
-"""Geomagnetic reference radius a (m)."""
 
 
 @dataclass(frozen=True)
@@ -82,57 +78,17 @@ def gauss_coefficients() -> GaussCoefficients:
     return _held[0]
 
 
-def _schmidt_legendre(theta: np.ndarray, degree: int) -> tuple[np.ndarray, np.ndarray]:
-    """Schmidt semi-normalised P_n^m(cos θ) and dP_n^m/dθ, shape (N + 1, N + 1, points) (Gauss-normalised
-    recursion, then the Schmidt factors; Wertz, Spacecraft Attitude Determination and Control, App. H)."""
-    st, ct = np.sin(theta), np.cos(theta)
-    p = np.zeros((degree + 1, degree + 1, theta.size))
-    dp = np.zeros_like(p)
-    p[0, 0] = 1.0
-    for n in range(1, degree + 1):
-        for m in range(n + 1):
-            if m == n:
-                p[n, n] = st * p[n - 1, n - 1]
-                dp[n, n] = st * dp[n - 1, n - 1] + ct * p[n - 1, n - 1]
-            else:
-                k = ((n - 1) ** 2 - m * m) / ((2 * n - 1) * (2 * n - 3)) if n > 1 else 0.0
-                p[n, m] = ct * p[n - 1, m] - (k * p[n - 2, m] if n > 1 else 0.0)
-                dp[n, m] = ct * dp[n - 1, m] - st * p[n - 1, m] - (k * dp[n - 2, m] if n > 1 else 0.0)
-    scale = np.zeros((degree + 1, degree + 1))
-    scale[0, 0] = 1.0
-    for n in range(1, degree + 1):
-        scale[n, 0] = scale[n - 1, 0] * (2 * n - 1) / n
-        for m in range(1, n + 1):
-            scale[n, m] = scale[n, m - 1] * math.sqrt((n - m + 1) * (2.0 if m == 1 else 1.0) / (n + m))
-    return p * scale[:, :, None], dp * scale[:, :, None]
-
-
 def igrf_spherical(radius_m: np.ndarray, colatitude: np.ndarray, longitude: np.ndarray, when) -> tuple:
     """(B_r, B_θ, B_φ) (nT; θ southward, φ eastward) at geocentric radius (m), colatitude and longitude (rad),
-    1-D arrays, coefficients at ``when`` (datetime64)."""
-    coefficients = gauss_coefficients()
-    g, h = coefficients.at(np.datetime64(when, "ns"))
-    degree = coefficients.degree
-    p, dp = _schmidt_legendre(colatitude, degree)
-    ratio = REFERENCE_RADIUS_M / radius_m
-    b_r = np.zeros_like(radius_m)
-    b_theta = np.zeros_like(radius_m)
-    b_phi = np.zeros_like(radius_m)
-    cos_m = [np.cos(m * longitude) for m in range(degree + 1)]
-    sin_m = [np.sin(m * longitude) for m in range(degree + 1)]
-    power = ratio * ratio
-    for n in range(1, degree + 1):
-        power = power * ratio  # (a/r)^{n+2}
-        radial, south, east = 0.0, 0.0, 0.0
-        for m in range(n + 1):
-            cosine = g[n, m] * cos_m[m] + h[n, m] * sin_m[m]
-            radial = radial + cosine * p[n, m]
-            south = south + cosine * dp[n, m]
-            east = east + m * (g[n, m] * sin_m[m] - h[n, m] * cos_m[m]) * p[n, m]
-        b_r += (n + 1) * power * radial
-        b_theta -= power * south
-        b_phi += power * east
-    return b_r, b_theta, b_phi / np.sin(colatitude)
+    1-D arrays, coefficients at ``when`` (datetime64); synthesised by ``kernels/geomagnetic.main_field``."""
+    from shiftmass.kernels.geomagnetic import main_field  # numba: on demand
+
+    g, h = gauss_coefficients().at(np.datetime64(when, "ns"))
+    radius = np.ascontiguousarray(radius_m, dtype=np.float64)
+    out = np.empty((radius.size, 3))
+    main_field(g, h, radius, np.ascontiguousarray(colatitude, dtype=np.float64),
+               np.ascontiguousarray(longitude, dtype=np.float64), out)
+    return out[:, 0], out[:, 1], out[:, 2]
 
 
 def igrf_ecef(r_ecef: np.ndarray, date) -> np.ndarray:

@@ -34,16 +34,27 @@ ALL_CHANNELS = frozenset(OPTIONAL_CHANNELS)
 
 MODEL_STEP_S = 30.0
 """Grid spacing (s) on which :func:`environment_track` evaluates the costly air models (NRLMSISE-00 /
-NRLMSIS 2.1 and HWM14) before splining them (densities in log) onto the track grid; positions, frames,
-co-rotation, the Sun and the IGRF field stay exact on the track grid. The coarsest spacing that keeps the
-flow angles within 0.001° (the accuracy stated for the track splines, :data:`MAX_STEP_S`) with margin:
-HWM14's disturbance winds at high latitude give 0.02 m/s at 30 s, 0.4 m/s at 60 s, 9 m/s at 120 s
-(SSO 250-400 km, 4 orbits, low to high activity). Tolerances: :data:`MODEL_GRID_TOLERANCE`."""
+NRLMSIS 2.1 and HWM14) and the IGRF field (ECI components) before splining them (densities in log) onto the
+track grid; positions, frames, co-rotation and the Sun stay exact on the track grid. The coarsest spacing that
+keeps the flow angles within 0.001° (the accuracy stated for the track splines, :data:`MAX_STEP_S`) with
+margin: HWM14's disturbance winds at high latitude give 0.02 m/s at 30 s, 0.4 m/s at 60 s, 9 m/s at 120 s
+(SSO 250-400 km, 4 orbits, low to high activity). The IGRF field (degree 13: the smallest structures
+≈ 3,000 km, ≈ 400 s along the orbit) is splined to ≈ 0.16 nT at 30 s (2 nT at 60 s, 40 nT at 120 s; SSO
+200-450 km), far below a magnetometer's noise (≈ 100 nT) and the model's own error (≈ 100 nT).
+Tolerances: :data:`MODEL_GRID_TOLERANCE`."""
+ATMOSPHERE_STEP_FACTOR = 2
+"""The atmosphere model (NRLMSISE-00 / NRLMSIS 2.1; the most costly call of a track) is evaluated on every
+second point of the :data:`MODEL_STEP_S` grid (60 s): its densities and temperature are smoother than the
+disturbance winds. Spline errors (SSO 200-450 km, 2 orbits, low to high activity) at 30/60/90/120 s: density
+1.3e-4/1.4e-4/1.7e-4/2.9e-4, species 1.1e-3/1.1e-3/1.2e-3/1.5e-3, temperature 0.015/0.020/0.026/0.078 K
+(the 30 s errors are those of the models' own non-smooth terms); 60 s keeps every channel within
+:data:`MODEL_GRID_TOLERANCE` with a 2.5× margin on temperature."""
 MODEL_GRID_TOLERANCE = {"density": 5e-4, "number_density": 2e-3, "temperature_K": 0.05, "wind_m_s": 0.05,
-                        "speed_m_s": 0.05, "flow_angle_rad": 1e-5}
+                        "speed_m_s": 0.05, "flow_angle_rad": 1e-5, "magnetic_field_T": 1e-9}
 """Largest difference between a track on the :data:`MODEL_STEP_S` grid and a direct evaluation at every
-track time (tests/test_track.py, every air channel): relative for the total and species number densities
-(the largest, ≈ 1e-3, in minor hydrogen), absolute (K, m/s, rad) for the rest; far below the models' own
+track time (tests/test_track.py, every air channel and the IGRF field): relative for the total and species
+number densities (the largest, ≈ 1e-3, in minor hydrogen), absolute (K, m/s, rad, T) for the rest; far below
+the models' own
 uncertainty (≈ 15 % in density, tens of m/s in wind)."""
 
 MAX_STEP_S = 10.0
@@ -125,26 +136,41 @@ def _spline_onto(t_coarse: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.
 
 
 def _air_on_model_grid(orbit: Orbit, t: np.ndarray, model_step: float, activity: SolarActivity, wind: str,
-                       atmosphere_model: str):
-    """(density, temperature, number densities, wind ECI) at ``t``: the air models evaluated on the uniform
-    grid from t[0] to t[-1] with the fewest intervals no longer than ``model_step`` s (at least 3) and
-    splined, densities in log."""
-    count = max(4, int(np.ceil((t[-1] - t[0]) / model_step - 1e-9)) + 1)
-    t_c = np.linspace(t[0], t[-1], count)
+                       atmosphere_model: str, magnetic_field: bool = False):
+    """(density, temperature, number densities, wind ECI, IGRF field ECI or None) at ``t``: the air models
+    (and, with ``magnetic_field``, the IGRF field, coefficients at the middle of the span) evaluated on the
+    uniform grid from t[0] to t[-1] with the fewest intervals no longer than ``model_step`` s (at least 3) and
+    splined, densities in log. The atmosphere model takes every :data:`ATMOSPHERE_STEP_FACTOR`-th point of that
+    grid (the interval count is rounded up to a multiple of it)."""
+    factor = ATMOSPHERE_STEP_FACTOR
+    intervals = max(3 * factor, int(np.ceil((t[-1] - t[0]) / model_step - 1e-9)))
+    intervals += -intervals % factor
+    t_c = np.linspace(t[0], t[-1], intervals + 1)
     times = orbit.times(t_c)
     r, _ = orbit.state_eci(t_c)
     ecef_from_eci, omega = earth_orientation(times)
     lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
-    air = atmosphere_si(times, alt, lat, lon, activity, atmosphere_model)
+    every = slice(None, None, factor)
+    air = atmosphere_si(times[every], alt[every], lat[every], lon[every], activity, atmosphere_model)
     _, wind_eci = atmosphere_velocity_eci(wind, times, r, omega, lat, lon, alt, ecef_from_eci, activity.ap)
     species = air.number_density
     positive = np.all(species > 0.0, axis=0)  # log-interpolate what is positive; zeros and NaN stay so
     logs = np.where(positive, np.log(np.where(positive, species, 1.0)), species)
-    packed = np.hstack([np.log(air.mass_density)[:, None], air.temperature[:, None], logs, wind_eci])
-    fine = _spline_onto(t_c, packed, t)
     k = species.shape[1]
-    number_density = np.where(positive, np.exp(fine[:, 2:2 + k]), fine[:, 2:2 + k])
-    return np.exp(fine[:, 0]), fine[:, 1], number_density, fine[:, 2 + k:]
+    atmosphere = _spline_onto(t_c[every], np.hstack([np.log(air.mass_density)[:, None], air.temperature[:, None],
+                                                     logs]), t)
+    number_density = np.where(positive, np.exp(atmosphere[:, 2:2 + k]), atmosphere[:, 2:2 + k])
+    columns = [wind_eci]
+    if magnetic_field:
+        columns.append(igrf_eci(r, ecef_from_eci, _middle(orbit.times(t[[0, -1]]))))
+    fine = _spline_onto(t_c, np.hstack(columns), t)
+    field = fine[:, 3:6] if magnetic_field else None
+    return np.exp(atmosphere[:, 0]), atmosphere[:, 1], number_density, fine[:, :3], field
+
+
+def _middle(times: np.ndarray) -> np.datetime64:
+    """The middle of the span of ``times`` (the date of the IGRF coefficients of a track)."""
+    return times.min() + (times.max() - times.min()) / 2
 
 
 def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str = "hwm14",
@@ -168,10 +194,12 @@ def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str =
     r, v = orbit.state_eci(t)
     ecef_from_eci, omega = earth_orientation(times)
     lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
+    magnetic = "magnetic_field" in channels
+    b_eci = None
     if model_step_s is not None and t.size >= 4 and model_step_s > (t[1] - t[0]) * (1.0 + 1e-9):
         array_in_range("model_step_s", model_step_s, 1e-3, 600.0, "s")
-        density, temperature, number_density, wind_eci = _air_on_model_grid(orbit, t, float(model_step_s), activity,
-                                                                            wind, atmosphere_model)
+        density, temperature, number_density, wind_eci, b_eci = _air_on_model_grid(
+            orbit, t, float(model_step_s), activity, wind, atmosphere_model, magnetic)
         air_velocity = corotation_velocity_eci(r, omega) + wind_eci
     else:
         air = atmosphere_si(times, alt, lat, lon, activity, atmosphere_model)
@@ -180,14 +208,15 @@ def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str =
                                                          activity.ap)
     v_rel = relative_velocity_orbit(r, v, air_velocity)
     speed, theta, psi = flow_angles(v_rel)
-    middle = times.min() + (times.max() - times.min()) / 2
+    if magnetic and b_eci is None:
+        b_eci = igrf_eci(r, ecef_from_eci, _middle(times))
     sun = sun_position_eci(times)
     return EnvironmentSamples(
         epoch=orbit.epoch, t_s=t, r_eci=r, v_eci=v, latitude=lat, longitude=lon, altitude=alt,
         density=density, temperature=temperature, number_density=number_density,
         wind_eci=wind_eci, air_velocity_eci=air_velocity, v_rel_orbit=v_rel, speed=speed, theta_flow=theta,
         psi_flow=psi, sun_eci=sun,
-        b_eci=igrf_eci(r, ecef_from_eci, middle) if "magnetic_field" in channels else np.full_like(r, np.nan), shadow_margin=shadow_margin(r, sun),
+        b_eci=b_eci if magnetic else np.full_like(r, np.nan), shadow_margin=shadow_margin(r, sun),
     )
 
 
