@@ -195,3 +195,38 @@ def test_the_mass_holds_a_constant_disturbance_with_the_eq35_bias():
     quiet = build_sample(parse_scenario({**HOLD, "disturbances": {}}), 0)
     rest = dataclasses.replace(quiet, truth=spline_track(t, values[:, :3])).simulate()
     assert abs(rest.final_state[2]) < 1e-3 * abs(expected)
+
+
+@pytest.mark.parametrize("switches", [{"gravity_gradient": True}, {"solar_pressure": True},
+                                      {"gravity_gradient": True, "solar_pressure": True}])
+def test_gravity_gradient_or_solar_pressure_without_a_residual_dipole_fly(switches):
+    """No residual dipole and no magnetic actuator: the track does not evaluate the IGRF field (its channel is
+    NaN) and the dipole torque is exactly zero, so the run flies (it once ended at t = 1 s with a non-finite
+    state)."""
+    from shiftmass.simulation.engine import required_channels
+
+    document = {**HOLD, "host": {"kind": "sphere", "radius_m": 0.1, "d_p_over_radius": 0.03},
+                "masses": [{"name": "pitch", "mass_fraction": 0.03, "axis": [0.0, 1.0, 0.0],
+                            "travel_over_radius": [-0.5, 0.5]},
+                           {"name": "yaw", "mass_fraction": 0.03, "axis": [0.0, 0.0, 1.0],
+                            "travel_over_radius": [-0.5, 0.5]}],
+                "controller": {"kind": "quaternion_feedback", "rate_hz": 1.0}, "orbit": {"altitude_km": 300.0,
+                                                                                       "duration_orbits": 0.25},
+                "disturbances": switches}
+    scenario = parse_scenario(document)
+    assert "magnetic_field" not in required_channels(scenario)
+    run = build_sample(scenario, 0)
+    assert np.isnan(run.truth_samples.b_eci).all()
+    result = run.simulate()
+    assert result.status == 0, result.reason
+    assert np.isfinite(result.rows).all()
+    # the kernel: a NaN field (not evaluated) gives exactly the load of a zero field
+    p = run.plant.parameters()
+    y = run.initial_state
+    env = _env(6.7e6 * np.array([0.6, 0.0, 0.8]))
+    env[sphere_plant.FIELD:sphere_plant.FIELD + 3] = 0.0
+    blank = env.copy()
+    blank[sphere_plant.FIELD:sphere_plant.FIELD + 3] = np.nan
+    load = sphere_plant.disturbance_load(y, blank, p, 7)
+    assert np.isfinite(load).all() and load == sphere_plant.disturbance_load(y, env, p, 7)
+    assert any(load[:3]) == bool(switches.get("gravity_gradient"))

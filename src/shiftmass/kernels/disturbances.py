@@ -59,7 +59,11 @@ def gravity_gradient(rx, ry, rz, a00, a01, a02, a11, a12, a22, mu):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def dipole_torque(mx, my, mz, bx, by, bz):
-    """Torque m × B (N·m) of a magnetic dipole m (A·m²) in the field B (T); 3-tuple."""
+    """Torque m × B (N·m) of a magnetic dipole m (A·m²) in the field B (T); 3-tuple. Exactly zero for m = 0
+    whatever B holds: a track evaluates the IGRF field only when something needs it (else its channel is NaN),
+    so a plant with gravity gradient or solar pressure but no residual dipole must not read it."""
+    if mx == 0.0 and my == 0.0 and mz == 0.0:
+        return 0.0, 0.0, 0.0
     return my * bz - mz * by, mz * bx - mx * bz, mx * by - my * bx
 
 
