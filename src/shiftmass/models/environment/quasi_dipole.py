@@ -7,6 +7,7 @@ Internal SI interface: angles in rad, time in s; 1-D arrays of points.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -39,27 +40,31 @@ def _term_table(nmax: int, mmax: int) -> list[tuple[int, int, str]]:
     return terms
 
 
+@lru_cache(maxsize=8)
+def _term_indices(nmax: int, mmax: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(n, m, sine term?, √(n(n+1))) of every term of :func:`_term_table`, as arrays."""
+    terms = _term_table(nmax, mmax)
+    n = np.array([t[0] for t in terms])
+    return n, np.array([t[1] for t in terms]), np.array([t[2] == "s" for t in terms]), np.sqrt(n * (n + 1.0))
+
+
 def _harmonics(colat_rad, lon_rad, coeffs: QuasiDipoleCoefficients, gradients: bool):
     """Scalar harmonics S_k and, if asked, G^θ_k = ∂S/∂θ and G^φ_k = (1/sin θ) ∂S/∂φ (MODEL.md §6.2).
 
     Returns (S, G^θ, G^φ), each (nterm, npoints) in the term order of the file; the gradients are
-    None unless ``gradients``.
+    None unless ``gradients``. A cosine term k = (n, m, c) has S = P̄ cos mφ, G^φ = −W sin mφ; a sine term
+    S = P̄ sin mφ, G^φ = W cos mφ; both G^θ = √(n(n+1)) V × (the factor of S).
     """
     lat = latitude_functions(colat_rad, coeffs.nmax, coeffs.mmax)
-    cos_m = [np.cos(m * lon_rad) for m in range(coeffs.mmax + 1)]
-    sin_m = [np.sin(m * lon_rad) for m in range(coeffs.mmax + 1)]
-    terms = _term_table(coeffs.nmax, coeffs.mmax)
-    s = np.empty((len(terms), colat_rad.size))
-    g_theta = np.empty_like(s) if gradients else None
-    g_phi = np.empty_like(s) if gradients else None
-    for k, (n, m, kind) in enumerate(terms):
-        along, across = (cos_m[m], -sin_m[m]) if kind == "c" else (sin_m[m], cos_m[m])
-        np.multiply(lat.p[n, m], along, out=s[k])
-        if gradients:
-            root = np.sqrt(n * (n + 1.0))
-            np.multiply(root * lat.v[n, m], along, out=g_theta[k])
-            np.multiply(root * lat.w[n, m], across, out=g_phi[k])
-    return s, g_theta, g_phi
+    n, m, sine, root = _term_indices(coeffs.nmax, coeffs.mmax)
+    angle = np.arange(coeffs.mmax + 1)[:, None] * np.asarray(lon_rad)[None, :]
+    cos_m, sin_m = np.cos(angle), np.sin(angle)
+    along = np.where(sine[:, None], sin_m[m], cos_m[m])
+    s = lat.p[n, m] * along
+    if not gradients:
+        return s, None, None
+    across = np.where(sine[:, None], cos_m[m], -sin_m[m])
+    return s, (root[:, None] * lat.v[n, m]) * along, (root[:, None] * lat.w[n, m]) * across
 
 
 def geodetic_to_qd(glat_rad: np.ndarray, glon_rad: np.ndarray, coeffs: QuasiDipoleCoefficients) -> QuasiDipole:
