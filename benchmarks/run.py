@@ -3,13 +3,23 @@
 Every module ``benchmarks/bench_*.py`` defines ``BENCHMARKS``: a dict mapping a stable benchmark name
 (e.g. ``"dynamics.rk4_3mass"``) to a function that returns ``(value, unit)``. Only names starting with
 PREFIX run. Each result is printed as one line ``BENCH <name> <value> <unit>``.
+
+Benchmarks measure the package as installed: with its Python bytecode cached (pip compiles it at install; an
+editable checkout writes it on first import). A shell with ``PYTHONDONTWRITEBYTECODE`` set would make every
+fresh process compile the package's modules from source again (≈ 0.15–0.35 s of each start-up), so the
+runner clears that setting for itself and every process it starts; each benchmark's unmeasured first run
+writes the bytecode.
 """
 
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 from pathlib import Path
+
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+sys.dont_write_bytecode = False
 
 HERE = Path(__file__).resolve().parent
 
