@@ -163,9 +163,9 @@ def test_zarr_campaign_holds_the_same_results_and_resumes(tmp_path):
     np.testing.assert_array_equal(load_campaign(root, lazy=False)["euler"].values, expected["euler"].values)
 
 def test_netcdf_image_is_the_file_xarray_writes():
-    """The batch writer (h5netcdf's own API after xarray's CF encoding) gives back the dataset exactly (NaN,
-    booleans, text, integer coordinates, attributes; no _FillValue on numbers) and the same HDF5 objects,
-    dtypes and attributes as ``to_netcdf(engine="h5netcdf")``."""
+    """The batch writer (h5netcdf's own API, our encoding of booleans and text) gives back the dataset exactly
+    (NaN, booleans, text, integer coordinates, attributes; no _FillValue on numbers) and the same HDF5 objects,
+    dtypes and attributes as ``to_netcdf(engine="h5netcdf")``; so does a worker's batch of plain arrays."""
     import io
 
     import h5py
@@ -200,3 +200,13 @@ def test_netcdf_image_is_the_file_xarray_writes():
     ours, theirs = objects(image), objects(reference)
     assert ours == theirs
     assert not any("_FillValue" in str(attrs) for _, _, attrs in (v for k, v in ours.items() if k != "/"))
+    # a worker's batch (plain arrays, no xarray): the same file as xarray writes of its dataset
+    from shiftmass.simulation.batches import simulate_batch_arrays
+
+    arrays = simulate_batch_arrays(quick_scenario(3, 3, **{"orbit.duration_s": 300.0}), 0, 3)
+    dataset = arrays.to_dataset()
+    worker = arrays.netcdf_image()
+    assert xr.load_dataset(io.BytesIO(worker), engine="h5netcdf").identical(dataset)
+    written = dataset.to_netcdf(engine="h5netcdf", encoding={name: {"_FillValue": None} for name in dataset.variables
+                                                             if dataset[name].dtype.kind in "fiub"})
+    assert objects(worker) == objects(written)

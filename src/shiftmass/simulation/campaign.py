@@ -21,104 +21,25 @@ import sys
 from contextlib import contextmanager
 from pathlib import Path
 
-import numpy as np
-import xarray as xr
+from typing import TYPE_CHECKING
 
+import numpy as np
+
+from shiftmass.simulation.batches import (DRAW_PREFIX, PER_SAMPLE_ATTRS, batch_arrays, simulate_batch,
+                                          simulate_batch_to_file)
 from shiftmass.simulation.executors import make_executor
-from shiftmass.simulation.statistics import (DEFAULT_STABILISATION_THRESHOLD, METRIC_UNITS, sample_metrics,
-                                             summarize_metrics)
+from shiftmass.simulation.metrics import DEFAULT_STABILISATION_THRESHOLD, METRIC_UNITS
 from shiftmass.simulation.storage import (CampaignMismatchError, CampaignPlan, CampaignStore, batch_checksum,
                                           check_directory, json_ready, load_batches, mark_completed, open_store,
-                                          without_dask_probes, write_text_atomically)
+                                          write_text_atomically)
+
+if TYPE_CHECKING:  # a campaign run never imports xarray here: its workers write plain arrays (batches.py)
+    import xarray as xr
 
 SWEEP_FILE = "sweep.json"
 SWEEP_FORMAT_VERSION = 1
-PER_SAMPLE_ATTRS = {"status": np.int64, "reason": object, "failure_time": np.float64}
-DRAW_PREFIX = "draw_"
 SUMMARY_VARIABLES = [*METRIC_UNITS, "failed", "reason"]
 _UNSAFE_NAME_CHARACTERS = re.compile(r"[^A-Za-z0-9._=+-]+")
-
-_prepared: dict[str, object] = {}  # per process: "context" → the engine context of the last scenario run here
-
-
-def simulate_batch(scenario, start: int, stop: int,
-                   stabilisation_threshold: float = DEFAULT_STABILISATION_THRESHOLD) -> xr.Dataset:
-    """Samples ``start … stop − 1`` of ``scenario`` as one batch dataset (trajectories and metrics).
-
-    Pure: the result depends on the arguments only. The engine's per-scenario context is prepared once
-    per process and reused by the following batches of the same scenario (each task brings its own
-    unpickled copy of the scenario; the context recognises equal copies by their hash). The loop's output
-    arrays go straight into the batch (no dataset per sample); the batch is the one
-    :func:`assemble_batch` makes of the samples' datasets, to the bit.
-    """
-    from shiftmass.simulation.engine import draw_record, estimate_variables, prepare, run_sample
-
-    context = _prepared.get("context")
-    if context is None or not context.serves(scenario):
-        context = _prepared["context"] = prepare(scenario)
-    runs = [run_sample(scenario, index, context=context) for index in range(start, stop)]
-    plant = runs[0][0].plant
-    first = runs[0][1]
-    for _, result in runs[1:]:
-        if not np.array_equal(result.times, first.times):
-            raise ValueError("samples of one scenario must share the output times")
-    rows = np.stack([result.rows for _, result in runs])
-    trajectories, column = {}, 0
-    for name, dim, width, attrs in plant.output_variables():
-        trajectories[name] = (("sample", "time", dim), rows[:, :, column:column + width], attrs)
-        column += width
-    estimates = [estimate_variables(scenario, run, result) for run, result in runs]  # the adaptive law's
-    for name, variable in estimates[0].items():
-        trajectories[name] = (("sample",) + variable.dims, np.stack([e[name].values for e in estimates]),
-                              variable.attrs)
-    per_sample = {"status": [r.status for _, r in runs], "reason": [r.reason for _, r in runs],
-                  "failure_time": [r.failure_time for _, r in runs]}
-    draws = [draw_record(scenario, run.draw) for run, _ in runs]
-    coords = _trajectory_coords(first.times, [mass.name for mass in plant.system.masses])
-    with without_dask_probes():  # NumPy data only: no need for xarray to import Dask to check
-        return _batch_dataset(trajectories, per_sample, {name: [d[name] for d in draws] for name in draws[0]},
-                              np.arange(start, stop), coords, stabilisation_threshold)
-
-
-def _trajectory_coords(times: np.ndarray, mass_names: list[str]) -> dict:
-    """Coordinates (values, attrs) of a run's output, as :func:`closed_loop.result_dataset` sets them."""
-    from shiftmass.simulation.closed_loop import OUTPUT_AXES
-
-    return {"time": (times, {"units": "s", "long_name": "time since the start of the run"}),
-            "axis": (np.array(OUTPUT_AXES), {}), "mass": (np.array(mass_names), {})}
-
-
-def _batch_dataset(trajectories: dict, per_sample: dict, draws: dict, indices: np.ndarray, coords: dict,
-                   stabilisation_threshold: float) -> xr.Dataset:
-    """The batch: ``trajectories`` {name: (dims, stacked values, attrs)}, the per-sample attributes and draws
-    ({name: one value per sample}) as variables over ``sample``, coordinates {name: (values, attrs)}, and the
-    per-sample metrics."""
-    variables = dict(trajectories)
-    for name, dtype in PER_SAMPLE_ATTRS.items():
-        variables[name] = ("sample", np.array(per_sample[name], dtype=dtype))
-    for name in sorted(draws):
-        values = np.array([np.asarray(value, dtype=np.float64) for value in draws[name]])
-        variables[name] = (("sample",) + tuple(f"{name}_component" for _ in values.shape[1:2]), values)
-    coordinates = {"sample": np.asarray(indices, dtype=np.int64)}
-    coordinates.update({name: values for name, (values, _) in coords.items()})
-    batch = xr.Dataset(variables, coords=coordinates)
-    for name, (_, attrs) in coords.items():
-        batch[name].attrs.update(attrs)
-    return batch.merge(sample_metrics(batch, stabilisation_threshold))
-
-
-def simulate_batch_to_file(scenario, start: int, stop: int, stabilisation_threshold: float, root: str,
-                           number: int) -> tuple[int, dict]:
-    """:func:`simulate_batch`, written by the worker itself as batch ``number`` of the campaign directory
-    ``root`` (atomically, so a retried task just replaces the file by the same bytes, and only while the
-    directory holds this scenario's campaign); returns the number of samples and the file's checksum (the
-    caller commits it in the manifest). Used when the workers see the campaign directory: the results then
-    never travel back."""
-    from shiftmass.simulation.scenario import scenario_hash
-
-    batch = simulate_batch(scenario, start, stop, stabilisation_threshold)
-    path = CampaignStore(Path(root)).write_batch(number, batch, scenario_hash(scenario))
-    return batch.sizes["sample"], batch_checksum(path)
 
 
 def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
@@ -136,7 +57,7 @@ def assemble_batch(samples: list[xr.Dataset], indices: np.ndarray,
     per_sample = {name: [s.attrs[name] for s in samples] for name in PER_SAMPLE_ATTRS}
     draws = {name: [s.attrs[name] for s in samples] for name in first.attrs if name.startswith(DRAW_PREFIX)}
     coords = {name: (first[name].values, first[name].attrs) for name in first.coords}
-    return _batch_dataset(trajectories, per_sample, draws, indices, coords, stabilisation_threshold)
+    return batch_arrays(trajectories, per_sample, draws, indices, coords, stabilisation_threshold).to_dataset()
 
 
 def campaign_plan(scenario, stabilisation_threshold: float = DEFAULT_STABILISATION_THRESHOLD) -> CampaignPlan:
@@ -245,6 +166,10 @@ def summarize(out_dir: Path) -> xr.Dataset:
     numbers = store.verified_batches()
     if not numbers:
         raise ValueError(f"campaign {store.root} holds no completed batch yet")
+    import xarray as xr
+
+    from shiftmass.simulation.statistics import summarize_metrics
+
     metrics = xr.concat([store.read_batch(n, SUMMARY_VARIABLES) for n in numbers], dim="sample")
     summary = summarize_metrics(metrics, **_summary_bounds(store))
     identity = manifest["identity"]

@@ -446,10 +446,8 @@ def sensors_for(scenario: Scenario, draw: SampleDraw, plant, schedule: Schedule)
 
 def estimate_variables(scenario: Scenario, run: SampleRun, result) -> dict:
     """The adaptive law's estimate beside the truth, at the output times: ``rho_cd_estimate`` (ρ̂ Ĉ_D × r̂),
-    ``rho_cd_truth`` (ρ C_D of the sample's truth environment) and ``cop_offset_estimate`` (δĉ, B0); empty
-    for the other controllers."""
-    import xarray as xr
-
+    ``rho_cd_truth`` (ρ C_D of the sample's truth environment) and ``cop_offset_estimate`` (δĉ, B0), each
+    ``(dims, values, attrs)``; empty for the other controllers."""
     if not isinstance(run.controller, AdaptiveFeedback):
         return {}
     ratio, offset = run.controller.estimates_at(result.controller_state, result.times)
@@ -461,10 +459,10 @@ def estimate_variables(scenario: Scenario, run: SampleRun, result) -> dict:
     truth[ended] = np.nan
     unit = {"units": "kg m-3"}
     return {
-        "rho_cd_estimate": xr.Variable("time", scale * run.controller.drag_scale * ratio,
-                                       dict(unit, long_name="on-board estimate of density × drag coefficient")),
-        "rho_cd_truth": xr.Variable("time", truth, dict(unit, long_name="truth density × drag coefficient")),
-        "cop_offset_estimate": xr.Variable(("time", "axis"), offset, {
+        "rho_cd_estimate": (("time",), scale * run.controller.drag_scale * ratio,
+                            dict(unit, long_name="on-board estimate of density × drag coefficient")),
+        "rho_cd_truth": (("time",), truth, dict(unit, long_name="truth density × drag coefficient")),
+        "cop_offset_estimate": (("time", "axis"), offset, {
             "units": "m", "long_name": "on-board estimate of the centre-of-pressure offset from nominal, B0"}),
     }
 

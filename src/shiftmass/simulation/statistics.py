@@ -32,7 +32,9 @@ from functools import lru_cache
 import numpy as np
 import xarray as xr
 
-DEFAULT_STABILISATION_THRESHOLD = float(np.deg2rad(5.0))  # rad, on max over axes of |euler|
+from shiftmass.simulation.metrics import (DEFAULT_STABILISATION_THRESHOLD, METRIC_COMPONENT, METRIC_UNITS,
+                                          check_threshold, metric_arrays, settling_time)
+
 BOOTSTRAP_SEED = 20_240_621  # seed of the bootstrap Generator (fixed: summaries are reproducible)
 BOOTSTRAP_RESAMPLES = 10_000
 CONFIDENCE = 0.95
@@ -43,14 +45,6 @@ KM_QUANTILES = {"km_median": 0.5, "km_q90": 0.9}
 _BOOTSTRAP_CHUNK_ELEMENTS = 2**22  # drawn indices per vectorised bootstrap chunk (32 MB of int64)
 _PROBABILITY_TOLERANCE = 1e-12  # F(t) ≥ p − tol counts as reaching p (products of fractions are not exact)
 
-METRIC_UNITS = {
-    "max_abs_euler": "rad",
-    "rms_euler": "rad",
-    "max_abs_travel": "m",
-    "rms_travel": "m",
-    "actuator_effort": "N m s",
-    "stabilisation_time": "s",
-}
 TIME_TO_EVENT_METRICS = ("stabilisation_time",)
 BOUNDED_METRICS = tuple(name for name in METRIC_UNITS if name not in TIME_TO_EVENT_METRICS)
 COUNT_STATISTICS = ("n_total", "n_failed", "n_censored")
@@ -70,7 +64,7 @@ STATISTICS = ("n", "mean", "std", "three_sigma", "quantile_99_73",
 
 def sample_metrics(trajectory: xr.Dataset,
                    stabilisation_threshold: float = DEFAULT_STABILISATION_THRESHOLD) -> xr.Dataset:
-    """Metrics of each trajectory in ``trajectory`` (reduced over ``time``).
+    """Metrics of each trajectory in ``trajectory`` (reduced over ``time``; ``metrics.metric_arrays``).
 
     Needs the variables ``euler`` (…, time, axis) rad, ``travel`` (…, time, mass) m,
     ``actuator_torque`` (…, time, axis) N·m and ``status`` (…, 0 = ok); ``time`` in s.
@@ -83,26 +77,22 @@ def sample_metrics(trajectory: xr.Dataset,
     RMS values are time-weighted: sqrt(∫x² dt / T) by the trapezoid rule. A failed sample's metrics are NaN:
     its run has no whole-run maximum, RMS or effort, and the finite prefix would understate them.
     """
-    if stabilisation_threshold <= 0.0 or not np.isfinite(stabilisation_threshold):
-        raise ValueError(f"stabilisation_threshold = {stabilisation_threshold!r}: must be a finite angle > 0 rad")
-    time = np.asarray(trajectory["time"].values, dtype=float)
-    euler, travel = trajectory["euler"], trajectory["travel"]
-    metrics = {
-        "max_abs_euler": _reduce_time(euler, time, _max_abs),
-        "rms_euler": _reduce_time(euler, time, _rms),
-        "max_abs_travel": _reduce_time(travel, time, _max_abs),
-        "rms_travel": _reduce_time(travel, time, _rms),
-        "actuator_effort": _reduce_time(trajectory["actuator_torque"], time, _abs_integral),
-        "stabilisation_time": stabilisation_time(euler, stabilisation_threshold),
-    }
-    failed = trajectory["status"] != 0
-    result = xr.Dataset({name: value.where(~failed) for name, value in metrics.items()})
-    result["failed"] = failed
-    for name, unit in METRIC_UNITS.items():
-        result[name].attrs["units"] = unit
-    result["stabilisation_time"].attrs["threshold_rad"] = float(stabilisation_threshold)
-    result["stabilisation_time"].attrs["run_length_s"] = float(time[-1]) if time.size else float("nan")
-    return result
+    check_threshold(stabilisation_threshold)
+    status = trajectory["status"]
+    leading = status.dims
+    euler = trajectory["euler"].transpose(*leading, "time", "axis")
+    travel = trajectory["travel"].transpose(*leading, "time", "mass")
+    torque = trajectory["actuator_torque"].transpose(*leading, "time", "axis")
+    arrays = metric_arrays(trajectory["time"].values, euler.values, travel.values, torque.values, status.values,
+                           stabilisation_threshold, {name: trajectory[name].attrs
+                                                     for name in ("euler", "travel", "actuator_torque")})
+    result = {}
+    for name, (values, attrs) in arrays.items():
+        component = METRIC_COMPONENT.get(name)
+        dims = leading + ((component,) if component else ())
+        coords = {key: coord for key, coord in trajectory.coords.items() if set(coord.dims) <= set(dims)}
+        result[name] = xr.DataArray(values, dims=dims, coords=coords, attrs=attrs)
+    return xr.Dataset(result)
 
 
 def stabilisation_time(euler: xr.DataArray, threshold: float) -> xr.DataArray:
@@ -114,55 +104,8 @@ def stabilisation_time(euler: xr.DataArray, threshold: float) -> xr.DataArray:
     """
     envelope = abs(euler).max("axis", skipna=False)
     time = np.asarray(euler["time"].values, dtype=float)
-    return xr.apply_ufunc(_settling_time, envelope, input_core_dims=[["time"]],
+    return xr.apply_ufunc(settling_time, envelope, input_core_dims=[["time"]],
                           kwargs={"time": time, "threshold": float(threshold)})
-
-
-def _settling_time(envelope: np.ndarray, time: np.ndarray, threshold: float) -> np.ndarray:
-    above = envelope >= threshold
-    count = envelope.shape[-1]
-    if count < 2:
-        return np.where(above.any(axis=-1) | ~np.isfinite(envelope).all(axis=-1), np.nan, time[0])
-    last_above = count - 1 - np.argmax(above[..., ::-1], axis=-1)
-    never_above = ~above.any(axis=-1)
-    k = np.clip(last_above, 0, count - 2)
-    e_k = np.take_along_axis(envelope, k[..., None], axis=-1)[..., 0]
-    e_next = np.take_along_axis(envelope, (k + 1)[..., None], axis=-1)[..., 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        fraction = (e_k - threshold) / (e_k - e_next)
-    crossing = time[k] + fraction * (time[k + 1] - time[k])
-    settled = np.where(never_above, time[0], crossing)
-    unsettled = (~never_above & (last_above == count - 1)) | ~np.isfinite(envelope).all(axis=-1)
-    return np.where(unsettled, np.nan, settled)
-
-
-def _reduce_time(values: xr.DataArray, time: np.ndarray, reduction) -> xr.DataArray:
-    return xr.apply_ufunc(reduction, values, input_core_dims=[["time"]], kwargs={"time": time})
-
-
-def _max_abs(values: np.ndarray, time: np.ndarray) -> np.ndarray:
-    magnitude = np.where(np.isfinite(values), np.abs(values), -np.inf).max(axis=-1)
-    return np.where(np.isfinite(magnitude), magnitude, np.nan)
-
-
-def _segments(values: np.ndarray, time: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Trapezoid means of ``values`` on each time step and the step lengths, both zero where invalid."""
-    valid = np.isfinite(values[..., 1:]) & np.isfinite(values[..., :-1])
-    mean = np.where(valid, 0.5 * (values[..., 1:] + values[..., :-1]), 0.0)
-    step = np.where(valid, np.diff(time), 0.0)
-    return mean * step, step
-
-
-def _abs_integral(values: np.ndarray, time: np.ndarray) -> np.ndarray:
-    area, _ = _segments(np.abs(values), time)
-    return area.sum(axis=-1)
-
-
-def _rms(values: np.ndarray, time: np.ndarray) -> np.ndarray:
-    area, step = _segments(values * values, time)
-    duration = step.sum(axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(duration > 0.0, np.sqrt(area.sum(axis=-1) / duration), np.nan)
 
 
 def _scipy_stats():

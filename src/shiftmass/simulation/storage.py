@@ -36,8 +36,12 @@ from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
+
+if TYPE_CHECKING:  # xarray is imported where a dataset is read or built: a worker writing batches never needs it
+    import xarray as xr
 
 FORMAT_VERSION = 1
 SCENARIO_FILE = "scenario.toml"
@@ -272,15 +276,21 @@ class CampaignStore:
             _remove(path)
         return len(leftovers)
 
-    def write_batch(self, number: int, batch: xr.Dataset, scenario_hash: str | None = None) -> Path:
-        """Write one completed batch atomically. With ``scenario_hash``, first check that the directory
-        still holds that scenario's campaign (a worker finishing a task of an interrupted campaign must
-        not write into a directory that has since been overwritten by another)."""
+    def write_batch(self, number: int, batch, scenario_hash: str | None = None) -> Path:
+        """Write one completed batch (an ``xr.Dataset``, or ``batches.BatchArrays``: no xarray needed for netCDF)
+        atomically. With ``scenario_hash``, first check that the directory still holds that scenario's campaign
+        (a worker finishing a task of an interrupted campaign must not write into a directory that has since
+        been overwritten by another)."""
         if scenario_hash is not None:
             stored = self.read_manifest()["identity"]["scenario_hash"]
             if stored != scenario_hash:
                 raise CampaignMismatchError(f"{self.root} now holds another campaign; batch {number} not written")
+        from shiftmass.simulation.batches import BatchArrays
+
         path = self.batch_path(number)
+        arrays = batch if isinstance(batch, BatchArrays) else None
+        if self.storage == "zarr" and arrays is not None:
+            batch = arrays.to_dataset()
         if self.storage == "zarr":
             encoding = {name: {"_FillValue": None} for name in list(batch.variables)
                         if batch[name].dtype.kind in "fiub"}
@@ -289,7 +299,7 @@ class CampaignStore:
         else:
             # The netCDF image is made in memory and written with plain file I/O: a full disk or a file-size limit
             # is then an ordinary OSError, never a failure inside HDF5 (which can leave the library unusable).
-            image = netcdf_image(batch)
+            image = arrays.netcdf_image() if arrays is not None else netcdf_image(batch)
             _atomic_write(path, lambda temporary: Path(temporary).write_bytes(image))
         return path
 
@@ -400,6 +410,8 @@ def load_batches(root: Path, lazy: bool = True, allow_partial: bool = False) -> 
     ``lazy`` opens them as dask arrays (one chunk per batch: nothing is read until used, needs dask);
     otherwise they are read into memory. Missing batches raise unless ``allow_partial``.
     """
+    import xarray as xr
+
     store = CampaignStore(root)
     manifest = store.read_manifest()
     identity = manifest["identity"]
@@ -495,38 +507,47 @@ def _atomic_write(path: Path, write) -> None:
 
 
 def netcdf_image(data: xr.Dataset) -> bytes:
-    """The netCDF-4 file of the NumPy-backed ``data`` as bytes, numbers without a ``_FillValue`` (NaN is a value
-    of a batch: a sample that ended): xarray's CF encoding of the variables (booleans, strings), written with
-    h5netcdf's own API. Reads back identical to ``data``; the same file as ``data.to_netcdf(engine="h5netcdf")``
-    in half the time (xarray's writer looks up every dimension of every variable again: ≈ 10 ms a variable)."""
+    """The netCDF-4 file of the NumPy-backed dataset ``data`` as bytes (:func:`netcdf_image_of` of its variables,
+    coordinates included, and attributes)."""
+    return netcdf_image_of({name: (variable.dims, variable.values, variable.attrs)
+                            for name, variable in data.variables.items()}, dict(data.attrs))
+
+
+def netcdf_image_of(variables: dict, attrs: dict | None = None) -> bytes:
+    """The netCDF-4 file of ``variables`` ({name: (dims, values, attrs)}; a variable named as its one dimension
+    is that dimension's coordinate) as bytes, written with h5netcdf's own API: numbers as they are, without a
+    ``_FillValue`` (NaN is a value of a batch: a sample that ended), booleans as int8 with ``dtype = "bool"``
+    and text as variable-length strings, as xarray encodes them — the same file as
+    ``to_netcdf(engine="h5netcdf")`` (tests/test_storage.py) in half the time (xarray's writer looks up every
+    dimension of every variable again: ≈ 10 ms a variable), and without importing xarray."""
     import io
 
     import h5netcdf
     import h5py
-    from xarray import conventions
 
-    def without_fill(variable: xr.Variable) -> xr.Variable:
-        variable = variable.copy(deep=False)
-        if variable.dtype.kind in "fiub":
-            variable.encoding = {**variable.encoding, "_FillValue": None}
-        return variable
-
-    with without_dask_probes():
-        variables, attrs = conventions.cf_encoder({name: without_fill(variable)
-                                                   for name, variable in data.variables.items()}, dict(data.attrs))
+    sizes = {}
+    for name, (dims, values, _) in variables.items():
+        for dim, size in zip(dims, np.shape(values)):
+            if sizes.setdefault(dim, size) != size:
+                raise ValueError(f"variable {name!r}: dimension {dim!r} has size {size}, elsewhere {sizes[dim]}")
     buffer = io.BytesIO()
     with h5netcdf.File(buffer, "w") as file:
-        file.dimensions = dict(data.sizes)
-        for name, variable in variables.items():
-            values = np.asarray(variable.values)
-            if values.dtype.kind in "UO":  # text (xarray leaves strings to the backend)
-                written = file.create_variable(name, variable.dims, dtype=h5py.string_dtype(),
+        file.dimensions = sizes
+        for name, (dims, values, variable_attrs) in variables.items():
+            values = np.asarray(values)
+            extra = {}
+            if values.dtype.kind == "b":
+                values, extra = values.astype(np.int8), {"dtype": "bool"}
+            if values.dtype.kind in "UO":  # text
+                written = file.create_variable(name, tuple(dims), dtype=h5py.string_dtype(),
                                                data=values.astype(object))
+            elif values.dtype.kind in "iuf":
+                written = file.create_variable(name, tuple(dims), data=values)
             else:
-                written = file.create_variable(name, variable.dims, data=values)
-            for key, value in variable.attrs.items():
+                raise TypeError(f"variable {name!r}: cannot store dtype {values.dtype} in a batch")
+            for key, value in {**variable_attrs, **extra}.items():
                 written.attrs[key] = value
-        for key, value in attrs.items():
+        for key, value in (attrs or {}).items():
             file.attrs[key] = value
     return buffer.getvalue()
 
@@ -651,6 +672,8 @@ _ENGINES = {"netcdf": "h5netcdf", "zarr": "zarr"}
 
 
 def _open_batch(path: Path) -> xr.Dataset:
+    import xarray as xr
+
     engine = "zarr" if path.suffix == ".zarr" else "h5netcdf"
     return xr.open_dataset(path, engine=engine, **({"consolidated": False} if engine == "zarr" else {}))
 

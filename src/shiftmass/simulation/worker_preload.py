@@ -1,9 +1,8 @@
 """Imported once by the forkserver that starts the local worker processes (``executors.ProcessExecutor``):
-every worker forks from it with the campaign machinery (and scipy.special, which draws the samples) imported
+every worker forks from it with the batch machinery (and scipy.special, which draws the samples) imported
 and numba's CPU target initialised, instead of paying for them itself (≈ 1 s per worker on an idle machine).
-xarray's probing for Dask arrays is not warmed up: the batches are built and written without it
-(``storage.without_dask_probes``), so neither the server nor a worker imports ``dask.array`` or
-``distributed``, and the server is ready sooner. Nothing here computes results: workers stay pure
+Workers build and write their batches as plain arrays (``batches.py``), so neither the server nor a worker
+imports xarray, pandas or Dask, and the server is ready sooner. Nothing here computes results: workers stay pure
 functions of their tasks."""
 
 from __future__ import annotations
@@ -16,7 +15,7 @@ import numpy as np  # noqa: E402
 import scipy.special  # noqa: F401,E402 (the sample draws' normal quantiles)
 
 from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients  # noqa: E402
-from shiftmass.simulation import campaign, engine, statistics, storage  # noqa: F401,E402 (inherited)
+from shiftmass.simulation import batches, engine, storage  # noqa: F401,E402 (inherited; no xarray: batches.py)
 
 
 def _warm() -> None:
