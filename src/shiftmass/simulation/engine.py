@@ -21,6 +21,7 @@ from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
 from shiftmass.models.control.adaptive import AdaptiveFeedback
 from shiftmass.models.control.mass_driver import MassDriver
+from shiftmass.models.control.wheels import WheelController
 from shiftmass.models.control.lqr import ANGLE_ON, RATE_OFF, RATE_ON, MagneticLqr, design_magnetic_lqr
 from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid, design_pid_for_bandwidth
 from shiftmass.models.control.quaternion_feedback import (
@@ -47,6 +48,7 @@ from shiftmass.simulation.scenario import (
     QuaternionFeedbackSpec,
     Scenario,
     MeshHostSpec,
+    WheelControllerSpec,
     SphereHostSpec,
     build_mass_system,
     build_orbit,
@@ -55,6 +57,7 @@ from shiftmass.simulation.scenario import (
     scenario_hash,
 )
 from shiftmass.simulation.tracks import body_quaternion, navigation_track, relative_flow_eci
+from shiftmass.simulation.wheels import WheelPlant, design_wheel_controller
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -82,6 +85,7 @@ def _environment_key(draw: SampleDraw) -> tuple:
 
 
 def _plant_class(scenario: Scenario):
+    """The host plant's class (with ``[wheels]`` the plant is a :class:`WheelPlant` on it, see :func:`_plant`)."""
     if isinstance(scenario.host, MeshHostSpec):
         return MeshPlant
     if not isinstance(scenario.host, SphereHostSpec):
@@ -90,7 +94,8 @@ def _plant_class(scenario: Scenario):
 
 
 _CONTROLLER_CLASSES = ((LqrSpec, MagneticLqr), (QuaternionFeedbackSpec, QuaternionFeedback), (PidYawSpec, PidYaw),
-                       (PythonControllerSpec, PythonController), (AdaptiveSpec, AdaptiveFeedback))
+                       (PythonControllerSpec, PythonController), (AdaptiveSpec, AdaptiveFeedback),
+                       (WheelControllerSpec, WheelController))
 
 
 def required_channels(scenario: Scenario) -> frozenset:
@@ -214,7 +219,14 @@ def prepare(scenario: Scenario) -> EngineContext:
 
 def _plant(scenario: Scenario, draw: SampleDraw | None = None):
     """The plant plugin for the scenario's host and controller (the scenario checks they fit together): the
-    truth of sample ``draw`` (mass model and residual dipole), or the nominal plant the controller assumes."""
+    truth of sample ``draw`` (mass model and residual dipole), or the nominal plant the controller assumes;
+    with ``[wheels]`` the :class:`WheelPlant` carrying them on that host plant."""
+    plant = _host_plant(scenario, draw)
+    return plant if scenario.wheels is None else WheelPlant(plant, scenario.wheels.model())
+
+
+def _host_plant(scenario: Scenario, draw: SampleDraw | None = None):
+    """The host's plant plugin (:func:`_plant` without the wheels)."""
     host = scenario.host
     plant = _plant_class(scenario)
     system = build_mass_system(scenario) if draw is None else truth_system(scenario, draw)
@@ -264,6 +276,7 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
     samples of one scenario (``scenario_key``, its hash) at the same |r0| share it: the same object, the
     same bits."""
     spec = scenario.controller
+    plant = plant.base if isinstance(plant, WheelPlant) else plant
     if isinstance(spec, PythonControllerSpec):
         function = load_function(spec.function)
         if spec.parameters_from == "none":
@@ -286,6 +299,13 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
                     _LQR_DESIGNS.pop(next(iter(_LQR_DESIGNS)))
                 _LQR_DESIGNS[key] = design
         return design
+    if isinstance(spec, WheelControllerSpec):
+        return design_wheel_controller(plant, plant.system, spec.period, scenario.wheels.model(),
+                                       0.5 * density * scenario.estimate.cd, spec.unloading, spec.max_dipole,
+                                       spec.bandwidth, spec.damping, spec.integral_time_factor,
+                                       mass_gain=spec.mass_gain, magnetic_gain=spec.magnetic_gain,
+                                       on_fraction=spec.on_fraction, off_fraction=spec.off_fraction,
+                                       anti_windup=spec.anti_windup)
     speed = float(np.linalg.norm(v0))
     host = plant.system.host
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
@@ -391,7 +411,8 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
         controller=_controller(scenario, _plant(scenario), context.density_estimate, r0, v0, context.scenario_hash),
         driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed,
                           lag=scenario.sensors.driver_lag),
-        truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=truth_samples)),
+        truth=_truth_track(scenario, plant.base if isinstance(plant, WheelPlant) else plant, draw,
+                           dataclasses.replace(track, samples=truth_samples)),
         navigation=navigation_track(samples),
         initial_state=_initial_state(plant, draw, r0, v0),
         schedule=schedule,

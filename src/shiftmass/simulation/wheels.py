@@ -18,7 +18,7 @@ import numpy as np
 
 from shiftmass.kernels.plugins import reaction_wheels
 from shiftmass.models.control.quaternion_feedback import gains_from_bandwidth
-from shiftmass.models.control.wheels import ReactionWheels, WheelController
+from shiftmass.models.control.wheels import ReactionWheels, WheelController, integral_gain
 from shiftmass.models.mass import MassSystem
 from shiftmass.simulation.cubesat import BoxPlant
 from shiftmass.simulation.plants import SpherePlant
@@ -97,20 +97,35 @@ def with_wheels(run, wheels: ReactionWheels, controller=None):
 
 
 def wheel_controller(run, wheels: ReactionWheels, drag_scale: float, unloading: str, max_dipole: float,
-                     bandwidth: float, damping: float = 0.7, **options) -> WheelController:
+                     bandwidth: float, damping: float = 0.7, integral_time_factor: float | None = None,
+                     **options) -> WheelController:
     """A :class:`WheelController` for the host of the engine's sample ``run``, designed on its nominal mass
-    model (``run.controller.system``: what the on-board software assumes): attitude gains of Eq. (44) for the
-    closed-loop frequency ``bandwidth`` (rad/s); ``drag_scale`` = ½ ρ̂ Ĉ_D (kg/m³); the other arguments as
-    :class:`WheelController`."""
-    plant = run.plant.base if isinstance(run.plant, WheelPlant) else run.plant
-    system = run.controller.system
-    kp, kd = gains_from_bandwidth(bandwidth, damping)
+    model (``run.controller.system``: what the on-board software assumes) and run at its controller period:
+    :func:`design_wheel_controller`."""
+    return design_wheel_controller(run.plant, run.controller.system, run.schedule.control_period, wheels,
+                                   drag_scale, unloading, max_dipole, bandwidth, damping, integral_time_factor,
+                                   **options)
+
+
+def design_wheel_controller(plant, system: MassSystem, period: float, wheels: ReactionWheels, drag_scale: float,
+                            unloading: str, max_dipole: float, bandwidth: float, damping: float = 0.7,
+                            integral_time_factor: float | None = None, **options) -> WheelController:
+    """A :class:`WheelController` for the host ``plant`` (a sphere or box plant, or a :class:`WheelPlant` on
+    one) with the on-board mass model ``system``, updated every ``period`` (s): attitude gains of Eq. (44)
+    for the closed-loop frequency ``bandwidth`` (rad/s) and ``damping``, the integral term of
+    ``models/control/wheels.integral_gain`` with T_i = ``integral_time_factor``/ω_cl (None: no integral
+    action); ``drag_scale`` = ½ ρ̂ Ĉ_D (kg/m³); the other arguments as :class:`WheelController`. The one
+    construction of the wheel controller (the savings study and scenario files alike)."""
+    plant = plant.base if isinstance(plant, WheelPlant) else plant
+    kp, kd = gains_from_bandwidth(bandwidth, damping)  # Eq. (44)
+    if integral_time_factor is not None:
+        options["ki"] = integral_gain(kp, bandwidth, integral_time_factor)
     centre = np.asarray(system.host.reference_point, dtype=float)
     if isinstance(plant, BoxPlant):
         return WheelController(system, wheels, kp, kd, centre, drag_scale, unloading, max_dipole,
-                               face_areas=tuple(plant.face_areas), dipole_output=True, **options)
+                               face_areas=tuple(plant.face_areas), dipole_output=True, period=period, **options)
     return WheelController(system, wheels, kp, kd, centre, drag_scale, unloading, max_dipole,
-                           sphere_area=math.pi * plant.radius**2, **options)
+                           sphere_area=math.pi * plant.radius**2, period=period, **options)
 
 
 def locked_system(system: MassSystem) -> MassSystem:

@@ -12,6 +12,14 @@ being the torquer): the body torque wanted is τ_PD = −k_p I q_e − k_d I ω_
 F̂ × S / M_tot (Eq. 45), and m × B_B the torque of the commanded magnetorquer dipole with the magnetometer
 field: the wheels take both up, so moving the masses or unloading does not disturb the pointing.
 
+Integral action (``ki`` > 0): τ_PD gains the term −k_i I ∫q_e dt, the integral of the attitude error
+updated once per controller period T (∫ ← ∫ + T q_e before the command), so a constant disturbance torque
+leaves no steady attitude error. Linearised per axis (q_e ≈ θ/2, the gyroscopic terms cancelled):
+θ̈ + k_d θ̇ + (k_p/2) θ + (k_i/2) ∫θ dt = τ_d/I, stable for k_i < k_d k_p (Routh–Hurwitz); without it
+the steady error is q_e = τ_d/(I k_p). Anti-windup (``anti_windup`` > 0, conditional integration per
+axis): an axis does not integrate when its wheel-torque command would leave ±τ_max, or when its wheel is at
+the speed limit |h_w| ≥ h_max and the command drives it further, and the integration would push that way.
+
 Momentum management (the slow loop). Wanted external torque τ_u = −k_u h_w.
 
 * Masses (``use_masses``): the travels deliver the aerodynamic torque F̂ × (S₀ + G s)/M_tot = τ_u − centre × F̂
@@ -34,10 +42,12 @@ Momentum management (the slow loop). Wanted external torque τ_u = −k_u h_w.
 
 Parameters ``p = (inertia (3, 3), kp, kd, centre (3,), drag_scale, sphere_area, face_areas (3,), total_mass,
 influence (3, N), home_moment (3,), s_min, s_max, h_max (3,), tau_max (3,), use_masses, k_u, max_dipole, k_m,
-on_fraction, off_fraction, dipole_output, r_ib, r_ob, q_err, scratch (5, max(N, 3)))``: drag_scale =
+on_fraction, off_fraction, dipole_output, r_ib, r_ob, q_err, scratch (5, max(N, 3)), ki, anti_windup,
+period)``: drag_scale =
 ½ ρ̂ Ĉ_D (kg/m³); the projected area is ``sphere_area`` (m², > 0: a sphere) or Σ_a A_a |f_a| with the box
-``face_areas`` (as the magnetic LQR); rates in rad/s, gains k_u, k_m in 1/s; r_ib … scratch are scratch.
-State ``[unloading]``. Command ``[s_ref (N), actuator (3), τ_w (3)]``.
+``face_areas`` (as the magnetic LQR); rates in rad/s, gains k_u, k_m in 1/s; r_ib … scratch are scratch;
+k_i (1/s³), anti_windup (1: on) and the controller period T (s).
+State ``[unloading, ∫q_e dt (3)]``. Command ``[s_ref (N), actuator (3), τ_w (3)]``.
 """
 
 from __future__ import annotations
@@ -90,14 +100,6 @@ def step(t, y, nav, p, state, command):
     ax = centre[1] * fz - centre[2] * fy + inv_mass * (fy * sz - fz * sy)
     ay = centre[2] * fx - centre[0] * fz + inv_mass * (fz * sx - fx * sz)
     az = centre[0] * fy - centre[1] * fx + inv_mass * (fx * sy - fy * sx)
-    # wheels: τ_w = −τ_PD − ω × (I ω + h_w) + τ̂_aero, clipped to the torque limit
-    px, py, pz = kp * q_err[1] + kd * ex, kp * q_err[2] + kd * ey, kp * q_err[3] + kd * ez
-    gx = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2 + h0
-    gy = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2 + h1
-    gz = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2 + h2
-    cx = inertia[0, 0] * px + inertia[0, 1] * py + inertia[0, 2] * pz - (w1 * gz - w2 * gy) + ax
-    cy = inertia[1, 0] * px + inertia[1, 1] * py + inertia[1, 2] * pz - (w2 * gx - w0 * gz) + ay
-    cz = inertia[2, 0] * px + inertia[2, 1] * py + inertia[2, 2] * pz - (w0 * gy - w1 * gx) + az
     # momentum management by the masses: aerodynamic torque F̂ × S/M = −k_u h_w − centre × F̂ (⟂ F̂ part)
     tau, force, axis, rest, travel = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
     if use_masses > 0.0:
@@ -135,7 +137,58 @@ def step(t, y, nav, p, state, command):
         command[n_masses], command[n_masses + 1], command[n_masses + 2] = mx, my, mz
     else:
         command[n_masses], command[n_masses + 1], command[n_masses + 2] = qx, qy, qz
-    # the wheels also take up the magnetorquers' torque (that is how the momentum is unloaded)
-    command[n_masses + 3] = min(max(cx + qx, -tau_max[0]), tau_max[0])
-    command[n_masses + 4] = min(max(cy + qy, -tau_max[1]), tau_max[1])
-    command[n_masses + 5] = min(max(cz + qz, -tau_max[2]), tau_max[2])
+    # wheels: τ_w = −τ_PD − ω × (I ω + h_w) + τ̂_aero, and they also take up the magnetorquers' torque m × B_B
+    # (that is how the momentum is unloaded); clipped to the torque limit
+    gx = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2 + h0
+    gy = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2 + h1
+    gz = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2 + h2
+    gyro = (w1 * gz - w2 * gy, w2 * gx - w0 * gz, w0 * gy - w1 * gx)
+    aero, torquers = (ax, ay, az), (qx, qy, qz)
+    px, py, pz = kp * q_err[1] + kd * ex, kp * q_err[2] + kd * ey, kp * q_err[3] + kd * ez
+    ki = p[25]
+    if ki > 0.0:
+        integrate_attitude_error(inertia, ki, p[26], p[27], q_err, px, py, pz, gyro, aero, torquers, h_max,
+                                 tau_max, (h0, h1, h2), state)
+        px, py, pz = px + ki * state[1], py + ki * state[2], pz + ki * state[3]
+    cx, cy, cz = _body_command(inertia, px, py, pz, gyro, aero, torquers)
+    command[n_masses + 3] = min(max(cx, -tau_max[0]), tau_max[0])
+    command[n_masses + 4] = min(max(cy, -tau_max[1]), tau_max[1])
+    command[n_masses + 5] = min(max(cz, -tau_max[2]), tau_max[2])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _body_command(inertia, px, py, pz, gyro, aero, torquers):
+    """Unclipped wheel-torque command I p − ω × (I ω + h_w) + τ̂_aero + m × B_B (N·m): the feedback p (1/s²)
+    through the inertia, the gyroscopic term ``gyro`` = ω × (I ω + h_w), the aerodynamic estimate and the
+    magnetorquers' torque (3-tuples)."""
+    return (inertia[0, 0] * px + inertia[0, 1] * py + inertia[0, 2] * pz - gyro[0] + aero[0] + torquers[0],
+            inertia[1, 0] * px + inertia[1, 1] * py + inertia[1, 2] * pz - gyro[1] + aero[1] + torquers[1],
+            inertia[2, 0] * px + inertia[2, 1] * py + inertia[2, 2] * pz - gyro[2] + aero[2] + torquers[2])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def integrate_attitude_error(inertia, ki, anti_windup, period, q_err, px, py, pz, gyro, aero, torquers, h_max,
+                             tau_max, momentum, state):
+    """∫q_e dt (``state[1:4]``) ← ∫ + T q_e, axis by axis unless (``anti_windup``) the wheel-torque command
+    with the new integral would leave ±τ_max, or drive a wheel at its speed limit further, in the direction
+    the integration pushes it (conditional integration)."""
+    step_x, step_y, step_z = period * q_err[1], period * q_err[2], period * q_err[3]
+    if anti_windup > 0.0:
+        old = _body_command(inertia, px + ki * state[1], py + ki * state[2], pz + ki * state[3], gyro, aero,
+                            torquers)
+        zero = (0.0, 0.0, 0.0)
+        push = _body_command(inertia, ki * step_x, ki * step_y, ki * step_z, zero, zero, zero)
+        for c in range(3):
+            wanted = old[c] + push[c]
+            saturated = abs(wanted) > tau_max[c] or (momentum[c] >= h_max[c] and wanted > 0.0) or (
+                momentum[c] <= -h_max[c] and wanted < 0.0)
+            if saturated and push[c] * wanted > 0.0:
+                if c == 0:
+                    step_x = 0.0
+                elif c == 1:
+                    step_y = 0.0
+                else:
+                    step_z = 0.0
+    state[1] += step_x
+    state[2] += step_y
+    state[3] += step_z

@@ -62,7 +62,9 @@ class WheelController:
     ``on_fraction`` of the wheel capacity) or "magnetorquers" (masses locked at home); ``max_dipole``
     (A·m² per rod, 0: no magnetorquers), ``magnetic_gain`` (1/s) of the cross-product law, hysteresis
     ``on_fraction`` > ``off_fraction`` (0 and 0: continuous); ``dipole_output`` for a plant whose actuator
-    input is the dipole (box) rather than a torque (sphere)."""
+    input is the dipole (box) rather than a torque (sphere). ``ki`` (1/s³, 0: none) the integral gain of the
+    attitude error, integrated once per controller ``period`` (s), with conditional integration at the wheel
+    torque and speed limits when ``anti_windup`` (design rule: :func:`integral_gain`)."""
 
     system: MassSystem
     wheels: ReactionWheels
@@ -79,6 +81,9 @@ class WheelController:
     on_fraction: float = 0.2
     off_fraction: float = 0.05
     dipole_output: bool = False
+    ki: float = 0.0
+    anti_windup: bool = True
+    period: float = 1.0
 
     environment_channels = frozenset({"magnetic_field"})
     """The magnetometer field (navigation channels) of the magnetorquers."""
@@ -90,6 +95,10 @@ class WheelController:
         check.positive("controller.drag_scale", self.drag_scale, "kg/m³")
         check.positive("controller.mass_gain", self.mass_gain, "1/s")
         check.positive("controller.magnetic_gain", self.magnetic_gain, "1/s")
+        check.positive("controller.period", self.period, "s")
+        if not (math.isfinite(self.ki) and 0.0 <= self.ki < self.kp * self.kd):
+            raise ValueError(f"controller.ki = {self.ki!r}: must be ≥ 0 and < kp·kd = {self.kp * self.kd:.6g} 1/s³ "
+                             "(Routh–Hurwitz: the linearised attitude loop is unstable beyond)")
         if self.unloading not in UNLOADING:
             raise ValueError(f"controller.unloading = {self.unloading!r}: choose one of {list(UNLOADING)}")
         if not (self.max_dipole >= 0.0 and math.isfinite(self.max_dipole)):
@@ -119,7 +128,19 @@ class WheelController:
                 1.0 if self.unloading == UNLOAD_MASSES else 0.0, float(self.mass_gain), float(self.max_dipole),
                 float(self.magnetic_gain), float(self.on_fraction), float(self.off_fraction),
                 1.0 if self.dipole_output else 0.0, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
-                np.zeros((5, max(len(masses), 3))))
+                np.zeros((5, max(len(masses), 3))), float(self.ki), 1.0 if self.anti_windup else 0.0,
+                float(self.period))
 
     def state(self) -> np.ndarray:
-        return np.zeros(1)
+        """[unloading (0/1), ∫q_e dt (3, s)]."""
+        return np.zeros(4)
+
+
+def integral_gain(kp: float, closed_loop_frequency: float, integral_time_factor: float) -> float:
+    """k_i = k_p / T_i with the integral time T_i = ``integral_time_factor`` / ω_cl (s): the design rule of the
+    wheel loop's integral term. With k_p = 2 ω_cl², k_d = 2 ξ ω_cl (Eq. 44) the linearised loop
+    s³ + k_d s² + (k_p/2) s + k_i/2 is stable for ``integral_time_factor`` > 1/(2ξ); a factor ≫ 1 leaves the
+    Eq. (44) pole pair nearly where it was and adds a slow real pole ≈ −1/T_i, the time constant with which a
+    constant disturbance's attitude error dies out."""
+    check.positive("controller.integral_time_factor", integral_time_factor)
+    return kp * closed_loop_frequency / integral_time_factor

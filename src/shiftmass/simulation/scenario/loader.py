@@ -38,6 +38,7 @@ from shiftmass.models.environment.orbit import (
     sun_synchronous_inclination,
     sun_synchronous_orbit,
 )
+from shiftmass.models.control.wheels import RPM
 from shiftmass.models.environment.time import after
 from shiftmass.models.mass import MassSystem
 
@@ -75,6 +76,8 @@ from shiftmass.simulation.scenario.sections import (
     Scenario,
     SphereHostSpec,
     Uniform,
+    WheelControllerSpec,
+    WheelsSpec,
     distribution_from_file,
 )
 from shiftmass.simulation.scenario.values import (
@@ -92,7 +95,8 @@ __all__ = [
     "sweep_grid", "parse_override_value", "parse_sweep_values", "build_mass_system", "build_orbit",
     "build_activity", "build_aero_body", "build_surface_interaction", "estimated_density", "describe",
     "SphereHostSpec", "BoxHostSpec", "MeshHostSpec", "MassSpec", "OrbitSpec", "EnvironmentSpec", "AerodynamicsSpec",
-    "EstimateSpec", "QuaternionFeedbackSpec", "AdaptiveSpec", "PidYawSpec", "LqrSpec", "PythonControllerSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
+    "EstimateSpec", "QuaternionFeedbackSpec", "AdaptiveSpec", "PidYawSpec", "LqrSpec", "PythonControllerSpec",
+    "WheelControllerSpec", "WheelsSpec", "DriverSpec", "IntegratorSpec", "OutputsSpec",
     "CampaignSpec", "DispersionsSpec", "DisturbancesSpec", "SensorsSpec", "HostSpec", "ControllerSpec", "Fixed", "Uniform", "Normal",
 ]
 
@@ -118,6 +122,12 @@ CROSS_KEY_RULES: tuple[str, ...] = (
     f"`integrator.dt_s` divides 1/`controller.rate_hz` and 1/`driver.rate_hz` (relative tolerance "
     f"{PERIOD_TOLERANCE:g}).",
     "`outputs.interval_s` is a multiple of `integrator.dt_s`.",
+    "`[wheels]`, when given: `max_speed_rpm`, `max_torque_nm` and one of `inertia_kg_m2` / `capacity_nms`; a sphere "
+    "or box host (not a mesh); `controller.kind` = \"wheels\", \"quaternion_feedback\" or \"lqr\" (the last two "
+    "leave the wheels idle).",
+    "`controller.kind = \"wheels\"` needs a `[wheels]` section; `unloading = \"magnetorquers\"` needs "
+    "`controller.max_dipole_am2`; `unload_off_fraction` ≤ `unload_on_fraction`; with `integral = true`, "
+    "`integral_time_factor` > 1/(2 `damping`) (Routh–Hurwitz).",
 )
 """Checks across keys, done after the per-key checks of the schema (documented in docs/scenario.md)."""
 
@@ -212,6 +222,9 @@ class _Checks:
                      f"scenario has {len(masses)} (remove the key or the extra masses)",
                      doc["dispersions"]["axis_misalignment_deg"])
         controller = self.controller(doc["controller"], host, masses)
+        wheels = self.wheels(doc["wheels"], "wheels" in given, host, controller)
+        if "wheels" not in given:
+            del doc["wheels"]  # no section, no wheels (and the resolved scenario, its hash, as without the section)
         driver = self.driver(doc["driver"], controller)
         integrator = self.integrator(doc["integrator"], controller, driver)
         outputs = OutputsSpec(doc["outputs"]["interval_s"])
@@ -226,7 +239,7 @@ class _Checks:
             estimate=self.estimate(doc["estimate"]), controller=controller, driver=driver, integrator=integrator,
             outputs=outputs, campaign=CampaignSpec(**doc["campaign"]),
             dispersions=self.dispersions(doc["dispersions"]), disturbances=self.disturbances(doc["disturbances"]),
-            sensors=self.sensors(doc["sensors"]), source=source, resolved_json=_compact_json(doc),
+            sensors=self.sensors(doc["sensors"]), wheels=wheels, source=source, resolved_json=_compact_json(doc),
             given=_plain(given))
 
     def host_mass(self, table: dict, source: str, com_key: str):
@@ -429,6 +442,8 @@ class _Checks:
                               table.get("closed_loop_bandwidth_factor"), table["anti_windup"])
         if kind == "adaptive":
             return self.adaptive(table, host)
+        if kind == "wheels":
+            return self.wheel_controller(table)
         return QuaternionFeedbackSpec(table["rate_hz"], table["bandwidth_factor"], table["damping"],
                                       table["roll_actuator"], table.get("max_roll_torque_nm"),
                                       table.get("magnetorquer_dipole_am2"))
@@ -446,6 +461,52 @@ class _Checks:
                             table.get("max_roll_torque_nm"), table.get("magnetorquer_dipole_am2"),
                             table["adaptation_time_orbits"], (low, high), table["max_cop_offset_m"],
                             table["corotation"])
+
+    def wheel_controller(self, table: dict) -> WheelControllerSpec:
+        if table["unloading"] == "magnetorquers" and "max_dipole_am2" not in table:
+            self.issues.append(Issue("controller.max_dipole_am2", "missing: unloading = \"magnetorquers\" needs the "
+                                     "magnetorquers' dipole limit per rod (A·m²)", has_value=False))
+        if table["unload_off_fraction"] > table["unload_on_fraction"]:
+            self.add("controller.unload_off_fraction", "must be ≤ controller.unload_on_fraction = "
+                     f"{table['unload_on_fraction']:g} (hysteresis)", table["unload_off_fraction"])
+        if table["integral"] and table["integral_time_factor"] <= 0.5 / table["damping"]:
+            self.add("controller.integral_time_factor", f"must exceed 1/(2 damping) = {0.5 / table['damping']:.6g}: "
+                     "the linearised wheel loop with integral action is unstable below (Routh–Hurwitz); "
+                     "10 leaves the Eq. (44) poles nearly unchanged", table["integral_time_factor"])
+        return WheelControllerSpec(table["rate_hz"], table["bandwidth_rad_s"], table["damping"],
+                                   table["integral_time_factor"] if table["integral"] else None,
+                                   table["anti_windup"] == "conditional", table["unloading"],
+                                   table.get("max_dipole_am2", 0.0), table.get("mass_gain_per_s", 2e-3),
+                                   table["magnetic_gain_per_s"], table["unload_on_fraction"],
+                                   table["unload_off_fraction"])
+
+    def wheels(self, table: dict, given: bool, host: HostSpec, controller: ControllerSpec) -> WheelsSpec | None:
+        """The wheels of a given ``[wheels]`` section (None when absent), with the checks across sections."""
+        if not given:
+            if isinstance(controller, WheelControllerSpec):
+                self.issues.append(Issue("controller.kind", "\"wheels\" needs a [wheels] section (max_speed_rpm, "
+                                         "max_torque_nm and inertia_kg_m2 or capacity_nms)", "wheels"))
+            return None
+        missing = [key for key in ("max_speed_rpm", "max_torque_nm") if key not in table]
+        if "inertia_kg_m2" not in table and "capacity_nms" not in table:
+            missing.append("capacity_nms")
+        for key in missing:
+            hint = " (or inertia_kg_m2)" if key == "capacity_nms" else ""
+            self.issues.append(Issue(f"wheels.{key}", f"missing (required when [wheels] is given){hint}",
+                                     has_value=False))
+        if isinstance(host, MeshHostSpec):
+            self.issues.append(Issue("wheels", "reaction wheels fly on a sphere or box host; host.kind = \"mesh\" "
+                                     "has no wheel plant: remove [wheels] or use a sphere or box host",
+                                     has_value=False))
+        if controller.kind not in ("wheels", "quaternion_feedback", "lqr"):
+            self.issues.append(Issue("wheels", f"controller.kind = \"{controller.kind}\" cannot fly the wheel plant; "
+                                     "use \"wheels\" (the wheels hold the attitude), or \"quaternion_feedback\" / "
+                                     "\"lqr\" (wheels idle), or remove [wheels]", has_value=False))
+        if missing:
+            return None
+        speed = table["max_speed_rpm"] * RPM
+        inertia = table["inertia_kg_m2"] if "inertia_kg_m2" in table else table["capacity_nms"] / speed
+        return WheelsSpec(inertia, speed, table["max_torque_nm"])
 
     def driver(self, table: dict, controller: ControllerSpec) -> DriverSpec:
         if table["rate_hz"] < controller.rate:

@@ -244,11 +244,13 @@ SCHEMA: tuple[Section, ...] = (
             "inertial"),
     )),
     Section("controller", "Attitude controller (discrete, zero-order hold).", (
-        Key("kind", Choice(("quaternion_feedback", "pid_yaw", "lqr", "python", "adaptive")), "Quaternion feedback "
-            "with partial feedback linearisation (paper Eq. 43, 3 DOF; sphere, box or mesh host), the yaw PID of the "
-            "reduced 1-DOF model (Eqs. 38-42, sphere host only) or the gain-scheduled LQR with magnetorquers of the 3U "
-            "CubeSat (box or mesh host), or a Python function (`function`), or the adaptive law estimating ρ C_D and the "
-            "centre-of-pressure offset on line (sphere host; docs/controllers.md)."),
+        Key("kind", Choice(("quaternion_feedback", "pid_yaw", "lqr", "python", "adaptive", "wheels")), "Quaternion "
+            "feedback with partial feedback linearisation (paper Eq. 43, 3 DOF; sphere, box or mesh host), the yaw PID "
+            "of the reduced 1-DOF model (Eqs. 38-42, sphere host only) or the gain-scheduled LQR with magnetorquers of "
+            "the 3U CubeSat (box or mesh host), or a Python function (`function`), or the adaptive law estimating ρ C_D "
+            "and the centre-of-pressure offset on line (sphere host), or the reaction wheels of `[wheels]` holding the "
+            "attitude (PID) with their momentum unloaded by the masses or by magnetorquers (sphere or box host; "
+            "docs/controllers.md)."),
         Key("rate_hz", POSITIVE, "Update rate.", "Hz", 1.0),
         Key("bandwidth_factor", POSITIVE, "Quaternion feedback: closed-loop natural frequency ω_cl of Eq. (44) "
             "as a multiple of the natural frequency ω_n of the aerodynamic spring (paper: 2). pid_yaw: deprecated "
@@ -262,10 +264,37 @@ SCHEMA: tuple[Section, ...] = (
         Key("closed_loop_bandwidth_factor", POSITIVE, "Alternative PID target: the closed-loop −3 dB bandwidth "
             "of CT/(1 + CT) as a multiple of ω_n (the crossover is then solved for).", "", UNSET,
             when(kind="pid_yaw")),
-        Key("anti_windup", Choice(("back_calculation", "none")), "PID integrator anti-windup at the travel limits: "
-            "back-calculation with T_t = √(T_i T_d), or none.", "", "back_calculation", when(kind="pid_yaw")),
+        Key("anti_windup", Choice(("back_calculation", "conditional", "none")), "Integrator anti-windup. pid_yaw "
+            "(at the travel limits): back-calculation with T_t = √(T_i T_d), or none. wheels (at the wheel torque and "
+            "speed limits): conditional integration (an axis stops integrating while its wheel command is saturated "
+            "in the direction the integral pushes), or none.", "",
+            Derived("back_calculation (pid_yaw); conditional (wheels)",
+                    lambda document, table: "conditional" if table.get("kind") == "wheels" else "back_calculation",
+                    ("controller.kind",)), when(kind=("pid_yaw", "wheels"))),
         Key("damping", POSITIVE, "Closed-loop damping ratio ξ (Eq. 44).", "", 0.7,
-            when(kind=("quaternion_feedback", "adaptive"))),
+            when(kind=("quaternion_feedback", "adaptive", "wheels"))),
+        Key("bandwidth_rad_s", POSITIVE, "Wheels: closed-loop natural frequency ω_cl of the wheel attitude loop "
+            "(gains of Eq. 44, k_p = 2 ω_cl², k_d = 2 ξ ω_cl; the savings study: 0.05 rad/s).", "rad/s", 0.05,
+            when(kind="wheels")),
+        Key("integral", Flag(), "Wheels: integral action on the attitude error (PID), so a constant disturbance "
+            "torque leaves no steady attitude error; false: PD (steady error q_e = τ/(I k_p)).", "", True,
+            when(kind="wheels")),
+        Key("integral_time_factor", POSITIVE, "Wheels: integral time T_i = factor/ω_cl, k_i = k_p/T_i; stable for "
+            "factor > 1/(2 ξ) (Routh–Hurwitz of the linearised loop); the attitude error of a constant disturbance "
+            "dies out with time constant ≈ T_i. Used when integral = true.", "", 10.0, when(kind="wheels")),
+        Key("unloading", Choice(("masses", "magnetorquers")), "Wheels: momentum management by the masses (the CoM "
+            "biased so the aerodynamic torque opposes the stored momentum; magnetorquers, if max_dipole_am2 is given, "
+            "as a fallback above unload_on_fraction) or by magnetorquers alone (masses locked at home).", "",
+            "masses", when(kind="wheels")),
+        Key("mass_gain_per_s", POSITIVE, "Wheels: gain k_u of the masses' unloading, τ_u = −k_u h_w (≈ 2 n at "
+            "300 km).", "1/s", 2e-3, when(kind="wheels", unloading="masses")),
+        Key("magnetic_gain_per_s", POSITIVE, "Wheels: gain k_m of the magnetorquers' cross-product unloading law "
+            "m = k_m (h_w × B)/|B|².", "1/s", 1e-2, when(kind="wheels")),
+        Key("unload_on_fraction", Number(0.0, 1.0, high_open=True), "Wheels: the magnetorquers start unloading when "
+            "the largest wheel momentum exceeds this fraction of the capacity (0 with unload_off_fraction = 0: "
+            "continuous unloading).", "", 0.2, when(kind="wheels")),
+        Key("unload_off_fraction", Number(0.0, 1.0, high_open=True), "Wheels: the magnetorquers stop unloading below this "
+            "fraction of the capacity (≤ unload_on_fraction; hysteresis).", "", 0.05, when(kind="wheels")),
         Key("roll_actuator", Choice(("ideal", "none", "magnetorquers")), "Ideal torquer about roll (the shifting "
             "masses cannot produce torque along the flow), none, or magnetorquers (torques ⟂ B from the "
             "magnetometer field; with three masses the Shift-Mass Sat's actuator set). A box or mesh host has no ideal "
@@ -293,8 +322,12 @@ SCHEMA: tuple[Section, ...] = (
             "quaternion feedback); the unknown winds stay unmodelled.", "", True, when(kind="adaptive")),
         Key("phase_margin_deg", Number(0.0, 90.0, low_open=True, high_open=True), "Phase margin of the PID "
             "design (paper: 30°).", "deg", 30.0, when(kind="pid_yaw")),
-        Key("max_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod (COTS 3U class).", "A·m²", 0.2,
-            when(kind="lqr")),
+        Key("max_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod (COTS 3U class). Wheels: the "
+            "magnetorquers' limit (required for unloading = \"magnetorquers\"; absent with mass unloading: no "
+            "magnetorquers at all).", "A·m²",
+            Derived("0.2 (lqr); unset: no magnetorquers (wheels)",
+                    lambda document, table: UNSET if table.get("kind") == "wheels" else 0.2, ("controller.kind",)),
+            when(kind=("lqr", "wheels"))),
         Key("schedule_rate_on_deg_s", POSITIVE, "Gain schedule: the on-station gains take over when the rate "
             "error falls below this (and the attitude error below schedule_angle_on_deg).", "deg/s", 0.0573,
             when(kind="lqr")),
@@ -428,6 +461,20 @@ SCHEMA = SCHEMA + (
         Key("driver_lag_s", _NON_NEGATIVE, "Time constant of a first-order lag between the commanded and the "
             "followed mass reference (driver electronics).", "s", 0.0),
     )),
+)
+
+SCHEMA = SCHEMA + (
+    Section("wheels", "Three identical reaction wheels along the body axes i, j, k (kernels/plugins/reaction_wheels.py; "
+            "their mass and inertia at rest are part of the host's). Give the section to fly the wheel plant: with "
+            "controller.kind = \"wheels\" they hold the attitude, with another controller they stay idle. Sphere or "
+            "box host. When the section is given, max_speed_rpm, max_torque_nm and one of inertia_kg_m2 / "
+            "capacity_nms are required.", (
+        Key("inertia_kg_m2", POSITIVE, "Spin inertia J_w of each wheel.", "kg·m²", UNSET),
+        Key("capacity_nms", POSITIVE, "Momentum capacity h_max = J_w Ω_max of each wheel (instead of "
+            "inertia_kg_m2).", "N·m·s", UNSET),
+        Key("max_speed_rpm", POSITIVE, "Speed limit Ω_max of each wheel (the motor drives no faster).", "rpm", UNSET),
+        Key("max_torque_nm", POSITIVE, "Motor torque limit of each wheel.", "N·m", UNSET),
+    ), groups=(OneOf(("inertia_kg_m2", "capacity_nms"), required=False),)),
 )
 
 SECTIONS: dict[str, Section] = {section.name: section for section in SCHEMA}

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shiftmass.models.aero.gas import SurfaceInteraction
+from shiftmass.models.control.wheels import ReactionWheels
 from shiftmass.models.environment.activity import SolarActivity
 from shiftmass.models.mass import RigidHost, ShiftingMass, SphereHost
 from shiftmass.simulation.scenario.values import Number
@@ -328,7 +329,44 @@ class AdaptiveSpec(PeriodicTask):
     kind: str = field(default="adaptive", init=False)
 
 
-ControllerSpec = QuaternionFeedbackSpec | PidYawSpec | LqrSpec | PythonControllerSpec | AdaptiveSpec
+@dataclass(frozen=True)
+class WheelControllerSpec(PeriodicTask):
+    """Reaction wheels holding the attitude (``models/control/wheels.py``): ``rate`` (Hz), ω_cl = ``bandwidth``
+    (rad/s) and ``damping`` ξ of Eq. (44), ``integral_time_factor`` T_i ω_cl of the integral term (None: PD)
+    with conditional-integration ``anti_windup``; momentum ``unloading`` "masses" or "magnetorquers" with the
+    magnetorquers' ``max_dipole`` (A·m² per rod, 0: none), gains ``mass_gain`` and ``magnetic_gain`` (1/s) and
+    the hysteresis ``on_fraction`` / ``off_fraction`` of the wheel capacity."""
+
+    rate: float
+    bandwidth: float
+    damping: float
+    integral_time_factor: float | None
+    anti_windup: bool
+    unloading: str
+    max_dipole: float
+    mass_gain: float
+    magnetic_gain: float
+    on_fraction: float
+    off_fraction: float
+    kind: str = field(default="wheels", init=False)
+
+
+ControllerSpec = (QuaternionFeedbackSpec | PidYawSpec | LqrSpec | PythonControllerSpec | AdaptiveSpec
+                  | WheelControllerSpec)
+
+
+@dataclass(frozen=True)
+class WheelsSpec:
+    """Three reaction wheels along the body axes: spin ``inertia`` (kg·m²), speed limit ``max_speed`` (rad/s),
+    motor torque limit ``max_torque`` (N·m) — the fields of ``models.control.wheels.ReactionWheels``."""
+
+    inertia: float
+    max_speed: float
+    max_torque: float
+
+    def model(self) -> ReactionWheels:
+        """The wheels' model object (validates the values)."""
+        return ReactionWheels(self.inertia, self.max_speed, self.max_torque)
 
 
 @dataclass(frozen=True)
@@ -453,6 +491,7 @@ class Scenario:
     dispersions: DispersionsSpec
     disturbances: DisturbancesSpec = DisturbancesSpec()
     sensors: SensorsSpec = SensorsSpec()
+    wheels: WheelsSpec | None = None
     source: str = field(default="<string>", compare=False)
     resolved_json: str = field(default="{}", repr=False, compare=False)
     given: Mapping = field(default_factory=dict, repr=False, compare=False)
