@@ -476,7 +476,7 @@ class _Checks:
         return WheelControllerSpec(table["rate_hz"], table["bandwidth_rad_s"], table["damping"],
                                    table["integral_time_factor"] if table["integral"] else None,
                                    table["anti_windup"] == "conditional", table["unloading"],
-                                   table.get("max_dipole_am2", 0.0), table.get("mass_gain_per_s", 2e-3),
+                                   table.get("max_dipole_am2", 0.0), table["mass_gain_per_s"],
                                    table["magnetic_gain_per_s"], table["unload_on_fraction"],
                                    table["unload_off_fraction"])
 

@@ -287,7 +287,7 @@ SCHEMA: tuple[Section, ...] = (
             "as a fallback above unload_on_fraction) or by magnetorquers alone (masses locked at home).", "",
             "masses", when(kind="wheels")),
         Key("mass_gain_per_s", POSITIVE, "Wheels: gain k_u of the masses' unloading, τ_u = −k_u h_w (≈ 2 n at "
-            "300 km).", "1/s", 2e-3, when(kind="wheels", unloading="masses")),
+            "300 km); used with unloading = \"masses\".", "1/s", 2e-3, when(kind="wheels")),
         Key("magnetic_gain_per_s", POSITIVE, "Wheels: gain k_m of the magnetorquers' cross-product unloading law "
             "m = k_m (h_w × B)/|B|².", "1/s", 1e-2, when(kind="wheels")),
         Key("unload_on_fraction", Number(0.0, 1.0, high_open=True), "Wheels: the magnetorquers start unloading when "
