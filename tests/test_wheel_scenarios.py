@@ -17,7 +17,7 @@ from shiftmass.cli.main import main
 from shiftmass.simulation.campaign import load_campaign
 from shiftmass.simulation.closed_loop import result_dataset
 from shiftmass.simulation.engine import build_sample, prepare
-from shiftmass.simulation.scenario import ScenarioError, load_scenario, parse_scenario
+from shiftmass.simulation.scenario import ScenarioError, describe, load_scenario, parse_scenario
 from shiftmass.simulation.tracks import spline_track
 from shiftmass.simulation.wheels import WheelPlant
 
@@ -59,6 +59,20 @@ def test_scenario_run_is_bit_identical_to_the_savings_python_api():
     assert expected.rows.tobytes() == actual.rows.tobytes()
     data = result_dataset(run.plant, actual)
     assert np.abs(data.wheel_momentum.values).max() > 0.0  # the wheels really worked
+
+
+def test_wheels_section_with_quaternion_feedback_leaves_the_wheels_idle_and_the_run_unchanged():
+    """[wheels] under quaternion feedback: the wheel plant with zero wheel commands; h_w and τ_w stay exactly 0
+    and every column of the base plant is the same bits as without the section."""
+    document = savings.scenario_document("sphere_25cm", 300.0, 1, 0.1)
+    plain = build_sample(parse_scenario(document), 0).simulate()
+    document["wheels"] = dict(SPHERE_WHEEL_KEYS)
+    scenario = parse_scenario(document)
+    assert "wheels     3 × 10 mN·m·s (6000 rpm), 1 mN·m" in describe(scenario)
+    wheeled = build_sample(scenario, 0).simulate()
+    width = plain.rows.shape[1]
+    assert plain.rows.tobytes() == wheeled.rows[:, :width].tobytes()
+    assert np.all(wheeled.rows[:, width:width + 6] == 0.0)
 
 
 # ----------------------------------------------------------------------------------- integral action

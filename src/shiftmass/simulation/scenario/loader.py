@@ -786,6 +786,9 @@ def describe(scenario: Scenario) -> str:
         f"control    {scenario.controller.kind} at {scenario.controller.rate:g} Hz, driver {scenario.driver.kind} "
         f"at {scenario.driver.rate:g} Hz, dt = {scenario.integrator.dt:g} s, outputs every "
         f"{scenario.outputs.interval:g} s",
+        *([f"wheels     3 × {scenario.wheels.inertia * scenario.wheels.max_speed * 1e3:.4g} mN·m·s "
+           f"({scenario.wheels.max_speed / RPM:.6g} rpm), {scenario.wheels.max_torque * 1e3:.4g} mN·m"]
+          if scenario.wheels is not None else []),
         f"profile    {scenario.to_dict()['scenario'].get('profile', 'none')}; disturbances: "
         f"{', '.join(n for n, on in (('gravity gradient', scenario.disturbances.gravity_gradient), ('solar pressure', scenario.disturbances.solar_pressure), ('residual dipole', any(scenario.disturbances.residual_dipole) or d.residual_dipole is not None)) if on) or 'aerodynamics only'}; "
         f"sensors: {'perfect' if scenario.sensors.perfect else 'measured'}",
