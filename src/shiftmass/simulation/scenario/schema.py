@@ -128,8 +128,9 @@ def _sphere_radius_share(divisor: float) -> Derived:
                    rule, ("host",))
 
 
-def _controller_bandwidth(table):
-    return {"quaternion_feedback": 2.0, "adaptive": 2.0, "pid_yaw": UNSET}.get(table.get("kind"))
+def _per_controller(text: str, values: Mapping) -> Derived:
+    """A controller key's default that depends on ``controller.kind``: ``values[kind]`` (a value or UNSET)."""
+    return Derived(text, lambda document, table: values.get(table.get("kind")), ("controller.kind",))
 
 
 MAX_SAMPLES = 10**12
@@ -255,8 +256,8 @@ SCHEMA: tuple[Section, ...] = (
         Key("bandwidth_factor", POSITIVE, "Quaternion feedback: closed-loop natural frequency ω_cl of Eq. (44) "
             "as a multiple of the natural frequency ω_n of the aerodynamic spring (paper: 2). pid_yaw: deprecated "
             "alias of crossover_factor (the paper's \"bandwidth\" of the PID is its loop crossover).", "",
-            Derived("2 (quaternion_feedback, adaptive); unset (pid_yaw)",
-                    lambda document, table: _controller_bandwidth(table), ("controller.kind",)),
+            _per_controller("2 (quaternion_feedback, adaptive); unset (pid_yaw)",
+                            {"quaternion_feedback": 2.0, "adaptive": 2.0, "pid_yaw": UNSET}),
             when(kind=("quaternion_feedback", "pid_yaw", "adaptive"))),
         Key("crossover_factor", POSITIVE, "Gain crossover of the PID loop C·T (Eq. 39) as a multiple of ω_n "
             "(paper: 4). The closed-loop −3 dB bandwidth is then ≈ 1.5× higher (30° phase margin).", "", 4.0,
@@ -268,9 +269,9 @@ SCHEMA: tuple[Section, ...] = (
             "(at the travel limits): back-calculation with T_t = √(T_i T_d), or none. wheels (at the wheel torque and "
             "speed limits): conditional integration (an axis stops integrating while its wheel command is saturated "
             "in the direction the integral pushes), or none.", "",
-            Derived("back_calculation (pid_yaw); conditional (wheels)",
-                    lambda document, table: "conditional" if table.get("kind") == "wheels" else "back_calculation",
-                    ("controller.kind",)), when(kind=("pid_yaw", "wheels"))),
+            _per_controller("back_calculation (pid_yaw); conditional (wheels)",
+                            {"pid_yaw": "back_calculation", "wheels": "conditional"}),
+            when(kind=("pid_yaw", "wheels"))),
         Key("damping", POSITIVE, "Closed-loop damping ratio ξ (Eq. 44).", "", 0.7,
             when(kind=("quaternion_feedback", "adaptive", "wheels"))),
         Key("bandwidth_rad_s", POSITIVE, "Wheels: closed-loop natural frequency ω_cl of the wheel attitude loop "
@@ -293,15 +294,15 @@ SCHEMA: tuple[Section, ...] = (
         Key("unload_on_fraction", Number(0.0, 1.0, high_open=True), "Wheels: the magnetorquers start unloading when "
             "the largest wheel momentum exceeds this fraction of the capacity (0 with unload_off_fraction = 0: "
             "continuous unloading).", "", 0.2, when(kind="wheels")),
-        Key("unload_off_fraction", Number(0.0, 1.0, high_open=True), "Wheels: the magnetorquers stop unloading below this "
-            "fraction of the capacity (≤ unload_on_fraction; hysteresis).", "", 0.05, when(kind="wheels")),
+        Key("unload_off_fraction", Number(0.0, 1.0, high_open=True), "Wheels: the magnetorquers stop unloading "
+            "below this fraction of the capacity (≤ unload_on_fraction; hysteresis).", "", 0.05, when(kind="wheels")),
         Key("roll_actuator", Choice(("ideal", "none", "magnetorquers")), "Ideal torquer about roll (the shifting "
             "masses cannot produce torque along the flow), none, or magnetorquers (torques ⟂ B from the "
             "magnetometer field; with three masses the Shift-Mass Sat's actuator set). A box or mesh host has no ideal "
             "torquer: \"magnetorquers\" or \"none\".", "",
-            Derived("ideal (quaternion_feedback); magnetorquers (adaptive)",
-                    lambda document, table: "magnetorquers" if table.get("kind") == "adaptive" else "ideal",
-                    ("controller.kind",)), when(kind=("quaternion_feedback", "adaptive"))),
+            _per_controller("ideal (quaternion_feedback); magnetorquers (adaptive)",
+                            {"quaternion_feedback": "ideal", "adaptive": "magnetorquers"}),
+            when(kind=("quaternion_feedback", "adaptive"))),
         Key("max_roll_torque_nm", POSITIVE, "Saturation of the ideal roll torque (default effectively "
             "unlimited: the paper's aerodynamic torques are ~1e-6 N·m).", "N·m", 1.0,
             when(kind=("quaternion_feedback", "adaptive"), roll_actuator="ideal")),
@@ -325,8 +326,7 @@ SCHEMA: tuple[Section, ...] = (
         Key("max_dipole_am2", POSITIVE, "Magnetorquer dipole limit per rod (COTS 3U class). Wheels: the "
             "magnetorquers' limit (required for unloading = \"magnetorquers\"; absent with mass unloading: no "
             "magnetorquers at all).", "A·m²",
-            Derived("0.2 (lqr); unset: no magnetorquers (wheels)",
-                    lambda document, table: UNSET if table.get("kind") == "wheels" else 0.2, ("controller.kind",)),
+            _per_controller("0.2 (lqr); unset: no magnetorquers (wheels)", {"lqr": 0.2, "wheels": UNSET}),
             when(kind=("lqr", "wheels"))),
         Key("schedule_rate_on_deg_s", POSITIVE, "Gain schedule: the on-station gains take over when the rate "
             "error falls below this (and the attitude error below schedule_angle_on_deg).", "deg/s", 0.0573,
@@ -464,8 +464,8 @@ SCHEMA = SCHEMA + (
 )
 
 SCHEMA = SCHEMA + (
-    Section("wheels", "Three identical reaction wheels along the body axes i, j, k (kernels/plugins/reaction_wheels.py; "
-            "their mass and inertia at rest are part of the host's). Give the section to fly the wheel plant: with "
+    Section("wheels", "Three identical reaction wheels along the body axes i, j, k "
+            "(kernels/plugins/reaction_wheels.py; their mass and inertia at rest are part of the host's). Give the section to fly the wheel plant: with "
             "controller.kind = \"wheels\" they hold the attitude, with another controller they stay idle. Sphere or "
             "box host. When the section is given, max_speed_rpm, max_torque_nm and one of inertia_kg_m2 / "
             "capacity_nms are required.", (
