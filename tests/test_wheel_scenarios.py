@@ -241,6 +241,34 @@ def test_example_runs_through_the_cli_with_the_wheel_momentum_in_the_output(tmp_
     assert np.all(np.isfinite(momentum.values)) and 0.0 < np.abs(momentum.values).max() < 0.01
     assert int(data.status.values[0]) == 0
     assert load_scenario(EXAMPLE).orbit.duration == pytest.approx(3.0 * load_scenario(EXAMPLE).orbit.period)
+    capsys.readouterr()
+    assert main(["run", str(path), "--out", str(out), "--samples", "1", "--executor", "serial"]) == 0  # complete
+    assert load_campaign(out, lazy=False).wheel_momentum.values.tobytes() == momentum.values.tobytes()  # kept
+    assert main(["summary", str(out)]) == 0
+    assert "max_abs_euler" in capsys.readouterr().out
+
+
+def test_box_host_flies_wheels_with_magnetorquer_unloading():
+    """The 3U CubeSat example with [wheels] and controller.kind = "wheels", magnetorquer unloading switched on
+    from the start (on_fraction 0): the box plant takes the held dipole, the wheels hold the attitude."""
+    from shiftmass.simulation.scenario import with_overrides
+
+    base = load_scenario(REPO / "examples" / "lqr_cubesat.toml")
+    given = copy.deepcopy(dict(base.given))
+    given["wheels"] = {"capacity_nms": 5e-4, "max_speed_rpm": 6000.0, "max_torque_nm": 1e-4}
+    given["controller"] = {"kind": "wheels", "rate_hz": 1.0, "unloading": "magnetorquers", "max_dipole_am2": 0.2,
+                           "unload_on_fraction": 0.0, "unload_off_fraction": 0.0}
+    scenario = with_overrides(parse_scenario(given, source="box"), {"orbit.duration_s": 900.0,
+                                                                    "environment.wind": "corotation"})
+    run = build_sample(scenario, 0)
+    assert isinstance(run.plant, WheelPlant) and run.controller.dipole_output
+    result = run.simulate()
+    assert result.status == 0
+    data = result_dataset(run.plant, result)
+    dipole = data.dipole.values
+    assert np.all(np.isfinite(dipole)) and 0.0 < np.abs(dipole).max() <= 0.2  # within the rod limit
+    assert np.all(data.travel.values == 0.0)  # masses locked at home
+    assert np.abs(data.wheel_momentum.values).max() > 0.0
 
 
 def _example_with(wheels="keep", replace: bool = False, **controller) -> str:
