@@ -248,6 +248,17 @@ def test_example_runs_through_the_cli_with_the_wheel_momentum_in_the_output(tmp_
     assert "max_abs_euler" in capsys.readouterr().out
 
 
+def test_resource_estimate_counts_the_wheel_plant_columns():
+    """`shiftmass check`'s per-sample output size counts every column the wheel plant records."""
+    from shiftmass.simulation.resources import SAMPLE_OVERHEAD_BYTES, estimate
+
+    scenario = load_scenario(EXAMPLE)
+    found = estimate(scenario, workers=1)
+    plant = build_sample(scenario, 0).plant
+    columns = sum(width for _, _, width, _ in plant.output_variables())
+    assert (found.sample_bytes - SAMPLE_OVERHEAD_BYTES) == found.outputs_per_sample * columns * 8
+
+
 def test_box_host_flies_wheels_with_magnetorquer_unloading():
     """The 3U CubeSat example with [wheels] and controller.kind = "wheels", magnetorquer unloading switched on
     from the start (on_fraction 0): the box plant takes the held dipole, the wheels hold the attitude."""

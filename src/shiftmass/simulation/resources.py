@@ -33,6 +33,8 @@ FIXED_COLUMNS = 12
 """Recorded columns per output point besides the masses: euler, omega, actuator and aerodynamic torques (3 each)."""
 COLUMNS_PER_MASS = 2
 """Travel and travel rate."""
+WHEEL_COLUMNS = 9
+"""With ``[wheels]``: wheel momentum, wheel torque and magnetorquer dipole (3 each)."""
 SAMPLE_OVERHEAD_BYTES = 4096
 """Per-sample metrics, draws, status (stored) — generous."""
 BATCH_FILE_OVERHEAD_BYTES = 32 << 10
@@ -91,6 +93,8 @@ def estimate(scenario, workers: int | None = None) -> ResourceEstimate:
     every = max(1, round(scenario.outputs.interval / dt))
     outputs = steps // every + 1 if math.isfinite(steps) else math.inf
     columns = FIXED_COLUMNS + COLUMNS_PER_MASS * len(scenario.masses)
+    if scenario.wheels is not None:
+        columns += WHEEL_COLUMNS
     sample_bytes = outputs * columns * BYTES_PER_VALUE + SAMPLE_OVERHEAD_BYTES
     samples = scenario.campaign.samples
     batch = min(scenario.campaign.batch_size, samples)

@@ -144,8 +144,8 @@ def step(t, y, nav, p, state, command):
     gz = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2 + h2
     gyro = (w1 * gz - w2 * gy, w2 * gx - w0 * gz, w0 * gy - w1 * gx)
     aero, torquers = (ax, ay, az), (qx, qy, qz)
-    px, py, pz = kp * q_err[1] + kd * ex, kp * q_err[2] + kd * ey, kp * q_err[3] + kd * ez
-    ki = p[25]
+    px, py, pz = kp * q_err[1] + kd * ex, kp * q_err[2] + kd * ey, kp * q_err[3] + kd * ez  # Eq. (43), gains Eq. (44)
+    ki = p[25]  # the integral term: + k_i ∫q_e dt
     if ki > 0.0:
         integrate_attitude_error(inertia, ki, p[26], p[27], q_err, px, py, pz, gyro, aero, torquers, h_max,
                                  tau_max, (h0, h1, h2), state)
