@@ -248,6 +248,25 @@ def test_example_runs_through_the_cli_with_the_wheel_momentum_in_the_output(tmp_
     assert "max_abs_euler" in capsys.readouterr().out
 
 
+def test_sphere_with_magnetorquer_unloading_records_the_dipole():
+    """The example with unloading = "magnetorquers" (continuous, 0.1 A·m² per rod) and no disturbance: the
+    truth still carries the IGRF field, so the stored dipole is finite, within the rod limit and not zero;
+    the masses stay at home."""
+    from shiftmass.simulation.scenario import with_overrides
+
+    scenario = with_overrides(load_scenario(EXAMPLE), {
+        "orbit.duration_orbits": 0.1, "controller.unloading": "magnetorquers", "controller.max_dipole_am2": 0.1,
+        "controller.unload_on_fraction": 0.0, "controller.unload_off_fraction": 0.0})
+    assert not scenario.disturbances.gravity_gradient and not any(scenario.disturbances.residual_dipole)
+    run = build_sample(scenario, 0)
+    result = run.simulate()
+    assert result.status == 0
+    data = result_dataset(run.plant, result)
+    dipole = data.dipole.values
+    assert np.all(np.isfinite(dipole)) and 0.0 < np.abs(dipole).max() <= 0.1 * (1.0 + 1e-9)
+    assert np.all(data.travel.values == 0.0)
+
+
 def test_resource_estimate_counts_the_wheel_plant_columns():
     """`shiftmass check`'s per-sample output size counts every column the wheel plant records."""
     from shiftmass.simulation.resources import SAMPLE_OVERHEAD_BYTES, estimate

@@ -241,6 +241,8 @@ def _host_plant(scenario: Scenario, draw: SampleDraw | None = None):
                          database=database)
     if plant is BoxPlant:
         return BoxPlant(system, host.size, mu=disturbances.mu, disturbances=disturbances)
+    if plant is SpherePlant and isinstance(scenario.controller, WheelControllerSpec) and scenario.controller.max_dipole:
+        return plant(system, host.radius, disturbances=disturbances, field_channels=True)  # dipole recorded
     return plant(system, host.radius, disturbances=disturbances)
 
 

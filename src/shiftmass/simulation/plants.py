@@ -71,12 +71,15 @@ NO_DISTURBANCES = Disturbances()
 class SpherePlant:
     """Spherical host (radius ``radius`` m, sphere centre at ``system.host.reference_point`` in B0) with
     sliding masses, 3 rotational degrees of freedom, aerodynamic force of the truth environment, the
-    ``disturbances`` and an ideal torque actuator. ``omega_max`` (rad/s) bounds the valid envelope."""
+    ``disturbances`` and an ideal torque actuator. ``omega_max`` (rad/s) bounds the valid envelope.
+    ``field_channels``: the truth carries the disturbance channels (with the IGRF field) even when no
+    disturbance is on, so that the wheel plant can record the magnetorquer dipole of the actuator torque."""
 
     system: MassSystem
     radius: float
     omega_max: float = 1.0
     disturbances: Disturbances = NO_DISTURBANCES
+    field_channels: bool = False
 
     environment_channels = frozenset()
     """Optional environment channels (``track.OPTIONAL_CHANNELS``) the plant's truth channels need."""
@@ -127,7 +130,7 @@ class SpherePlant:
         """Truth aerodynamic force in ECI (N) on the environment grid, plus the disturbance channels (layout
         of ``kernels/plugins/sphere_plant.py``) when a disturbance is on."""
         force = aerodynamic_force_eci(samples, self.reference_area, drag_coefficient)
-        if not self.disturbances.active:
+        if not (self.disturbances.active or self.field_channels):
             return force
         return np.hstack([force, self.disturbances.channels_eci(samples)])
 
