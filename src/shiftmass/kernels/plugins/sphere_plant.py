@@ -49,7 +49,13 @@ def _body_force(y, env):
 def disturbance_load(y, env, p, first):
     """Gravity gradient + residual dipole torque (N·m, B0) and the solar force (N, B0, through the sphere
     centre) for the state ``y`` (travels from ``y[first]``) and the disturbance channels; 6-tuple."""
-    I0, M0, m, axis, home, In, mu, dipole, area = p[0], p[1], p[2], p[3], p[4], p[5], p[16], p[17], p[18]
+    return _load(y, env, p[0], p[1], p[2], p[3], p[4], p[5], p[16], p[17], p[18], first)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _load(y, env, I0, M0, m, axis, home, In, mu, dipole, area, first):
+    """:func:`disturbance_load` on the parameters taken out of ``p`` once by the caller (each array taken out
+    of the tuple again costs reference counting: 30 % of the disturbed derivative)."""
     conj = (y[0], -y[1], -y[2], -y[3])
     rx, ry, rz = quat_rotate_xyz(conj, env[POSITION], env[POSITION + 1], env[POSITION + 2])
     a00, a01, a02, a11, a12, a22 = system_inertia_about_com(I0, M0, m, axis, home, In, y, first)
@@ -81,11 +87,12 @@ def _derivative(t, y, u, env, p, dy, disturbed):
     of each caller, and their channels present) and the ideal actuator torque."""
     I0, M0, m, axis, home, In, centre = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
     rva, spin, tau, force = p[10], p[11], p[12], p[13]
+    mu, dipole, area = p[16], p[17], p[18]
     n_masses = m.shape[0]
     fx, fy, fz = _body_force(y, env)
     dx = dy_ = dz = 0.0
     if disturbed and env.shape[0] > POSITION:
-        dx, dy_, dz, sx, sy, sz = disturbance_load(y, env, p, 7)
+        dx, dy_, dz, sx, sy, sz = _load(y, env, I0, M0, m, axis, home, In, mu, dipole, area, 7)
         fx, fy, fz = fx + sx, fy + sy, fz + sz  # the solar force also acts through the sphere centre
     force[0], force[1], force[2] = fx, fy, fz
     tau[0] = centre[1] * fz - centre[2] * fy + u[n_masses] + dx  # Eq. (32) + actuator + disturbances
