@@ -45,22 +45,32 @@ import math
 
 from numba import njit
 
+from shiftmass.kernels.disturbances import dipole_torque
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 from shiftmass.kernels.steering import COMPLEMENT_PLANE, magnetorquer_torque, steer, steer_with_roll_torquer
 
-HEADER = 28
+HEADER = 37
 """Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
 (1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0), then the filter
 states of the prediction error (A10): I ω_a (3), ω × I ω − τ_c (3), u (3), f (3), the complement torque
 τ_c held since the last update (3), the previous measured attitude q_IB (4) and the gyro-bias estimate b̂
-(3, rad/s)."""
+(3, rad/s); the filtered instrument [z]_f (3, A14), the residual-dipole estimate μ̂ (3, A·m², A15) and the
+filtered field [B]_f (3, T)."""
 FILTERS = 6
 """Index of the first filter state."""
+INSTRUMENT, DIPOLE, FIELD = FILTERS + 22, FILTERS + 25, FILTERS + 28
+"""Indices of [z]_f (A14), μ̂ (A15) and [B]_f in the controller state."""
 SHORTFALL = 1e-3
 """Relative shortfall |P⊥(τ_delivered − τ_req)| / |P⊥ τ_req| above which the next update is skipped."""
 LOG_WIDTH = 4
 """Entries per log row: r̂, η̂ (3)."""
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _dither(amplitude, rate, t, n):
+    """Travel dither of mass ``n`` at time ``t`` (A12): amplitude × sin(rate t + n π/2) (m)."""
+    return amplitude * math.sin(rate * t + 0.5 * math.pi * n) if amplitude > 0.0 else 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -72,7 +82,8 @@ def step(t, y, nav, p, state, command):
         p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
     gamma_r, gamma_eta, r_min, r_max, eta_max, share_floor, period, log_every, earth_rate = (
         p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
-    weight, alpha, dither, dither_rate, beta = p[26], p[27], p[28], p[29], p[30]
+    weight, alpha, dither, dither_rate, beta, instrument, dipole_rate, dipole_max = (
+        p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33])
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     w0, w1, w2 = y[4], y[5], y[6]
@@ -120,6 +131,18 @@ def step(t, y, nav, p, state, command):
         lz += influence[2, n] * y[7 + n]
     lx, ly, lz = inv_mass * lx - centre[0], inv_mass * ly - centre[1], inv_mass * lz - centre[2]
     ux, uy, uz = fy * lz - fz * ly, fz * lx - fx * lz, fx * ly - fy * lx
+    bx = by = bz = 0.0
+    if max_dipole > 0.0:  # magnetorquers: the magnetometer reads the field (nav[6:9] rotated to body)
+        bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])
+    # (A14) instrument of the ratio: the lever of the known dither (A12) alone, z = f × Σ m_n a_n δs_n(t)/M;
+    # unlike u it does not carry the masses' response to unmodelled torques (closed-loop identification)
+    jx = jy = jz = 0.0
+    for n in range(n_masses):
+        wobble = inv_mass * _dither(dither, dither_rate, t, n)
+        jx += influence[0, n] * wobble
+        jy += influence[1, n] * wobble
+        jz += influence[2, n] * wobble
+    zx, zy, zz = fy * jz - fz * jy, fz * jx - fx * jz, fx * jy - fy * jx
     # (A10): first-order filters (time constant τ_f, α = T/τ_f) of I ω, of the known torques ω × Iω − τ_c and
     # of the regressor columns u and f; the filtered aerodynamic torque is (Iω − [Iω]_f)/τ_f + [ω × Iω − τ_c]_f
     gyro_x = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
@@ -137,6 +160,20 @@ def step(t, y, nav, p, state, command):
     signal = (h0, h1, h2, known_x, known_y, known_z, ux, uy, uz, fx, fy, fz)
     for c in range(12):
         state[f0 + c] += alpha * (signal[c] - state[f0 + c])
+    # the same filters of the instrument z (A14) and of the measured field B (A15)
+    if state[4] == 0.0:
+        state[INSTRUMENT], state[INSTRUMENT + 1], state[INSTRUMENT + 2] = zx, zy, zz
+        state[FIELD], state[FIELD + 1], state[FIELD + 2] = bx, by, bz
+    extra = (zx, zy, zz, bx, by, bz)
+    for c in range(3):
+        state[INSTRUMENT + c] += alpha * (extra[c] - state[INSTRUMENT + c])
+        state[FIELD + c] += alpha * (extra[3 + c] - state[FIELD + c])
+    if instrument > 0.0:
+        izx, izy, izz = state[INSTRUMENT], state[INSTRUMENT + 1], state[INSTRUMENT + 2]
+    else:
+        izx, izy, izz = state[f0 + 6], state[f0 + 7], state[f0 + 8]
+    bfx, bfy, bfz = state[FIELD], state[FIELD + 1], state[FIELD + 2]
+    dpx, dpy, dpz = dipole_torque(state[DIPOLE], state[DIPOLE + 1], state[DIPOLE + 2], bfx, bfy, bfz)
     rate = alpha / period  # 1/τ_f
     measured_x = (h0 - state[f0]) * rate + state[f0 + 3]
     measured_y = (h1 - state[f0 + 1]) * rate + state[f0 + 4]
@@ -145,15 +182,23 @@ def step(t, y, nav, p, state, command):
     ufx, ufy, ufz, ffx, ffy, ffz = (state[f0 + 6], state[f0 + 7], state[f0 + 8], state[f0 + 9], state[f0 + 10],
                                     state[f0 + 11])
     ratio, e0, e1, e2 = state[0], state[1], state[2], state[3]
-    px = measured_x / drag_scale - (ratio * ufx - (ffy * e2 - ffz * e1))
-    py = measured_y / drag_scale - (ratio * ufy - (ffz * e0 - ffx * e2))
-    pz = measured_z / drag_scale - (ratio * ufz - (ffx * e1 - ffy * e0))
+    px = (measured_x - dpx) / drag_scale - (ratio * ufx - (ffy * e2 - ffz * e1))
+    py = (measured_y - dpy) / drag_scale - (ratio * ufy - (ffz * e0 - ffx * e2))
+    pz = (measured_z - dpz) / drag_scale - (ratio * ufz - (ffx * e1 - ffy * e0))
+    b2 = bfx * bfx + bfy * bfy + bfz * bfz
+    if dipole_rate > 0.0 and b2 > 0.0:
+        # (A15) residual dipole μ̂: normalised gradient of ½|ε_τ|² (ε_τ = k₀ ε, the torque error; μ̃ × [B]_f
+        # its dipole part): dμ̂/dt = ρ_μ [B]_f × ε_τ / |[B]_f|², projected onto |μ̂_i| ≤ μ_max
+        g = period * dipole_rate * drag_scale / b2
+        grads = (bfy * pz - bfz * py, bfz * px - bfx * pz, bfx * py - bfy * px)
+        for c in range(3):
+            state[DIPOLE + c] = min(max(state[DIPOLE + c] + g * grads[c], -dipole_max), dipole_max)
     # (A11): composite update Γ (Yᵀ s + ϖ Wᵀ ε), projected onto the box of physical values (ρ C_D > 0); the
     # tracking term Yᵀ s is skipped after an allocation that fell short of the request ⟂ F̂ (saturated masses
     # or complement): the error it leaves in s is not a parameter error (an unmet request looks like a
     # smaller ρ C_D); the prediction term sees the torque that was applied and stays
     track = 1.0 if state[5] == 0.0 else 0.0
-    grad_r = track * (ux * sx + uy * sy + uz * sz) + weight * (ufx * px + ufy * py + ufz * pz)
+    grad_r = track * (ux * sx + uy * sy + uz * sz) + weight * (izx * px + izy * py + izz * pz)
     grad_0 = track * (fy * sz - fz * sy) + weight * (ffy * pz - ffz * py)
     grad_1 = track * (fz * sx - fx * sz) + weight * (ffz * px - ffx * pz)
     grad_2 = track * (fx * sy - fy * sx) + weight * (ffx * py - ffy * px)
@@ -175,6 +220,9 @@ def step(t, y, nav, p, state, command):
     ax = centre[1] * gz - centre[2] * gy + drag_scale * (e1 * fz - e2 * fy)
     ay = centre[2] * gx - centre[0] * gz + drag_scale * (e2 * fx - e0 * fz)
     az = centre[0] * gy - centre[1] * gx + drag_scale * (e0 * fy - e1 * fx)
+    # plus the estimated residual-dipole torque μ̂ × B (A15), fed forward with the aerodynamic one
+    mx, my, mz = dipole_torque(state[DIPOLE], state[DIPOLE + 1], state[DIPOLE + 2], bx, by, bz)
+    ax, ay, az = ax + mx, ay + my, az + mz
     # (A3): τ_req = ω × Iω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v, with ω̇_t = −ω × ω_t
     dx = -(w1 * tz - w2 * ty)
     dy = -(w2 * tx - w0 * tz)
@@ -190,7 +238,6 @@ def step(t, y, nav, p, state, command):
     force[0], force[1], force[2] = gx, gy, gz
     # masses for the torque ⟂ F̂ (kernels/steering.py); the complement for the rest
     if max_dipole > 0.0:
-        bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])  # magnetometer, body
         axis[0], axis[1], axis[2] = bx, by, bz
         steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_PLANE, axis, share_floor,
               travel[:n_masses], rest)
@@ -205,8 +252,7 @@ def step(t, y, nav, p, state, command):
     # observable on station, where the masses otherwise just hold the CoM on the flow line through the CoP
     # (there any ρ C_D gives zero torque); the regressor sees it through the measured travels
     for n in range(n_masses):
-        wobble = dither * math.sin(dither_rate * t + 0.5 * math.pi * n) if dither > 0.0 else 0.0
-        command[n] = min(max(travel[n] + wobble, s_min[n]), s_max[n])
+        command[n] = min(max(travel[n] + _dither(dither, dither_rate, t, n), s_min[n]), s_max[n])
     # shortfall ⟂ F̂: the request τ_req (= tau + τ̂_aero) minus the masses' torque (tau − rest) and the
     # complement's command, projected off the flow
     f2 = gx * gx + gy * gy + gz * gz

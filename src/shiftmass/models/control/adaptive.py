@@ -68,6 +68,15 @@ BIAS_TIME = 2.0
 """τ_b of (A13) in units of 1/ω_cl."""
 ADAPTATION_LEVER = 0.1
 """ℓ of (A9) as a fraction of the CoM–CoP distance d_c (at least R/100)."""
+SEPARATION = 3.0
+"""(A11) rule: the rate ϖ γ_η |f₀|² of the prediction term is at most ω_d / SEPARATION (and at most
+PREDICTION_WEIGHT / T_a): an adaptation as fast as the dither (A12) absorbs the dither's torque into η̂ (a
+CoP offset oscillating with it) and leaves r̂ unidentified; this binds above ~300 km for the sphere, where ω_cl
+(∝ √ρ) and with it ω_d fall while T_a is fixed in orbits."""
+DIPOLE_RATE = 1.0
+"""ρ_μ of (A15), the rate of the residual-dipole estimate, relative to the prediction term's rate."""
+DIPOLE_BOUND = 0.05
+"""(A15) projection bound of each component of the residual-dipole estimate, × the magnetorquer dipole."""
 DITHER, DITHER_RATE = 0.1, 6.0
 """Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl."""
 
@@ -116,6 +125,8 @@ class AdaptiveFeedback:
     dither: float = 0.0
     dither_rate: float = 0.0
     gyro_bias: bool = True
+    instrument: bool = True
+    dipole_estimate: bool = True
 
     def __post_init__(self):
         for name, value, unit in (("controller.closed_loop_frequency", self.closed_loop_frequency, "rad/s"),
@@ -173,9 +184,12 @@ class AdaptiveFeedback:
         kappa, lam, k_q = sliding_gains(self.closed_loop_frequency, self.damping, transverse)
         f2 = self.speed**4  # |f|² = |v|⁴
         gamma_eta = 2.0 * transverse * self.closed_loop_frequency**2 / (lam * self.drag_scale * f2 * self.adaptation_time)
-        weight = PREDICTION_WEIGHT / (self.adaptation_time * gamma_eta * f2)
+        rate = PREDICTION_WEIGHT / self.adaptation_time
+        if SEPARATION > 0.0 and self.dither_rate > 0.0:
+            rate = min(rate, self.dither_rate / SEPARATION)
+        weight = rate / (gamma_eta * f2)
         return {"kappa": kappa, "lam": lam, "k_q": k_q, "gamma_r": gamma_eta / self.lever**2, "gamma_eta": gamma_eta,
-                "weight": weight, "filter_time": FILTER_TIME / max(self.closed_loop_frequency, self.dither_rate)}
+                "weight": weight, "dipole_rate": DIPOLE_RATE * rate, "filter_time": FILTER_TIME / max(self.closed_loop_frequency, self.dither_rate)}
 
     def parameters(self) -> tuple:
         masses = self.system.masses
@@ -192,7 +206,10 @@ class AdaptiveFeedback:
                 float(high * self.max_offset), float(self.share_floor), float(self.period), int(self.log_every),
                 self.earth_rate.copy(), float(gains["weight"]), float(self.period / gains["filter_time"]),
                 float(self.dither), float(self.dither_rate),
-                float(self.period / (BIAS_TIME / self.closed_loop_frequency)) if self.gyro_bias else 0.0)
+                float(self.period / (BIAS_TIME / self.closed_loop_frequency)) if self.gyro_bias else 0.0,
+                1.0 if self.instrument else 0.0,
+                float(gains["dipole_rate"]) if self.dipole_estimate and self.max_dipole > 0.0 else 0.0,
+                float(DIPOLE_BOUND * self.max_dipole))
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
