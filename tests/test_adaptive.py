@@ -27,10 +27,12 @@ def _given():
 
 
 # ------------------------------------------------------------------------------------------- Lyapunov
-def _exact_run(factor: float, orbits: float, **controller):
+def _exact_run(factor: float, orbits: float, instrument: bool = False, **controller):
     """A run whose truth is the controller's model structure: constant density (``factor`` × the estimate),
     air at rest in inertial space (the controller's flow: the inertial velocity), fixed C_D = Ĉ_D, no
-    disturbances, perfect sensors and mass properties, ideal roll actuator; start 2° off the orbit frame."""
+    disturbances, perfect sensors and mass properties, ideal roll actuator; start 2° off the orbit frame.
+    ``instrument``: the ratio's prediction term with the dither instrument (A14, the default law) instead of
+    the gradient (A11) whose Lyapunov function (A5) the tests check."""
     given = _given()
     given["scenario"]["profile"] = "none"
     given["environment"] = {"wind": "corotation"}
@@ -51,7 +53,7 @@ def _exact_run(factor: float, orbits: float, **controller):
     start = run.initial_state.copy()
     start[:4] = (w, x, y, z)
     # φ small: the roll actuator's share makes the rest exactly achievable by the masses (kernels/steering.py)
-    controller = dataclasses.replace(run.controller, share_floor=0.01)
+    controller = dataclasses.replace(run.controller, share_floor=0.01, instrument=instrument)
     run = dataclasses.replace(run, truth=run.plant.truth_track(exact, 2.2), truth_samples=exact, initial_state=start,
                               controller=controller)
     return scenario, run
@@ -84,9 +86,9 @@ def _lyapunov(run, result, data, factor: float) -> np.ndarray:
 
 
 def test_lyapunov_function_does_not_increase_along_the_exact_model():
-    """(A7′): with the model structure exact and nothing saturating, V is non-increasing up to the error of
-    the discrete controller, the mass driver and RK4 (measured: 21 of 543 ten-second steps rise, by at most
-    1e-13 against V(0) = 1.5e-8, together 1e-4 of the total fall) and the estimate learns the truth."""
+    """(A7′), gradient form of the update (instrument off): with the model structure exact and nothing
+    saturating, V is non-increasing up to the error of the discrete controller, the mass driver and RK4 and
+    the estimate learns the truth (measured: r̂ 1 → 1.94, truth 2)."""
     factor = 2.0
     scenario, run = _exact_run(factor, 1.0)
     result = run.simulate()
@@ -100,6 +102,19 @@ def test_lyapunov_function_does_not_increase_along_the_exact_model():
     assert result.controller_state[5] == 0.0  # no allocation shortfall at the end (masses unsaturated)
     ratio, _ = run.controller.estimates_at(result.controller_state, result.times)
     assert ratio[-1] == pytest.approx(factor, rel=0.05)
+
+
+def test_instrument_form_learns_the_truth_of_the_exact_model():
+    """The default law (A14: the ratio's prediction term correlates the error with the known dither lever
+    instead of the measured one) gives up the strict V̇ ≤ 0 of (A7′) but on the exact model still learns
+    r = 2 from 1 within one orbit (measured 1.88) with the CoP offset at zero (truth 0)."""
+    scenario, run = _exact_run(2.0, 1.0, instrument=True)
+    result = run.simulate()
+    assert result.status == 0
+    ratio, offset = run.controller.estimates_at(result.controller_state, result.times)
+    assert ratio[0] == pytest.approx(1.0, abs=0.01)
+    assert ratio[-1] == pytest.approx(2.0, rel=0.08)
+    assert np.abs(offset[-1]).max() <= 1e-4  # 0.1 mm against the 7.5 mm CoM–CoP distance
 
 
 # ------------------------------------------------------------------------------------------ projection
@@ -189,10 +204,11 @@ def _last_orbit(data, period):
 def test_rho_cd_estimate_converges_within_ten_percent(realistic_runs, altitude):
     """The estimate starts from the mean-density value, off by the sample's solar-activity, atmosphere-model
     and density-scale draws (0.42–0.69 of the truth here); over the last of 6 orbits its mean is within 10 %
-    of the truth's mean (the truth varies along the orbit; 4 orbits are not always enough from 0.4).
+    of the truth's mean (the truth varies along the orbit; 4 orbits are not always enough from 0.4). Measured
+    0.99, 0.95 at 250 km and 0.95, 0.93 at 350 km.
 
-    Not at 450 km: there the disturbance torques of the realistic profile (solar pressure, residual dipole)
-    are as large as the masses' aerodynamic torques and, unmodelled, bias the estimate (docs/controllers.md)."""
+    Not at 450 km (0.75, 0.85 for these samples, docs/controllers.md): there the dither's torque is smaller
+    than what is left unmodelled (the masses' response to the lateral CoM offset, winds, sensor errors)."""
     period = load_scenario(EXAMPLE).orbit.period
     for adaptive, _ in realistic_runs[altitude]:
         assert adaptive.attrs["status"] == 0
@@ -215,6 +231,37 @@ def test_pointing_no_worse_than_quaternion_feedback(realistic_runs, altitude):
             euler = data.euler.values[_last_orbit(data, period)]
             store.append(np.sqrt(np.mean(euler**2)))
     assert np.mean(adaptive_rms) <= np.mean(feedback_rms), (np.degrees(adaptive_rms), np.degrees(feedback_rms))
+
+
+CLEAN_SENSORS = {key: 0.0 for key in ("attitude_noise_arcsec", "attitude_bias_arcsec", "rate_noise_deg_s",
+                                      "rate_bias_deg_h", "magnetometer_noise_nt", "magnetometer_bias_nt",
+                                      "travel_resolution_m", "driver_lag_s")}
+
+
+@pytest.mark.parametrize("altitude", (350.0, 450.0))
+def test_residual_dipole_estimate_finds_the_drawn_dipole(altitude):
+    """(A15): with the residual dipole (1 mA·m² 1σ per axis, twice the realistic profile's) the only
+    unmodelled torque (no wind, exact mass properties and sensors, no gravity gradient or solar pressure),
+    the estimate μ̂ after 4 orbits is within 35 % of the drawn dipole (|μ̂ − μ|/|μ|; measured 0.03–0.26, the
+    along-field component the slowest) for both samples; μ̂ starts at zero (100 %)."""
+    given = _given()
+    given["orbit"].update(altitude_km=altitude, duration_orbits=4.0)
+    given["disturbances"] = {"gravity_gradient": False, "solar_pressure": False}
+    given["environment"] = {"wind": "corotation"}
+    given["sensors"] = dict(CLEAN_SENSORS)
+    given.setdefault("dispersions", {}).update(
+        com_offset_m=0.0, inertia_error=0.0, axis_misalignment_deg=0.0,
+        residual_dipole_am2={"distribution": "normal", "mean": 0.0, "std": 0.001})
+    scenario = parse_scenario(given)
+    context = prepare(scenario)
+    for index in range(2):
+        run = build_sample(scenario, index, context)
+        result = run.simulate()
+        assert result.status == 0
+        truth = np.asarray(run.draw.residual_dipole_am2)
+        estimate = result.controller_state[kernel.DIPOLE:kernel.DIPOLE + 3]
+        assert np.linalg.norm(truth) > 5e-4
+        assert np.linalg.norm(estimate - truth) <= 0.35 * np.linalg.norm(truth), (estimate, truth)
 
 
 def test_estimate_channels_are_recorded_in_samples_and_batches():
