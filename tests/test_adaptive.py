@@ -150,6 +150,50 @@ def test_projection_keeps_rho_cd_positive_under_a_violent_error():
     assert state[0] > 0.0
 
 
+# --------------------------------------------------------------------------- known disturbances (A16)
+def test_known_disturbance_torque_is_the_nominal_gravity_gradient_plus_solar_pressure():
+    """(A16) against closed forms written here: 3μ/|r|⁵ r_B × (I r_B) with the controller's nominal inertia
+    and the ECI position of the ephemeris, plus (c₀ − S/M) × F☉ with F☉ = −(S☉/c)(1 AU/d)² C_R π R² ŝ in
+    sunlight and 0 in eclipse, at a tilted attitude and displaced masses; to 1e-9 relative (the Sun comes
+    from the splined navigation channels)."""
+    from shiftmass.models.environment.constants import ASTRONOMICAL_UNIT, MU_EARTH, SOLAR_IRRADIANCE_1AU, SPEED_OF_LIGHT
+
+    given = _given()
+    given["orbit"].update(altitude_km=450.0, duration_orbits=1.0)
+    scenario = parse_scenario(given)
+    run = build_sample(scenario, 0, prepare(scenario))
+    controller, samples = run.controller, run.truth_samples
+    assert controller.gravity_parameter == MU_EARTH and controller.solar_area == pytest.approx(np.pi * 0.25**2)
+    lit = np.flatnonzero(samples.shadow_margin > 1e5)[3]
+    dark = np.flatnonzero(samples.shadow_margin < -1e5)[3]
+    rng = np.random.default_rng(5)
+    for index, sunlit in ((lit, True), (dark, False)):
+        t = float(samples.t_s[index])
+        nav = np.zeros(run.navigation.coefficients.shape[1])
+        cubic_evaluate(*run.navigation.as_kernel_tuple(), t, nav)
+        y = run.initial_state.copy()
+        q = Rotation.from_rotvec(rng.normal(0.0, 0.3, 3)).as_quat()
+        y[:4] = (q[3], q[0], q[1], q[2])
+        travels = rng.uniform(-0.05, 0.05, run.plant.n_masses)
+        y[7:7 + run.plant.n_masses] = travels
+        state = controller.state()
+        controller.kernel(t, y, nav, controller.parameters(), state, np.zeros(run.plant.input_size()))
+        r_bi = Rotation.from_quat(q).as_matrix().T  # ECI → body
+        r_b = r_bi @ samples.r_eci[index]
+        inertia = controller.inertia
+        expected = 3.0 * MU_EARTH / np.linalg.norm(r_b) ** 5 * np.cross(r_b, inertia @ r_b)
+        if sunlit:
+            to_sun = samples.sun_eci[index] - samples.r_eci[index]
+            d = np.linalg.norm(to_sun)
+            force = -(SOLAR_IRRADIANCE_1AU / SPEED_OF_LIGHT) * (ASTRONOMICAL_UNIT / d) ** 2 \
+                * scenario.disturbances.reflectivity * np.pi * 0.25**2 * (r_bi @ to_sun) / d
+            lever = controller.centre - controller.system.first_moment(travels) / controller.system.total_mass
+            expected = expected + np.cross(lever, force)
+            assert np.linalg.norm(np.cross(lever, force)) > 0.1 * np.linalg.norm(expected)  # both parts count
+        known = state[kernel.KNOWN:kernel.KNOWN + 3]
+        np.testing.assert_allclose(known, expected, rtol=1e-9, atol=1e-9 * np.linalg.norm(expected))
+
+
 # ------------------------------------------------------------------------------------------ validation
 @pytest.mark.parametrize(("key", "value", "message"), [
     ("rho_cd_range", [2.0, 5.0], r"controller\.rho_cd_range = \[2\.0, 5\.0\]: expected \[low, high\] with low ≤ 1 ≤ high"),

@@ -28,6 +28,7 @@ from shiftmass.models.control.quaternion_feedback import (
     aerodynamic_natural_frequency,
     gains_from_bandwidth,
 )
+from shiftmass.models.environment.constants import MU_EARTH
 from shiftmass.models.environment.flow import flow_angles, relative_velocity_orbit
 from shiftmass.models.environment.frames import earth_angular_velocity_eci
 from shiftmass.models.environment.track import EnvironmentSamples, EnvironmentTrack, environment_track
@@ -328,9 +329,14 @@ def adaptive_controller(scenario: Scenario, spec: AdaptiveSpec, plant, closed_lo
     log_every = max(1, round(ratio)) if abs(ratio - round(ratio)) <= 1e-9 * max(1.0, ratio) else 1
     rows = int(math.ceil(scenario.orbit.duration / spec.period)) // log_every + 1
     earth_rate = earth_angular_velocity_eci(np.array([scenario.orbit.epoch]))[0] if spec.corotation else np.zeros(3)
-    return AdaptiveFeedback.design(plant.system, plant.radius, closed_loop_frequency, spec.damping, drag_scale, speed,
-                                   spec.adaptation_time * scenario.orbit.period, spec.rho_cd_range, spec.max_cop_offset,
-                                   roll_limit, dipole, spec.period, log_every, rows, earth_rate)
+    design = AdaptiveFeedback.design(plant.system, plant.radius, closed_loop_frequency, spec.damping, drag_scale,
+                                     speed, spec.adaptation_time * scenario.orbit.period, spec.rho_cd_range,
+                                     spec.max_cop_offset, roll_limit, dipole, spec.period, log_every, rows, earth_rate)
+    # (A16) the disturbances the scenario's world has, fed forward from the nominal model: the gravity gradient
+    # of the nominal inertia, the solar pressure on the nominal cross-section through the nominal CoP
+    disturbances = scenario.disturbances
+    return dataclasses.replace(design, gravity_parameter=MU_EARTH if disturbances.gravity_gradient else 0.0,
+                               solar_area=plant.reference_area if disturbances.solar_pressure else 0.0)
 
 
 def _initial_state(plant, draw: SampleDraw, r0: np.ndarray, v0: np.ndarray) -> np.ndarray:
@@ -386,13 +392,16 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
     spec = scenario.driver
     schedule = Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
                         scenario.outputs.interval)
+    controller = _controller(scenario, _plant(scenario), context.density_estimate, r0, v0, context.scenario_hash)
+    # a controller that feeds the solar pressure forward gets the on-board Sun ephemeris with the nominal C_R
+    solar = getattr(controller, "solar_area", 0.0) > 0.0
     return SampleRun(
         plant=plant,
-        controller=_controller(scenario, _plant(scenario), context.density_estimate, r0, v0, context.scenario_hash),
+        controller=controller,
         driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed,
                           lag=scenario.sensors.driver_lag),
         truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=truth_samples)),
-        navigation=navigation_track(samples),
+        navigation=navigation_track(samples, scenario.disturbances.reflectivity if solar else None),
         initial_state=_initial_state(plant, draw, r0, v0),
         schedule=schedule,
         draw=draw,

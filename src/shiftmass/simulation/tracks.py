@@ -42,11 +42,21 @@ def spline_track(t_s: np.ndarray, values: np.ndarray) -> SplineTrack:
     return SplineTrack(coefficients, float(t_s[0]), step, np.zeros(values.shape[1], dtype=np.bool_))
 
 
-def navigation_track(samples: EnvironmentSamples) -> SplineTrack:
+def navigation_track(samples: EnvironmentSamples, reflectivity: float | None = None) -> SplineTrack:
     """What the flight software knows: ECI position (m) and velocity (m/s) from orbit determination and the
     geomagnetic field (T, ECI; a magnetometer reading once rotated with the attitude), channels
-    [r (3), v (3), B (3)]. Nothing of the atmosphere: the controller's aerodynamic estimate is its own."""
-    return spline_track(samples.t_s, np.hstack([samples.r_eci, samples.v_eci, samples.b_eci]))
+    [r (3), v (3), B (3)]. Nothing of the atmosphere: the controller's aerodynamic estimate is its own.
+
+    ``reflectivity``: a nominal C_R for a controller that feeds the solar pressure forward; then the channels
+    go on with the on-board Sun ephemeris as the pressure vector p☉ = P☉ (1 AU/d)² C_R ŝ (N/m², ECI) and the
+    shadow margin (m, < 0 in eclipse), from the one copy of the solar-pressure model the plants use
+    (``plants.Disturbances.channels_eci``)."""
+    columns = [samples.r_eci, samples.v_eci, samples.b_eci]
+    if reflectivity is not None:
+        from shiftmass.simulation.plants import Disturbances
+
+        columns.append(Disturbances(solar_pressure=True, reflectivity=reflectivity).channels_eci(samples)[:, 6:])
+    return spline_track(samples.t_s, np.hstack(columns))
 
 
 def relative_flow_eci(samples: EnvironmentSamples) -> np.ndarray:

@@ -45,22 +45,25 @@ import math
 
 from numba import njit
 
-from shiftmass.kernels.disturbances import dipole_torque
+from shiftmass.kernels.disturbances import dipole_torque, gravity_gradient, solar_pressure_force
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 from shiftmass.kernels.steering import COMPLEMENT_PLANE, magnetorquer_torque, steer, steer_with_roll_torquer
 
-HEADER = 37
+HEADER = 40
 """Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
 (1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0), then the filter
 states of the prediction error (A10): I ω_a (3), ω × I ω − τ_c (3), u (3), f (3), the complement torque
 τ_c held since the last update (3), the previous measured attitude q_IB (4) and the gyro-bias estimate b̂
 (3, rad/s); the filtered instrument [z]_f (3, A14), the residual-dipole estimate μ̂ (3, A·m², A15) and the
-filtered field [B]_f (3, T)."""
+filtered field [B]_f (3, T), the known disturbance torque of the last update (3, N·m, A16)."""
 FILTERS = 6
 """Index of the first filter state."""
-INSTRUMENT, DIPOLE, FIELD = FILTERS + 22, FILTERS + 25, FILTERS + 28
-"""Indices of [z]_f (A14), μ̂ (A15) and [B]_f in the controller state."""
+INSTRUMENT, DIPOLE, FIELD, KNOWN = FILTERS + 22, FILTERS + 25, FILTERS + 28, FILTERS + 31
+SUN = 9
+"""First navigation channel of the solar pressure vector p☉ (3, N/m², ECI), then the shadow margin (m), present
+when the solar pressure is fed forward (``simulation/tracks.navigation_track``)."""
+"""Indices of [z]_f (A14), μ̂ (A15), [B]_f and the known disturbance torque (A16) in the controller state."""
 SHORTFALL = 1e-3
 """Relative shortfall |P⊥(τ_delivered − τ_req)| / |P⊥ τ_req| above which the next update is skipped."""
 LOG_WIDTH = 4
@@ -82,8 +85,8 @@ def step(t, y, nav, p, state, command):
         p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
     gamma_r, gamma_eta, r_min, r_max, eta_max, share_floor, period, log_every, earth_rate = (
         p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
-    weight, alpha, dither, dither_rate, beta, instrument, dipole_rate, dipole_max = (
-        p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33])
+    weight, alpha, dither, dither_rate, beta, instrument, dipole_rate, dipole_max, mu, solar_area = (
+        p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33], p[34], p[35])
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     w0, w1, w2 = y[4], y[5], y[6]
@@ -131,6 +134,19 @@ def step(t, y, nav, p, state, command):
         lz += influence[2, n] * y[7 + n]
     lx, ly, lz = inv_mass * lx - centre[0], inv_mass * ly - centre[1], inv_mass * lz - centre[2]
     ux, uy, uz = fy * lz - fz * ly, fz * lx - fx * lz, fx * ly - fy * lx
+    # (A16) known disturbance torques from the nominal models (kernels/disturbances.py, the plants' copy):
+    # gravity gradient of the controller's inertia at the ephemeris position, solar pressure on the nominal
+    # cross-section through the nominal CoP c₀ (the sphere centre), its torque (c₀ − S/M) × F☉ = F☉ × l
+    kx = ky = kz = 0.0
+    if mu > 0.0:
+        rx, ry, rz = quat_rotate_xyz(conj, nav[0], nav[1], nav[2])
+        kx, ky, kz = gravity_gradient(rx, ry, rz, inertia[0, 0], inertia[0, 1], inertia[0, 2], inertia[1, 1],
+                                      inertia[1, 2], inertia[2, 2], mu)
+    if solar_area > 0.0:
+        qx, qy, qz = quat_rotate_xyz(conj, nav[SUN], nav[SUN + 1], nav[SUN + 2])
+        qx, qy, qz = solar_pressure_force(qx, qy, qz, solar_area, nav[SUN + 3])
+        kx, ky, kz = kx + (qy * lz - qz * ly), ky + (qz * lx - qx * lz), kz + (qx * ly - qy * lx)
+    state[KNOWN], state[KNOWN + 1], state[KNOWN + 2] = kx, ky, kz
     bx = by = bz = 0.0
     if max_dipole > 0.0:  # magnetorquers: the magnetometer reads the field (nav[6:9] rotated to body)
         bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])
@@ -152,9 +168,9 @@ def step(t, y, nav, p, state, command):
     h0 = inertia[0, 0] * a0 + inertia[0, 1] * a1 + inertia[0, 2] * a2
     h1 = inertia[1, 0] * a0 + inertia[1, 1] * a1 + inertia[1, 2] * a2
     h2 = inertia[2, 0] * a0 + inertia[2, 1] * a1 + inertia[2, 2] * a2
-    known_x = (w1 * gyro_z - w2 * gyro_y) - state[f0 + 12]
-    known_y = (w2 * gyro_x - w0 * gyro_z) - state[f0 + 13]
-    known_z = (w0 * gyro_y - w1 * gyro_x) - state[f0 + 14]
+    known_x = (w1 * gyro_z - w2 * gyro_y) - state[f0 + 12] - kx
+    known_y = (w2 * gyro_x - w0 * gyro_z) - state[f0 + 13] - ky
+    known_z = (w0 * gyro_y - w1 * gyro_x) - state[f0 + 14] - kz
     if state[4] == 0.0:
         state[f0], state[f0 + 1], state[f0 + 2] = h0, h1, h2
     signal = (h0, h1, h2, known_x, known_y, known_z, ux, uy, uz, fx, fy, fz)
@@ -222,7 +238,7 @@ def step(t, y, nav, p, state, command):
     az = centre[0] * gy - centre[1] * gx + drag_scale * (e0 * fy - e1 * fx)
     # plus the estimated residual-dipole torque μ̂ × B (A15), fed forward with the aerodynamic one
     mx, my, mz = dipole_torque(state[DIPOLE], state[DIPOLE + 1], state[DIPOLE + 2], bx, by, bz)
-    ax, ay, az = ax + mx, ay + my, az + mz
+    ax, ay, az = ax + mx + kx, ay + my + ky, az + mz + kz  # and the known disturbances (A16)
     # (A3): τ_req = ω × Iω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v, with ω̇_t = −ω × ω_t
     dx = -(w1 * tz - w2 * ty)
     dy = -(w2 * tx - w0 * tz)

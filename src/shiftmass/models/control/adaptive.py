@@ -127,6 +127,8 @@ class AdaptiveFeedback:
     gyro_bias: bool = True
     instrument: bool = True
     dipole_estimate: bool = True
+    gravity_parameter: float = 0.0
+    solar_area: float = 0.0
 
     def __post_init__(self):
         for name, value, unit in (("controller.closed_loop_frequency", self.closed_loop_frequency, "rad/s"),
@@ -209,7 +211,7 @@ class AdaptiveFeedback:
                 float(self.period / (BIAS_TIME / self.closed_loop_frequency)) if self.gyro_bias else 0.0,
                 1.0 if self.instrument else 0.0,
                 float(gains["dipole_rate"]) if self.dipole_estimate and self.max_dipole > 0.0 else 0.0,
-                float(DIPOLE_BOUND * self.max_dipole))
+                float(DIPOLE_BOUND * self.max_dipole), float(self.gravity_parameter), float(self.solar_area))
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
