@@ -27,12 +27,13 @@ def _given():
 
 
 # ------------------------------------------------------------------------------------------- Lyapunov
-def _exact_run(factor: float, orbits: float, instrument: bool = False, **controller):
+def _exact_run(factor: float, orbits: float, instrument: bool = False, inertia_error: float = 0.0, **controller):
     """A run whose truth is the controller's model structure: constant density (``factor`` × the estimate),
     air at rest in inertial space (the controller's flow: the inertial velocity), fixed C_D = Ĉ_D, no
     disturbances, perfect sensors and mass properties, ideal roll actuator; start 2° off the orbit frame.
     ``instrument``: the ratio's prediction term with the dither instrument (A14, the default law) instead of
-    the gradient (A11) whose Lyapunov function (A5) the tests check."""
+    the gradient (A11) whose Lyapunov function (A5) the tests check; ``inertia_error``: the truth host's second
+    moments of mass that much off the controller's (``engine.truth_system``), the only other difference."""
     given = _given()
     given["scenario"]["profile"] = "none"
     given["environment"] = {"wind": "corotation"}
@@ -41,7 +42,7 @@ def _exact_run(factor: float, orbits: float, instrument: bool = False, **control
     given["controller"].update(roll_actuator="ideal", corotation=False, **controller)
     given["controller"].pop("magnetorquer_dipole_am2")
     given["outputs"] = {"interval_s": 10.0}
-    given["dispersions"] = {}
+    given["dispersions"] = {"inertia_error": inertia_error} if inertia_error else {}
     scenario = parse_scenario(given)
     context = prepare(scenario)
     run = build_sample(scenario, 0, context)
@@ -115,6 +116,24 @@ def test_instrument_form_learns_the_truth_of_the_exact_model():
     assert ratio[0] == pytest.approx(1.0, abs=0.01)
     assert ratio[-1] == pytest.approx(2.0, rel=0.08)
     assert np.abs(offset[-1]).max() <= 1e-4  # 0.1 mm against the 7.5 mm CoM–CoP distance
+
+
+@pytest.mark.parametrize("error", (-0.1, 0.1))
+def test_the_estimate_carries_the_inertia_error(error):
+    """Observability: the attitude motion measures torque/inertia, so on the exact model with the truth host's
+    second moments (1 + e) times the controller's the estimate converges to r I_controller/I_truth, not to r
+    (3 orbits; measured 2.202 for e = −0.1, 1.802 for e = +0.1 against 2.222 and 1.818; 1.982 for e = 0).
+    With the realistic 5 % 1σ per second moment (≈ 3.5 % 1σ on a transverse inertia) this alone puts about
+    one sample in 200 outside 10 % at any altitude (sample 2 of examples/adaptive_sphere.toml: −9.7 %)."""
+    scenario, run = _exact_run(2.0, 3.0, instrument=True, inertia_error=error)
+    result = run.simulate()
+    assert result.status == 0
+    n = run.plant.n_masses
+    scale = np.diag(run.controller.inertia) / np.diag(run.plant.system.inertia_about_com(np.zeros(n)))
+    assert scale == pytest.approx(1.0 / (1.0 + error), rel=0.02)  # the masses' share is not stretched
+    ratio, _ = run.controller.estimates_at(result.controller_state, result.times)
+    assert ratio[-1] == pytest.approx(2.0 * scale.mean(), rel=0.02)
+    assert abs(ratio[-1] / 2.0 - 1.0) > 0.07  # the bias is the inertia's, not hidden by the tolerance
 
 
 # ------------------------------------------------------------------------------------------ projection
