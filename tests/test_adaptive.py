@@ -268,10 +268,11 @@ def test_rho_cd_estimate_converges_within_ten_percent(realistic_runs, altitude):
     """The estimate starts from the mean-density value, off by the sample's solar-activity, atmosphere-model
     and density-scale draws (0.42–0.69 of the truth here); over the last of 6 orbits its mean is within 10 %
     of the truth's mean (the truth varies along the orbit; 4 orbits are not always enough from 0.4). Measured
-    0.99, 0.95 at 250 km and 0.95, 0.93 at 350 km.
+    0.99, 0.95 at 250 km and 0.95, 0.94 at 350 km.
 
-    Not at 450 km (0.75, 0.85 for these samples, docs/controllers.md): there the dither's torque is smaller
-    than what is left unmodelled (the masses' response to the lateral CoM offset, winds, sensor errors)."""
+    Not at 450 km (0.78, 0.88 for these samples, docs/controllers.md): the dither is only 3.7 orbit rates
+    there, the adaptation must stay slower than it (6 orbits are too few from 0.34) and what is left unmodelled
+    (winds, the lateral CoM offset's closed-loop effect, sensor noise) moves the estimate by 10–30 %."""
     period = load_scenario(EXAMPLE).orbit.period
     for adaptive, _ in realistic_runs[altitude]:
         assert adaptive.attrs["status"] == 0

@@ -26,15 +26,23 @@ tracking term skipped after an allocation shortfall ⟂ F̂; (A3) the request
 
 realised as k₀ Y(S) θ̂ + τ_c (masses through ``kernels/steering.py`` with F̂ = k₀ r̂ f and the estimated
 aerodynamic torque c₀ × F̂ + k₀ η̂ × f; complement τ_c by magnetorquers or the roll actuator); (A12) a
-known travel dither for excitation. u is evaluated at the measured travels.
+known travel dither for excitation. u is evaluated at the measured travels. (A14) the ratio's prediction term
+uses the instrument z = f × (the known dither's lever) instead of u (closed-loop identification: u carries
+the masses' response to unmodelled torques); (A15) with magnetorquers the residual dipole μ̂ is estimated
+from the prediction error and μ̂ × B fed forward; (A16) the nominal gravity gradient and solar pressure
+(kernels/disturbances.py) are removed from the measured torque and fed forward.
 
 Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
 s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
-share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta)``: ``drag_scale`` k₀
+share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta, instrument,
+dipole_rate, dipole_max, mu, solar_area)``: ``drag_scale`` k₀
 (kg/m), ``influence`` (3, N) = [m_n u_n] (kg), ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the
 ideal roll actuator's limit (N·m, 0 = none), ``max_dipole`` > 0 (A·m² per rod) replaces it by
 magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3)) are scratch; ``weight`` ϖ, ``alpha`` T/τ_f,
-``dither`` (m) and ``dither_rate`` (rad/s) of (A12), ``beta`` = T/τ_b of (A13) (0: no gyro-bias estimate).
+``dither`` (m) and ``dither_rate`` (rad/s) of (A12), ``beta`` = T/τ_b of (A13) (0: no gyro-bias estimate),
+``instrument`` (1: A14, 0: the gradient of A11), ``dipole_rate`` ρ_μ (1/s, 0: no dipole estimate) and
+``dipole_max`` (A·m²) of (A15), ``mu`` (m³/s², 0: no gravity-gradient feed-forward) and ``solar_area`` (m², 0:
+no solar-pressure feed-forward; else nav carries p☉ and the shadow margin from :data:`SUN`) of (A16).
 State: :data:`HEADER` entries, then the log: every ``log_every``-th update appends (r̂, η̂) after the
 update while it has room. Command ``[s_ref (N), τ_act (3)]``.
 """

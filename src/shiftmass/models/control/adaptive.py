@@ -38,6 +38,16 @@ Derivation (body axes; I the controller's inertia, constant; the masses' own mot
   that moves the masses through s: a gyro-based torque would correlate with the noise-driven regressor and
   bias r̂ high) and the gyro bias b̂ = [ω_gyro − ω_a] low-passed with τ_b is removed from the gyro.
 
+* (A14) instrument: the ratio's prediction term correlates ε with the filtered lever of the known dither
+  alone, z = f × Σ m_n a_n δs_n/M, not with u: u also carries the masses' response to unmodelled torques (a
+  lateral CoM offset, winds, the residual dipole), which biases r̂ in closed loop; (A7′) then holds for the
+  gradient form only (``instrument=False``); the prediction rate is at most ω_d/:data:`SEPARATION`;
+* (A15) residual dipole μ̂ (with magnetorquers, the magnetometer measures B): normalised gradient of the
+  torque error, dμ̂/dt = ρ_μ [B]_f × ε_τ/|[B]_f|², fed forward as μ̂ × B;
+* (A16) known disturbances from nominal models (``gravity_parameter``, ``solar_area``): the gravity gradient
+  of the controller's inertia and the solar pressure on the nominal cross-section through c₀, removed from
+  the measured torque and fed forward.
+
 Observability: attitude motion measures torque/inertia, so r̂ carries the error of the inertia the
 controller assumes (a host 10 % lighter in inertia than assumed reads ρ C_D ~10 % high).
 
@@ -102,7 +112,10 @@ class AdaptiveFeedback:
     CoP offset (η_max = r_max × max_offset); ``roll_limit`` (N·m; 0 = no roll actuator) or ``max_dipole``
     (A·m² per rod, magnetorquers); ``period`` (s) of the controller; the estimate is logged every
     ``log_every`` updates into ``log_rows`` rows; ``share_floor`` φ of the steering's complement share;
-    ``earth_rate`` Ω (rad/s, ECI) of the co-rotating atmosphere of the flow model (zeros: inertial flow).
+    ``earth_rate`` Ω (rad/s, ECI) of the co-rotating atmosphere of the flow model (zeros: inertial flow);
+    ``instrument`` the dither instrument of (A14) (False: the gradient of (A11)); ``dipole_estimate`` (A15)
+    (with magnetorquers only); ``gravity_parameter`` μ (m³/s², 0: off) and ``solar_area`` (m², 0: off) of the
+    known-disturbance feed-forward (A16).
     """
 
     system: MassSystem
