@@ -21,6 +21,7 @@ from shiftmass import aero
 from shiftmass.kernels.rotations import euler321_from_dcm, quat_to_dcm
 from shiftmass.models.control.adaptive import AdaptiveFeedback
 from shiftmass.models.control.mass_driver import MassDriver
+from shiftmass.models.control.wheels import WheelController
 from shiftmass.models.control.lqr import ANGLE_ON, RATE_OFF, RATE_ON, MagneticLqr, design_magnetic_lqr
 from shiftmass.models.control.pid_yaw import PidYaw, YawModel, design_pid, design_pid_for_bandwidth
 from shiftmass.models.control.quaternion_feedback import (
@@ -48,6 +49,7 @@ from shiftmass.simulation.scenario import (
     QuaternionFeedbackSpec,
     Scenario,
     MeshHostSpec,
+    WheelControllerSpec,
     SphereHostSpec,
     build_mass_system,
     build_orbit,
@@ -56,6 +58,7 @@ from shiftmass.simulation.scenario import (
     scenario_hash,
 )
 from shiftmass.simulation.tracks import body_quaternion, navigation_track, relative_flow_eci
+from shiftmass.simulation.wheels import WheelPlant, design_wheel_controller
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -83,6 +86,7 @@ def _environment_key(draw: SampleDraw) -> tuple:
 
 
 def _plant_class(scenario: Scenario):
+    """The host plant's class (with ``[wheels]`` the plant is a :class:`WheelPlant` on it, see :func:`_plant`)."""
     if isinstance(scenario.host, MeshHostSpec):
         return MeshPlant
     if not isinstance(scenario.host, SphereHostSpec):
@@ -91,7 +95,8 @@ def _plant_class(scenario: Scenario):
 
 
 _CONTROLLER_CLASSES = ((LqrSpec, MagneticLqr), (QuaternionFeedbackSpec, QuaternionFeedback), (PidYawSpec, PidYaw),
-                       (PythonControllerSpec, PythonController), (AdaptiveSpec, AdaptiveFeedback))
+                       (PythonControllerSpec, PythonController), (AdaptiveSpec, AdaptiveFeedback),
+                       (WheelControllerSpec, WheelController))
 
 
 def required_channels(scenario: Scenario) -> frozenset:
@@ -215,7 +220,14 @@ def prepare(scenario: Scenario) -> EngineContext:
 
 def _plant(scenario: Scenario, draw: SampleDraw | None = None):
     """The plant plugin for the scenario's host and controller (the scenario checks they fit together): the
-    truth of sample ``draw`` (mass model and residual dipole), or the nominal plant the controller assumes."""
+    truth of sample ``draw`` (mass model and residual dipole), or the nominal plant the controller assumes;
+    with ``[wheels]`` the :class:`WheelPlant` carrying them on that host plant."""
+    plant = _host_plant(scenario, draw)
+    return plant if scenario.wheels is None else WheelPlant(plant, scenario.wheels.model())
+
+
+def _host_plant(scenario: Scenario, draw: SampleDraw | None = None):
+    """The host's plant plugin (:func:`_plant` without the wheels)."""
     host = scenario.host
     plant = _plant_class(scenario)
     system = build_mass_system(scenario) if draw is None else truth_system(scenario, draw)
@@ -230,6 +242,8 @@ def _plant(scenario: Scenario, draw: SampleDraw | None = None):
                          database=database)
     if plant is BoxPlant:
         return BoxPlant(system, host.size, mu=disturbances.mu, disturbances=disturbances)
+    if plant is SpherePlant and isinstance(scenario.controller, WheelControllerSpec) and scenario.controller.max_dipole:
+        return plant(system, host.radius, disturbances=disturbances, field_channels=True)  # dipole recorded
     return plant(system, host.radius, disturbances=disturbances)
 
 
@@ -265,6 +279,7 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
     samples of one scenario (``scenario_key``, its hash) at the same |r0| share it: the same object, the
     same bits."""
     spec = scenario.controller
+    plant = plant.base if isinstance(plant, WheelPlant) else plant
     if isinstance(spec, PythonControllerSpec):
         function = load_function(spec.function)
         if spec.parameters_from == "none":
@@ -287,6 +302,13 @@ def _controller(scenario: Scenario, plant, density: float, r0: np.ndarray, v0: n
                     _LQR_DESIGNS.pop(next(iter(_LQR_DESIGNS)))
                 _LQR_DESIGNS[key] = design
         return design
+    if isinstance(spec, WheelControllerSpec):
+        return design_wheel_controller(plant, plant.system, spec.period, scenario.wheels.model(),
+                                       0.5 * density * scenario.estimate.cd, spec.unloading, spec.max_dipole,
+                                       spec.bandwidth, spec.damping, spec.integral_time_factor,
+                                       mass_gain=spec.mass_gain, magnetic_gain=spec.magnetic_gain,
+                                       on_fraction=spec.on_fraction, off_fraction=spec.off_fraction,
+                                       anti_windup=spec.anti_windup)
     speed = float(np.linalg.norm(v0))
     host = plant.system.host
     drag_scale = 0.5 * density * scenario.estimate.cd * plant.reference_area
@@ -400,7 +422,8 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
         controller=controller,
         driver=MassDriver(plant.system, spec.natural_frequency, spec.damping, spec.max_accel, spec.max_speed,
                           lag=scenario.sensors.driver_lag),
-        truth=_truth_track(scenario, plant, draw, dataclasses.replace(track, samples=truth_samples)),
+        truth=_truth_track(scenario, plant.base if isinstance(plant, WheelPlant) else plant, draw,
+                           dataclasses.replace(track, samples=truth_samples)),
         navigation=navigation_track(samples, scenario.disturbances.reflectivity if solar else None),
         initial_state=_initial_state(plant, draw, r0, v0),
         schedule=schedule,
@@ -455,10 +478,8 @@ def sensors_for(scenario: Scenario, draw: SampleDraw, plant, schedule: Schedule)
 
 def estimate_variables(scenario: Scenario, run: SampleRun, result) -> dict:
     """The adaptive law's estimate beside the truth, at the output times: ``rho_cd_estimate`` (ρ̂ Ĉ_D × r̂),
-    ``rho_cd_truth`` (ρ C_D of the sample's truth environment) and ``cop_offset_estimate`` (δĉ, B0); empty
-    for the other controllers."""
-    import xarray as xr
-
+    ``rho_cd_truth`` (ρ C_D of the sample's truth environment) and ``cop_offset_estimate`` (δĉ, B0), each
+    ``(dims, values, attrs)``; empty for the other controllers."""
     if not isinstance(run.controller, AdaptiveFeedback):
         return {}
     ratio, offset = run.controller.estimates_at(result.controller_state, result.times)
@@ -470,10 +491,10 @@ def estimate_variables(scenario: Scenario, run: SampleRun, result) -> dict:
     truth[ended] = np.nan
     unit = {"units": "kg m-3"}
     return {
-        "rho_cd_estimate": xr.Variable("time", scale * run.controller.drag_scale * ratio,
-                                       dict(unit, long_name="on-board estimate of density × drag coefficient")),
-        "rho_cd_truth": xr.Variable("time", truth, dict(unit, long_name="truth density × drag coefficient")),
-        "cop_offset_estimate": xr.Variable(("time", "axis"), offset, {
+        "rho_cd_estimate": (("time",), scale * run.controller.drag_scale * ratio,
+                            dict(unit, long_name="on-board estimate of density × drag coefficient")),
+        "rho_cd_truth": (("time",), truth, dict(unit, long_name="truth density × drag coefficient")),
+        "cop_offset_estimate": (("time", "axis"), offset, {
             "units": "m", "long_name": "on-board estimate of the centre-of-pressure offset from nominal, B0"}),
     }
 

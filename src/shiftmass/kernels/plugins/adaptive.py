@@ -150,7 +150,7 @@ def step(t, y, nav, p, state, command):
         rx, ry, rz = quat_rotate_xyz(conj, nav[0], nav[1], nav[2])
         kx, ky, kz = gravity_gradient(rx, ry, rz, inertia[0, 0], inertia[0, 1], inertia[0, 2], inertia[1, 1],
                                       inertia[1, 2], inertia[2, 2], mu)
-    if solar_area > 0.0:
+    if solar_area > 0.0 and nav.shape[0] > SUN + 3:  # the Sun channels are there (navigation_track)
         qx, qy, qz = quat_rotate_xyz(conj, nav[SUN], nav[SUN + 1], nav[SUN + 2])
         qx, qy, qz = solar_pressure_force(qx, qy, qz, solar_area, nav[SUN + 3])
         kx, ky, kz = kx + (qy * lz - qz * ly), ky + (qz * lx - qx * lz), kz + (qx * ly - qy * lx)
