@@ -270,7 +270,7 @@ def test_rho_cd_estimate_converges_within_ten_percent(realistic_runs, altitude):
     of the truth's mean (the truth varies along the orbit; 4 orbits are not always enough from 0.4). Measured
     0.99, 0.95 at 250 km and 0.95, 0.94 at 350 km.
 
-    Not at 450 km (0.78, 0.88 for these samples, docs/controllers.md): the dither is only 3.7 orbit rates
+    Not at 450 km (0.78, 0.87 for these samples, docs/controllers.md): the dither is only 3.7 orbit rates
     there, the adaptation must stay slower than it (6 orbits are too few from 0.34) and what is left unmodelled
     (winds, the lateral CoM offset's closed-loop effect, sensor noise) moves the estimate by 10–30 %."""
     period = load_scenario(EXAMPLE).orbit.period
