@@ -26,15 +26,23 @@ tracking term skipped after an allocation shortfall ⟂ F̂; (A3) the request
 
 realised as k₀ Y(S) θ̂ + τ_c (masses through ``kernels/steering.py`` with F̂ = k₀ r̂ f and the estimated
 aerodynamic torque c₀ × F̂ + k₀ η̂ × f; complement τ_c by magnetorquers or the roll actuator); (A12) a
-known travel dither for excitation. u is evaluated at the measured travels.
+known travel dither for excitation. u is evaluated at the measured travels. (A14) the ratio's prediction term
+uses the instrument z = f × (the known dither's lever) instead of u (closed-loop identification: u carries
+the masses' response to unmodelled torques); (A15) with magnetorquers the residual dipole μ̂ is estimated
+from the prediction error and μ̂ × B fed forward; (A16) the nominal gravity gradient and solar pressure
+(kernels/disturbances.py) are removed from the measured torque and fed forward.
 
 Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
 s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
-share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta)``: ``drag_scale`` k₀
+share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta, instrument,
+dipole_rate, dipole_max, mu, solar_area)``: ``drag_scale`` k₀
 (kg/m), ``influence`` (3, N) = [m_n u_n] (kg), ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the
 ideal roll actuator's limit (N·m, 0 = none), ``max_dipole`` > 0 (A·m² per rod) replaces it by
 magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3)) are scratch; ``weight`` ϖ, ``alpha`` T/τ_f,
-``dither`` (m) and ``dither_rate`` (rad/s) of (A12), ``beta`` = T/τ_b of (A13) (0: no gyro-bias estimate).
+``dither`` (m) and ``dither_rate`` (rad/s) of (A12), ``beta`` = T/τ_b of (A13) (0: no gyro-bias estimate),
+``instrument`` (1: A14, 0: the gradient of A11), ``dipole_rate`` ρ_μ (1/s, 0: no dipole estimate) and
+``dipole_max`` (A·m²) of (A15), ``mu`` (m³/s², 0: no gravity-gradient feed-forward) and ``solar_area`` (m², 0:
+no solar-pressure feed-forward; else nav carries p☉ and the shadow margin from :data:`SUN`) of (A16).
 State: :data:`HEADER` entries, then the log: every ``log_every``-th update appends (r̂, η̂) after the
 update while it has room. Command ``[s_ref (N), τ_act (3)]``.
 """
@@ -45,22 +53,35 @@ import math
 
 from numba import njit
 
+from shiftmass.kernels.disturbances import dipole_torque, gravity_gradient, solar_pressure_force
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 from shiftmass.kernels.steering import COMPLEMENT_PLANE, magnetorquer_torque, steer, steer_with_roll_torquer
 
-HEADER = 28
+HEADER = 40
 """Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
 (1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0), then the filter
 states of the prediction error (A10): I ω_a (3), ω × I ω − τ_c (3), u (3), f (3), the complement torque
 τ_c held since the last update (3), the previous measured attitude q_IB (4) and the gyro-bias estimate b̂
-(3, rad/s)."""
+(3, rad/s); the filtered instrument [z]_f (3, A14), the residual-dipole estimate μ̂ (3, A·m², A15) and the
+filtered field [B]_f (3, T), the known disturbance torque of the last update (3, N·m, A16)."""
 FILTERS = 6
 """Index of the first filter state."""
+INSTRUMENT, DIPOLE, FIELD, KNOWN = FILTERS + 22, FILTERS + 25, FILTERS + 28, FILTERS + 31
+SUN = 9
+"""First navigation channel of the solar pressure vector p☉ (3, N/m², ECI), then the shadow margin (m), present
+when the solar pressure is fed forward (``simulation/tracks.navigation_track``)."""
+"""Indices of [z]_f (A14), μ̂ (A15), [B]_f and the known disturbance torque (A16) in the controller state."""
 SHORTFALL = 1e-3
 """Relative shortfall |P⊥(τ_delivered − τ_req)| / |P⊥ τ_req| above which the next update is skipped."""
 LOG_WIDTH = 4
 """Entries per log row: r̂, η̂ (3)."""
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _dither(amplitude, rate, t, n):
+    """Travel dither of mass ``n`` at time ``t`` (A12): amplitude × sin(rate t + n π/2) (m)."""
+    return amplitude * math.sin(rate * t + 0.5 * math.pi * n) if amplitude > 0.0 else 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -72,7 +93,8 @@ def step(t, y, nav, p, state, command):
         p[7], p[8], p[9], p[10], p[11], p[12], p[13], p[14], p[15], p[16])
     gamma_r, gamma_eta, r_min, r_max, eta_max, share_floor, period, log_every, earth_rate = (
         p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
-    weight, alpha, dither, dither_rate, beta = p[26], p[27], p[28], p[29], p[30]
+    weight, alpha, dither, dither_rate, beta, instrument, dipole_rate, dipole_max, mu, solar_area = (
+        p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33], p[34], p[35])
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     w0, w1, w2 = y[4], y[5], y[6]
@@ -120,6 +142,31 @@ def step(t, y, nav, p, state, command):
         lz += influence[2, n] * y[7 + n]
     lx, ly, lz = inv_mass * lx - centre[0], inv_mass * ly - centre[1], inv_mass * lz - centre[2]
     ux, uy, uz = fy * lz - fz * ly, fz * lx - fx * lz, fx * ly - fy * lx
+    # (A16) known disturbance torques from the nominal models (kernels/disturbances.py, the plants' copy):
+    # gravity gradient of the controller's inertia at the ephemeris position, solar pressure on the nominal
+    # cross-section through the nominal CoP c₀ (the sphere centre), its torque (c₀ − S/M) × F☉ = F☉ × l
+    kx = ky = kz = 0.0
+    if mu > 0.0:
+        rx, ry, rz = quat_rotate_xyz(conj, nav[0], nav[1], nav[2])
+        kx, ky, kz = gravity_gradient(rx, ry, rz, inertia[0, 0], inertia[0, 1], inertia[0, 2], inertia[1, 1],
+                                      inertia[1, 2], inertia[2, 2], mu)
+    if solar_area > 0.0 and nav.shape[0] > SUN + 3:  # the Sun channels are there (navigation_track)
+        qx, qy, qz = quat_rotate_xyz(conj, nav[SUN], nav[SUN + 1], nav[SUN + 2])
+        qx, qy, qz = solar_pressure_force(qx, qy, qz, solar_area, nav[SUN + 3])
+        kx, ky, kz = kx + (qy * lz - qz * ly), ky + (qz * lx - qx * lz), kz + (qx * ly - qy * lx)
+    state[KNOWN], state[KNOWN + 1], state[KNOWN + 2] = kx, ky, kz
+    bx = by = bz = 0.0
+    if max_dipole > 0.0:  # magnetorquers: the magnetometer reads the field (nav[6:9] rotated to body)
+        bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])
+    # (A14) instrument of the ratio: the lever of the known dither (A12) alone, z = f × Σ m_n a_n δs_n(t)/M;
+    # unlike u it does not carry the masses' response to unmodelled torques (closed-loop identification)
+    jx = jy = jz = 0.0
+    for n in range(n_masses):
+        wobble = inv_mass * _dither(dither, dither_rate, t, n)
+        jx += influence[0, n] * wobble
+        jy += influence[1, n] * wobble
+        jz += influence[2, n] * wobble
+    zx, zy, zz = fy * jz - fz * jy, fz * jx - fx * jz, fx * jy - fy * jx
     # (A10): first-order filters (time constant τ_f, α = T/τ_f) of I ω, of the known torques ω × Iω − τ_c and
     # of the regressor columns u and f; the filtered aerodynamic torque is (Iω − [Iω]_f)/τ_f + [ω × Iω − τ_c]_f
     gyro_x = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
@@ -129,14 +176,28 @@ def step(t, y, nav, p, state, command):
     h0 = inertia[0, 0] * a0 + inertia[0, 1] * a1 + inertia[0, 2] * a2
     h1 = inertia[1, 0] * a0 + inertia[1, 1] * a1 + inertia[1, 2] * a2
     h2 = inertia[2, 0] * a0 + inertia[2, 1] * a1 + inertia[2, 2] * a2
-    known_x = (w1 * gyro_z - w2 * gyro_y) - state[f0 + 12]
-    known_y = (w2 * gyro_x - w0 * gyro_z) - state[f0 + 13]
-    known_z = (w0 * gyro_y - w1 * gyro_x) - state[f0 + 14]
+    known_x = (w1 * gyro_z - w2 * gyro_y) - state[f0 + 12] - kx
+    known_y = (w2 * gyro_x - w0 * gyro_z) - state[f0 + 13] - ky
+    known_z = (w0 * gyro_y - w1 * gyro_x) - state[f0 + 14] - kz
     if state[4] == 0.0:
         state[f0], state[f0 + 1], state[f0 + 2] = h0, h1, h2
     signal = (h0, h1, h2, known_x, known_y, known_z, ux, uy, uz, fx, fy, fz)
     for c in range(12):
         state[f0 + c] += alpha * (signal[c] - state[f0 + c])
+    # the same filters of the instrument z (A14) and of the measured field B (A15)
+    if state[4] == 0.0:
+        state[INSTRUMENT], state[INSTRUMENT + 1], state[INSTRUMENT + 2] = zx, zy, zz
+        state[FIELD], state[FIELD + 1], state[FIELD + 2] = bx, by, bz
+    extra = (zx, zy, zz, bx, by, bz)
+    for c in range(3):
+        state[INSTRUMENT + c] += alpha * (extra[c] - state[INSTRUMENT + c])
+        state[FIELD + c] += alpha * (extra[3 + c] - state[FIELD + c])
+    if instrument > 0.0:
+        izx, izy, izz = state[INSTRUMENT], state[INSTRUMENT + 1], state[INSTRUMENT + 2]
+    else:
+        izx, izy, izz = state[f0 + 6], state[f0 + 7], state[f0 + 8]
+    bfx, bfy, bfz = state[FIELD], state[FIELD + 1], state[FIELD + 2]
+    dpx, dpy, dpz = dipole_torque(state[DIPOLE], state[DIPOLE + 1], state[DIPOLE + 2], bfx, bfy, bfz)
     rate = alpha / period  # 1/τ_f
     measured_x = (h0 - state[f0]) * rate + state[f0 + 3]
     measured_y = (h1 - state[f0 + 1]) * rate + state[f0 + 4]
@@ -145,15 +206,23 @@ def step(t, y, nav, p, state, command):
     ufx, ufy, ufz, ffx, ffy, ffz = (state[f0 + 6], state[f0 + 7], state[f0 + 8], state[f0 + 9], state[f0 + 10],
                                     state[f0 + 11])
     ratio, e0, e1, e2 = state[0], state[1], state[2], state[3]
-    px = measured_x / drag_scale - (ratio * ufx - (ffy * e2 - ffz * e1))
-    py = measured_y / drag_scale - (ratio * ufy - (ffz * e0 - ffx * e2))
-    pz = measured_z / drag_scale - (ratio * ufz - (ffx * e1 - ffy * e0))
+    px = (measured_x - dpx) / drag_scale - (ratio * ufx - (ffy * e2 - ffz * e1))
+    py = (measured_y - dpy) / drag_scale - (ratio * ufy - (ffz * e0 - ffx * e2))
+    pz = (measured_z - dpz) / drag_scale - (ratio * ufz - (ffx * e1 - ffy * e0))
+    b2 = bfx * bfx + bfy * bfy + bfz * bfz
+    if dipole_rate > 0.0 and b2 > 0.0:
+        # (A15) residual dipole μ̂: normalised gradient of ½|ε_τ|² (ε_τ = k₀ ε, the torque error; μ̃ × [B]_f
+        # its dipole part): dμ̂/dt = ρ_μ [B]_f × ε_τ / |[B]_f|², projected onto |μ̂_i| ≤ μ_max
+        g = period * dipole_rate * drag_scale / b2
+        grads = (bfy * pz - bfz * py, bfz * px - bfx * pz, bfx * py - bfy * px)
+        for c in range(3):
+            state[DIPOLE + c] = min(max(state[DIPOLE + c] + g * grads[c], -dipole_max), dipole_max)
     # (A11): composite update Γ (Yᵀ s + ϖ Wᵀ ε), projected onto the box of physical values (ρ C_D > 0); the
     # tracking term Yᵀ s is skipped after an allocation that fell short of the request ⟂ F̂ (saturated masses
     # or complement): the error it leaves in s is not a parameter error (an unmet request looks like a
     # smaller ρ C_D); the prediction term sees the torque that was applied and stays
     track = 1.0 if state[5] == 0.0 else 0.0
-    grad_r = track * (ux * sx + uy * sy + uz * sz) + weight * (ufx * px + ufy * py + ufz * pz)
+    grad_r = track * (ux * sx + uy * sy + uz * sz) + weight * (izx * px + izy * py + izz * pz)
     grad_0 = track * (fy * sz - fz * sy) + weight * (ffy * pz - ffz * py)
     grad_1 = track * (fz * sx - fx * sz) + weight * (ffz * px - ffx * pz)
     grad_2 = track * (fx * sy - fy * sx) + weight * (ffx * py - ffy * px)
@@ -175,6 +244,9 @@ def step(t, y, nav, p, state, command):
     ax = centre[1] * gz - centre[2] * gy + drag_scale * (e1 * fz - e2 * fy)
     ay = centre[2] * gx - centre[0] * gz + drag_scale * (e2 * fx - e0 * fz)
     az = centre[0] * gy - centre[1] * gx + drag_scale * (e0 * fy - e1 * fx)
+    # plus the estimated residual-dipole torque μ̂ × B (A15), fed forward with the aerodynamic one
+    mx, my, mz = dipole_torque(state[DIPOLE], state[DIPOLE + 1], state[DIPOLE + 2], bx, by, bz)
+    ax, ay, az = ax + mx + kx, ay + my + ky, az + mz + kz  # and the known disturbances (A16)
     # (A3): τ_req = ω × Iω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v, with ω̇_t = −ω × ω_t
     dx = -(w1 * tz - w2 * ty)
     dy = -(w2 * tx - w0 * tz)
@@ -190,7 +262,6 @@ def step(t, y, nav, p, state, command):
     force[0], force[1], force[2] = gx, gy, gz
     # masses for the torque ⟂ F̂ (kernels/steering.py); the complement for the rest
     if max_dipole > 0.0:
-        bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])  # magnetometer, body
         axis[0], axis[1], axis[2] = bx, by, bz
         steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_PLANE, axis, share_floor,
               travel[:n_masses], rest)
@@ -205,8 +276,7 @@ def step(t, y, nav, p, state, command):
     # observable on station, where the masses otherwise just hold the CoM on the flow line through the CoP
     # (there any ρ C_D gives zero torque); the regressor sees it through the measured travels
     for n in range(n_masses):
-        wobble = dither * math.sin(dither_rate * t + 0.5 * math.pi * n) if dither > 0.0 else 0.0
-        command[n] = min(max(travel[n] + wobble, s_min[n]), s_max[n])
+        command[n] = min(max(travel[n] + _dither(dither, dither_rate, t, n), s_min[n]), s_max[n])
     # shortfall ⟂ F̂: the request τ_req (= tau + τ̂_aero) minus the masses' torque (tau − rest) and the
     # complement's command, projected off the flow
     f2 = gx * gx + gy * gy + gz * gz

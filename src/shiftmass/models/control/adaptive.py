@@ -38,6 +38,16 @@ Derivation (body axes; I the controller's inertia, constant; the masses' own mot
   that moves the masses through s: a gyro-based torque would correlate with the noise-driven regressor and
   bias r̂ high) and the gyro bias b̂ = [ω_gyro − ω_a] low-passed with τ_b is removed from the gyro.
 
+* (A14) instrument: the ratio's prediction term correlates ε with the filtered lever of the known dither
+  alone, z = f × Σ m_n a_n δs_n/M, not with u: u also carries the masses' response to unmodelled torques (a
+  lateral CoM offset, winds, the residual dipole), which biases r̂ in closed loop; (A7′) then holds for the
+  gradient form only (``instrument=False``); the prediction rate is at most ω_d/:data:`SEPARATION`;
+* (A15) residual dipole μ̂ (with magnetorquers, the magnetometer measures B): normalised gradient of the
+  torque error, dμ̂/dt = ρ_μ [B]_f × ε_τ/|[B]_f|², fed forward as μ̂ × B;
+* (A16) known disturbances from nominal models (``gravity_parameter``, ``solar_area``): the gravity gradient
+  of the controller's inertia and the solar pressure on the nominal cross-section through c₀, removed from
+  the measured torque and fed forward.
+
 Observability: attitude motion measures torque/inertia, so r̂ carries the error of the inertia the
 controller assumes (a host 10 % lighter in inertia than assumed reads ρ C_D ~10 % high).
 
@@ -68,6 +78,15 @@ BIAS_TIME = 2.0
 """τ_b of (A13) in units of 1/ω_cl."""
 ADAPTATION_LEVER = 0.1
 """ℓ of (A9) as a fraction of the CoM–CoP distance d_c (at least R/100)."""
+SEPARATION = 3.0
+"""(A11) rule: the rate ϖ γ_η |f₀|² of the prediction term is at most ω_d / SEPARATION (and at most
+PREDICTION_WEIGHT / T_a): an adaptation as fast as the dither (A12) absorbs the dither's torque into η̂ (a
+CoP offset oscillating with it) and leaves r̂ unidentified; this binds above ~300 km for the sphere, where ω_cl
+(∝ √ρ) and with it ω_d fall while T_a is fixed in orbits."""
+DIPOLE_RATE = 1.0
+"""ρ_μ of (A15), the rate of the residual-dipole estimate, relative to the prediction term's rate."""
+DIPOLE_BOUND = 0.05
+"""(A15) projection bound of each component of the residual-dipole estimate, × the magnetorquer dipole."""
 DITHER, DITHER_RATE = 0.1, 6.0
 """Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl."""
 
@@ -93,7 +112,10 @@ class AdaptiveFeedback:
     CoP offset (η_max = r_max × max_offset); ``roll_limit`` (N·m; 0 = no roll actuator) or ``max_dipole``
     (A·m² per rod, magnetorquers); ``period`` (s) of the controller; the estimate is logged every
     ``log_every`` updates into ``log_rows`` rows; ``share_floor`` φ of the steering's complement share;
-    ``earth_rate`` Ω (rad/s, ECI) of the co-rotating atmosphere of the flow model (zeros: inertial flow).
+    ``earth_rate`` Ω (rad/s, ECI) of the co-rotating atmosphere of the flow model (zeros: inertial flow);
+    ``instrument`` the dither instrument of (A14) (False: the gradient of (A11)); ``dipole_estimate`` (A15)
+    (with magnetorquers only); ``gravity_parameter`` μ (m³/s², 0: off) and ``solar_area`` (m², 0: off) of the
+    known-disturbance feed-forward (A16).
     """
 
     system: MassSystem
@@ -116,6 +138,10 @@ class AdaptiveFeedback:
     dither: float = 0.0
     dither_rate: float = 0.0
     gyro_bias: bool = True
+    instrument: bool = True
+    dipole_estimate: bool = True
+    gravity_parameter: float = 0.0
+    solar_area: float = 0.0
 
     def __post_init__(self):
         for name, value, unit in (("controller.closed_loop_frequency", self.closed_loop_frequency, "rad/s"),
@@ -173,9 +199,12 @@ class AdaptiveFeedback:
         kappa, lam, k_q = sliding_gains(self.closed_loop_frequency, self.damping, transverse)
         f2 = self.speed**4  # |f|² = |v|⁴
         gamma_eta = 2.0 * transverse * self.closed_loop_frequency**2 / (lam * self.drag_scale * f2 * self.adaptation_time)
-        weight = PREDICTION_WEIGHT / (self.adaptation_time * gamma_eta * f2)
+        rate = PREDICTION_WEIGHT / self.adaptation_time
+        if SEPARATION > 0.0 and self.dither_rate > 0.0:
+            rate = min(rate, self.dither_rate / SEPARATION)
+        weight = rate / (gamma_eta * f2)
         return {"kappa": kappa, "lam": lam, "k_q": k_q, "gamma_r": gamma_eta / self.lever**2, "gamma_eta": gamma_eta,
-                "weight": weight, "filter_time": FILTER_TIME / max(self.closed_loop_frequency, self.dither_rate)}
+                "weight": weight, "dipole_rate": DIPOLE_RATE * rate, "filter_time": FILTER_TIME / max(self.closed_loop_frequency, self.dither_rate)}
 
     def parameters(self) -> tuple:
         masses = self.system.masses
@@ -192,7 +221,10 @@ class AdaptiveFeedback:
                 float(high * self.max_offset), float(self.share_floor), float(self.period), int(self.log_every),
                 self.earth_rate.copy(), float(gains["weight"]), float(self.period / gains["filter_time"]),
                 float(self.dither), float(self.dither_rate),
-                float(self.period / (BIAS_TIME / self.closed_loop_frequency)) if self.gyro_bias else 0.0)
+                float(self.period / (BIAS_TIME / self.closed_loop_frequency)) if self.gyro_bias else 0.0,
+                1.0 if self.instrument else 0.0,
+                float(gains["dipole_rate"]) if self.dipole_estimate and self.max_dipole > 0.0 else 0.0,
+                float(DIPOLE_BOUND * self.max_dipole), float(self.gravity_parameter), float(self.solar_area))
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
