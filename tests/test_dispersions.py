@@ -212,3 +212,19 @@ def test_truth_cd_draws_match_table_1():
     cd = np.array([draw_sample(scenario, i).cd for i in range(4000)])
     assert cd.mean() == pytest.approx(2.2, abs=0.02) and cd.std() == pytest.approx(0.22, rel=0.05)
     assert stats.kstest(cd, stats.norm(2.2, 0.22).cdf).pvalue > 0.01
+
+
+def test_normal_cdf_and_quantile_agree_with_scipy_special():
+    """The standard-library Φ and Φ⁻¹ behind every normal and log-normal draw (no scipy.special import on the
+    sample path) against scipy.special.ndtr / ndtri: both tails, the clamped probabilities 2⁻⁵³ and 1 − 2⁻⁵³."""
+    from scipy.special import ndtr as scipy_ndtr, ndtri as scipy_ndtri
+
+    from shiftmass.simulation.scenario.sections import ndtr, ndtri
+
+    x = np.linspace(-37.0, 8.0, 4501)
+    ours = np.array([ndtr(float(v)) for v in x])
+    np.testing.assert_allclose(ours, scipy_ndtr(x), rtol=1e-12, atol=0.0)
+    assert ndtr(-np.inf) == 0.0 and ndtr(np.inf) == 1.0
+    p = np.concatenate([[2.0**-53, 1e-12, 1e-6, 0.5, 1.0 - 1e-6, 1.0 - 2.0**-53],
+                        np.random.default_rng(3).random(2000)])
+    np.testing.assert_allclose([ndtri(float(v)) for v in p], scipy_ndtri(p), rtol=1e-14, atol=1e-300)

@@ -20,6 +20,7 @@ import numpy as np
 
 from shiftmass.models.environment.activity import SolarActivity
 from shiftmass.simulation.scenario import Scenario
+from shiftmass.simulation.scenario.sections import ndtri
 
 DRAW_ORDER: tuple[tuple[str, int, str], ...] = (
     ("cd / accommodation", 1, "truth C_D (aerodynamics.model = \"fixed_cd\") or σ_a (\"sentman\"), inverse CDF"),
@@ -120,8 +121,6 @@ def uniform_direction(u1: float, u2: float) -> tuple[float, float, float]:
 
 def draw_sample(scenario: Scenario, index: int) -> SampleDraw:
     """The dispersed values of sample ``index`` (≥ 0) of ``scenario``'s campaign."""
-    from scipy.special import ndtri  # imported when a sample is drawn, not with the engine (≈ 0.2 s)
-
     rng = np.random.default_rng(sample_seed(scenario.campaign.seed, index))
     u = rng.random(DRAW_SLOTS).tolist()
     d = scenario.dispersions

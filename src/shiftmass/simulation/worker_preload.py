@@ -1,5 +1,5 @@
 """Imported once by the forkserver that starts the local worker processes (``executors.ProcessExecutor``):
-every worker forks from it with the batch machinery (and scipy.special, which draws the samples) imported
+every worker forks from it with the batch machinery imported
 and numba's CPU target initialised, instead of paying for them itself (≈ 1 s per worker on an idle machine).
 Workers build and write their batches as plain arrays (``batches.py``), so neither the server nor a worker
 imports xarray, pandas or Dask, and the server is ready sooner. Nothing here computes results: workers stay pure
@@ -12,7 +12,7 @@ from shiftmass.simulation.executors import _die_with_parent
 _die_with_parent()  # the forkserver ends with the campaign process, even while it is still importing what follows
 
 import numpy as np  # noqa: E402
-import scipy.special  # noqa: F401,E402 (the sample draws' normal quantiles)
+XX
 
 from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients  # noqa: E402
 from shiftmass.simulation import batches, engine, storage  # noqa: F401,E402 (inherited; no xarray: batches.py)

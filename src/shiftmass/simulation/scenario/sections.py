@@ -12,6 +12,7 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from statistics import NormalDist
 
 import numpy as np
 
@@ -23,6 +24,19 @@ from shiftmass.simulation.scenario.values import Number
 
 _SMALLEST_PROBABILITY = 2.0**-53
 """Inverse-CDF probabilities are kept in [2⁻⁵³, 1 − 2⁻⁵³] (a uniform variate of 0 would map to −∞)."""
+_STANDARD_NORMAL = NormalDist()
+
+
+def ndtr(x: float) -> float:
+    """Standard normal CDF Φ(x) = erfc(−x/√2)/2, accurate in both tails (the standard library: no scipy.special
+    import, ≈ 0.1–0.2 s, on the path of every sample draw); 0 and 1 at ∓∞."""
+    return 0.5 * math.erfc(-x / math.sqrt(2.0))
+
+
+def ndtri(probability: float) -> float:
+    """Standard normal quantile Φ⁻¹(p) for p in (0, 1) (``statistics.NormalDist``: Wichura's AS 241, ≈ 1e-16
+    relative)."""
+    return _STANDARD_NORMAL.inv_cdf(probability)
 
 
 # ------------------------------------------------------------------------------------------ distributions
@@ -61,8 +75,6 @@ class Normal:
 
     def quantile(self, u: float) -> float:
         """Inverse CDF of the truncated normal at ``u`` in [0, 1)."""
-        from scipy.special import ndtr, ndtri  # imported when a normal dispersion is drawn, not by the engine
-
         lower = ndtr((self.low - self.mean) / self.std)
         upper = ndtr((self.high - self.mean) / self.std)
         probability = min(max(lower + u * (upper - lower), _SMALLEST_PROBABILITY), 1.0 - _SMALLEST_PROBABILITY)
@@ -81,8 +93,6 @@ class LogNormal:
 
     def quantile(self, u: float) -> float:
         """Inverse CDF of the truncated log-normal at ``u`` in [0, 1)."""
-        from scipy.special import ndtr, ndtri  # imported when a log-normal dispersion is drawn, not by the engine
-
         log_low = (math.log(self.low) - math.log(self.median)) / self.sigma if self.low > 0.0 else -math.inf
         log_high = (math.log(self.high) - math.log(self.median)) / self.sigma if self.high < math.inf else math.inf
         lower, upper = ndtr(log_low), ndtr(log_high)
