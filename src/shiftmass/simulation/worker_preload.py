@@ -12,7 +12,6 @@ from shiftmass.simulation.executors import _die_with_parent
 _die_with_parent()  # the forkserver ends with the campaign process, even while it is still importing what follows
 
 import numpy as np  # noqa: E402
-XX
 
 from shiftmass.kernels.interpolation import cubic_evaluate, cubic_spline_coefficients  # noqa: E402
 from shiftmass.simulation import batches, engine, storage  # noqa: F401,E402 (inherited; no xarray: batches.py)
