@@ -93,3 +93,15 @@ def test_a_batch_is_built_and_written_without_dask_and_to_the_same_bytes(tmp_pat
     scenario = with_overrides(load_scenario(EXAMPLE), overrides)
     here = CampaignStore(tmp_path / "here").write_batch(0, simulate_batch(scenario, 0, 2))
     assert batch_checksum(here) == batch_checksum(tmp_path / "fresh" / "batches" / here.name)
+
+
+def test_the_worker_preload_imports_cleanly_without_xarray_pandas_or_scipy_special():
+    """What the forkserver imports for every local worker: it must import (a failure there breaks every
+    multi-worker campaign) and stay lean — workers write plain-array batches (no xarray, pandas or Dask) and
+    draw samples with the standard library's normal quantile (no scipy.special)."""
+    probe = ("import sys, json\nimport shiftmass.simulation.worker_preload\n"
+             "print(json.dumps(sorted(m for m in ('xarray', 'pandas', 'dask', 'scipy.special') if m in sys.modules)))")
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=dict(os.environ),
+                            timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout.splitlines()[-1]) == []

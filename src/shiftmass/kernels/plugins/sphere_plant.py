@@ -67,15 +67,15 @@ def _load(y, env, I0, M0, m, axis, home, In, mu, dipole, area, first):
     return gx + mx, gy + my, gz + mz, sx, sy, sz
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def derivative(t, y, u, env, p, dy):
     """ẏ with the aerodynamic force and torque about the host CoM and the ideal actuator torque; no
-    disturbances (channels ``[F (3)]``). Inlined into the generated loops (numba IR): the parameters are then
-    taken out of their tuple once per step, not per call (10-15 % of a loop)."""
+    disturbances (channels ``[F (3)]``).(Inlining it into the generated loops would take the parameters out of
+    their tuple once per step, 10-15 % faster, but made the first compilation of each loop 70 % longer: not done.)"""
     _derivative(t, y, u, env, p, dy, False)
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy")
 def derivative_disturbed(t, y, u, env, p, dy):
     """:func:`derivative` plus the disturbances (when their channels are present). A separate kernel: the mere
     presence of the disturbance branch made the undisturbed derivative 8× slower (0.2 → 1.6 µs)."""
