@@ -59,14 +59,21 @@ SHARE_FLOOR = 1.0
 """φ of the controllers: the complement's share is P_C of the request along F̂ (see the module docstring)."""
 
 
+EIGEN_COLUMNS = 6
+"""Columns of one row of :func:`_gram_eigen`: v0, v1 (unit eigenvector of λ1), λ1, λ2 and the use flags."""
+
+
 @njit(cache=True, error_model="numpy", inline="always")
-def _pinv_apply(b, free, r0, r1, out):
-    """out[free] = B_f⁺ r (minimum-norm least squares) through the 2×2 Gram matrix M = B_f B_fᵀ:
-    B_f⁺ = B_fᵀ M⁺, M⁺ from its closed-form eigen-decomposition (eigenvalues below 1e-13 λ_max dropped)."""
+def _gram_eigen(b, mask, work):
+    """Closed-form eigen-decomposition of the 2×2 Gram matrix M = B_f B_fᵀ of the columns in the bit ``mask``
+    (B_f: the free columns) into ``row`` (EIGEN_COLUMNS,): the unit eigenvector (v0, v1) of the larger
+    eigenvalue λ1 (the other is (−v1, v0)), λ1, λ2, and whether each eigenvalue is kept (above 1e-13 λ1 and
+    positive; the pseudo-inverse drops the others). It depends on the free set only, so the face enumeration
+    of :func:`bounded_least_squares` computes it once per set. Written to ``work[mask]``."""
     n = b.shape[1]
     m00 = m01 = m11 = 0.0
     for k in range(n):
-        if free[k]:
+        if (mask >> k) & 1:
             m00 += b[0, k] * b[0, k]
             m01 += b[0, k] * b[1, k]
             m11 += b[1, k] * b[1, k]
@@ -83,30 +90,47 @@ def _pinv_apply(b, free, r0, r1, out):
         v0, v1 = c0 / norm_c, c1 / norm_c
     else:
         v0, v1 = 1.0, 0.0
-    w0, w1 = -v1, v0
     cut = 1e-13 * lam1
+    work[mask, 0], work[mask, 1], work[mask, 2], work[mask, 3] = v0, v1, lam1, lam2
+    work[mask, 4] = 1.0 if lam1 > cut and lam1 > 0.0 else 0.0
+    work[mask, 5] = 1.0 if lam2 > cut and lam2 > 0.0 else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _pinv_apply(b, mask, work, r0, r1, out):
+    """out[free] = B_f⁺ r (minimum-norm least squares) for the free columns in the bit ``mask``, through the
+    Gram matrix M = B_f B_fᵀ: B_f⁺ = B_fᵀ M⁺, M⁺ from its eigen-decomposition ``work[mask]`` (:func:`_gram_eigen`)."""
+    n = b.shape[1]
+    v0, v1, lam1, lam2 = work[mask, 0], work[mask, 1], work[mask, 2], work[mask, 3]
+    w0, w1 = -v1, v0
     y0 = y1 = 0.0
-    if lam1 > cut and lam1 > 0.0:
+    if work[mask, 4] != 0.0:
         c = (v0 * r0 + v1 * r1) / lam1
         y0 += c * v0
         y1 += c * v1
-    if lam2 > cut and lam2 > 0.0:
+    if work[mask, 5] != 0.0:
         c = (w0 * r0 + w1 * r1) / lam2
         y0 += c * w0
         y1 += c * w1
     for k in range(n):
-        if free[k]:
+        if (mask >> k) & 1:
             out[k] = b[0, k] * y0 + b[1, k] * y1
 
 
 @njit(cache=True, error_model="numpy")
 def bounded_least_squares(b, rhs0, rhs1, s_min, s_max, travel):
     """Exact solution of min |rhs − B s|² subject to s_min ≤ s ≤ s_max for B (2 × N), written to
-    ``travel`` (N); returns the minimum residual norm. Among equal minima the smallest |s| is taken."""
+    ``travel`` (N); returns the minimum residual norm. Among equal minima the smallest |s| is taken.
+    (One scratch allocation per call: the trial travels and the Gram eigen-decomposition of every free set,
+    computed on first use; a face with no free mass needs none.)"""
     n = b.shape[1]
-    free = np.ones(n, dtype=np.bool_)
-    trial = np.zeros(n)
-    _pinv_apply(b, free, rhs0, rhs1, trial)
+    full = (1 << n) - 1
+    work = np.empty((full + 2, max(EIGEN_COLUMNS, n)))  # row full + 1: the trial travels; 0..full: per free set
+    trial = work[full + 1]
+    for k in range(n):
+        trial[k] = 0.0
+    _gram_eigen(b, full, work)
+    _pinv_apply(b, full, work, rhs0, rhs1, trial)
     inside = True
     for k in range(n):
         span = s_max[k] - s_min[k]
@@ -120,16 +144,18 @@ def bounded_least_squares(b, rhs0, rhs1, s_min, s_max, travel):
             e0 -= b[0, k] * travel[k]
             e1 -= b[1, k] * travel[k]
         return math.sqrt(e0 * e0 + e1 * e1)
+    for mask in range(full):
+        work[mask, 4] = -1.0  # not decomposed yet
     best = math.inf
     best_norm = math.inf
     faces = 3**n
     for face in range(faces - 1):  # the last code (all digits 2) is the all-free problem done above
         code = face
         r0, r1 = rhs0, rhs1
+        mask = 0
         for k in range(n):
             digit = code % 3
             code //= 3
-            free[k] = digit == 2
             if digit == 0:
                 trial[k] = s_min[k]
             elif digit == 1:
@@ -137,14 +163,19 @@ def bounded_least_squares(b, rhs0, rhs1, s_min, s_max, travel):
             if digit != 2:
                 r0 -= b[0, k] * trial[k]
                 r1 -= b[1, k] * trial[k]
-        _pinv_apply(b, free, r0, r1, trial)
+            else:
+                mask |= 1 << k
         feasible = True
-        for k in range(n):
-            if free[k]:
-                span = s_max[k] - s_min[k]
-                if trial[k] < s_min[k] - 1e-12 * span or trial[k] > s_max[k] + 1e-12 * span:
-                    feasible = False
-                    break
+        if mask != 0:  # (a vertex has no free mass: nothing to solve)
+            if work[mask, 4] < 0.0:
+                _gram_eigen(b, mask, work)
+            _pinv_apply(b, mask, work, r0, r1, trial)
+            for k in range(n):
+                if (mask >> k) & 1:
+                    span = s_max[k] - s_min[k]
+                    if trial[k] < s_min[k] - 1e-12 * span or trial[k] > s_max[k] + 1e-12 * span:
+                        feasible = False
+                        break
         if not feasible:
             continue
         e0, e1 = rhs0, rhs1
