@@ -176,6 +176,8 @@ def prepare_run(plant, driver, truth: SplineTrack, navigation: SplineTrack, y0: 
             raise ValueError(f"{name} track covers [{track.t0}, {track.end}] s but the run needs [{t_start}, {end}] s")
     width = sum(variable[2] for variable in plant.output_variables())
     y = np.array(y0, dtype=float)
+    # a plant whose kernel reads the truth track's coefficients itself (the mesh host's database weights)
+    plant_p = plant.parameters(truth) if getattr(plant, "parameters_need_truth", False) else plant.parameters()
     return RunBuffers(
         n_steps=schedule.n_steps, control_every=schedule.steps("control_period", schedule.control_period),
         drive_every=schedule.steps("drive_period", schedule.drive_period),
@@ -183,7 +185,7 @@ def prepare_run(plant, driver, truth: SplineTrack, navigation: SplineTrack, y0: 
         command=np.zeros(plant.input_size()), u=np.zeros(plant.input_size()),
         rows=np.full((schedule.n_outputs, width), np.nan),
         work=work_buffers(y.shape[0], truth.coefficients.shape[1], navigation.coefficients.shape[1]),
-        truth=truth.as_kernel_tuple(), nav=navigation.as_kernel_tuple(), plant_p=plant.parameters(),
+        truth=truth.as_kernel_tuple(), nav=navigation.as_kernel_tuple(), plant_p=plant_p,
         drive_p=driver.parameters(plant.first_travel_index), drive_state=driver.state(),
         sensor_p=sensors.parameters(plant.first_travel_index, getattr(plant, "extra_states", 0)),
         sensor_state=sensors.state(), measured=y.copy())

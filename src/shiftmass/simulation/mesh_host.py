@@ -140,14 +140,25 @@ class MeshPlant(BoxPlant):
         """A_ref (m²): the projected area seen along roll i (flow-facing at the target attitude)."""
         return float(self.face_areas[0])
 
-    def parameters(self) -> tuple:
+    parameters_need_truth = True
+    """The kernel reads the database term weights as the truth track's spline coefficients
+    (``closed_loop.prepare_run`` passes the track to :meth:`parameters`)."""
+
+    def parameters(self, truth: SplineTrack | None = None) -> tuple:
+        """Kernel parameters (layout of ``kernels/plugins/mesh_plant.py``) for a run on the truth track ``truth``
+        (built by :meth:`truth_track`; its channels 14 + m are the term weights the kernel reads)."""
+        n_terms = self.database.coefficients.shape[2]
+        if truth is None or truth.coefficients.shape[1] != mesh_plant.WEIGHTS + n_terms or np.any(truth.exp_mask):
+            raise ValueError(f"a mesh plant's parameters need its truth track (14 + {n_terms} linear channels from "
+                             "MeshPlant.truth_track)")
         box = super().parameters()
         mesh = self.mesh
         centroids = np.ascontiguousarray(mesh.centroids + self.origin)
         area_centre = (mesh.areas @ mesh.centroids) / mesh.areas.sum() + self.origin
         return box[:16] + (np.ascontiguousarray(mesh.normals), np.ascontiguousarray(mesh.areas), centroids,
                            box[19], area_centre, self.database.coefficients, np.array([self.database.step]),
-                           self.origin.copy(), np.zeros((16, 6)), np.full(2 + self.database.coefficients.shape[2], np.nan))
+                           self.origin.copy(), np.zeros((5, 16, 6)), np.full(4, np.nan),
+                           np.ascontiguousarray(truth.coefficients), np.array([truth.t0, truth.step]))
 
     def truth_values(self, samples: EnvironmentSamples, interaction: SurfaceInteraction = DEFAULT_INTERACTION,
                      drag_coefficient=None) -> np.ndarray:

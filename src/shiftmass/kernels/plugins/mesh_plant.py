@@ -14,13 +14,16 @@ index      channel                meaning
 
 Per derivative: i_F = R_BI v_rel / |v_rel| in B0; the database gives force and torque about the mesh
 origin per unit q (``kernels/mesh_database.py``, a 4 x 4 periodic bicubic stencil in the flow angles);
-the torque about the host CoM (the B0 origin) is ``T_o + o x F`` with ``o`` the mesh origin in B0.
+the torque about the host CoM (the B0 origin) is ``T_o + o x F`` with ``o`` the mesh origin in B0. The term
+weights are read as the truth track's spline coefficients of the channels 14 + m (the values the loop
+interpolates into ``env``), so the database contraction is reused over a track interval
+(``database_loads_track``).
 
 Parameters ``p``: entries 0-20 as ``box_plant`` (``normals``, ``areas``, ``centroids`` are the mesh facets in
 B0, used for the lit cross-section of the solar pressure; ``centre`` the point the solar force acts at),
-then ``coeffs`` (database coefficients), ``step`` (rad, a (1,) array), ``origin`` (mesh origin in B0, m) and
-the stencil scratch ``nodes`` (16, 6), ``key`` (2 + M,) of ``database_loads_kept`` (NaN-filled at the start
-of a run).
+then ``coeffs`` (database coefficients), ``step`` (rad, a (1,) array), ``origin`` (mesh origin in B0, m), the
+scratch ``work`` (5, 16, 6) and ``key`` (4,) of ``database_loads_track`` (NaN-filled at the start of a run),
+the truth track's spline coefficients ``track`` (intervals, channels, 4) and its grid ``[t0, step]`` (s).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ import math
 
 from numba import njit
 
-from shiftmass.kernels.mesh_database import database_loads_kept
+from shiftmass.kernels.mesh_database import database_loads_track
 from shiftmass.kernels.plugins import box_plant
 from shiftmass.kernels.plugins.sphere_plant import record_state
 from shiftmass.kernels.rotations import quat_rotate_xyz
@@ -42,14 +45,16 @@ post_step = box_plant.post_step
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def aero_load(y, env, p):
-    """Interpolated aerodynamic force (N, into ``p[13]``) and torque about the host CoM (N·m, into ``p[12]``)."""
-    tau, force, coeffs, step, origin, nodes, key = p[12], p[13], p[21], p[22], p[23], p[24], p[25]
+def aero_load(t, y, env, p):
+    """Interpolated aerodynamic force (N, into ``p[13]``) and torque about the host CoM (N·m, into ``p[12]``)
+    at time ``t`` (s)."""
+    tau, force, coeffs, step, origin, work, key, track, grid = (p[12], p[13], p[21], p[22], p[23], p[24], p[25],
+                                                                p[26], p[27])
     vx, vy, vz = quat_rotate_xyz((y[0], -y[1], -y[2], -y[3]), env[V_REL], env[V_REL + 1], env[V_REL + 2])
     speed = math.sqrt(vx * vx + vy * vy + vz * vz)
     q = env[DYNAMIC_PRESSURE]
-    fx, fy, fz, tx, ty, tz = database_loads_kept(vx / speed, vy / speed, vz / speed, coeffs, step[0], env[WEIGHTS:],
-                                                 nodes, key)
+    fx, fy, fz, tx, ty, tz = database_loads_track(vx / speed, vy / speed, vz / speed, coeffs, step[0], track, WEIGHTS,
+                                                  grid[0], grid[1], t, work, key)
     fx, fy, fz = q * fx, q * fy, q * fz
     force[0], force[1], force[2] = fx, fy, fz
     tau[0] = q * tx + origin[1] * fz - origin[2] * fy
@@ -60,7 +65,7 @@ def aero_load(y, env, p):
 @njit(cache=True, error_model="numpy")
 def derivative(t, y, u, env, p, dy):
     """ẏ (Eq. 17) under the database aerodynamics, gravity gradient, magnetorquers and disturbances."""
-    aero_load(y, env, p)
+    aero_load(t, y, env, p)
     box_plant.loaded_derivative(y, u, env, p, dy)
 
 
@@ -72,6 +77,6 @@ def record(t, y, u, env, nav, p, row):
     tau, r_ib, r_ob = p[12], p[14], p[15]
     base = record_state(y, nav, n_masses, r_ib, r_ob, row)
     row[base], row[base + 1], row[base + 2] = box_plant.magnetic_torque(y, u, env, p)
-    aero_load(y, env, p)
+    aero_load(t, y, env, p)
     for c in range(3):
         row[base + 3 + c] = tau[c]
