@@ -40,8 +40,8 @@ def _cubic_weights(u):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _contract(coeffs, ia, ib, weights, first, k, out, slot):
-    """``out[slot, 4 p + q, c] = sum_m weights[first + m, k] coeffs[ia - 1 + p, ib - 1 + q, m, c]`` over the
+def _contract(coeffs, ia, ib, weights, k, out, slot):
+    """``out[slot, 4 p + q, c] = sum_m weights[m, k] coeffs[ia - 1 + p, ib - 1 + q, m, c]`` over the
     4 x 4 stencil from node (ia - 1, ib - 1) (periodic): the weight contraction of the stencil, m in order."""
     n_a = coeffs.shape[0]
     n_b = coeffs.shape[1]
@@ -52,7 +52,7 @@ def _contract(coeffs, ia, ib, weights, first, k, out, slot):
             col = (ib - 1 + q) % n_b
             out0 = out1 = out2 = out3 = out4 = out5 = 0.0
             for m in range(n_terms):
-                wm = weights[first + m, k]
+                wm = weights[m, k]
                 out0 += wm * coeffs[row, col, m, 0]
                 out1 += wm * coeffs[row, col, m, 1]
                 out2 += wm * coeffs[row, col, m, 2]
@@ -107,14 +107,14 @@ def database_loads(ix, iy, iz, coeffs, step, weights):
     column = np.empty((weights.shape[0], 1))
     column[:, 0] = weights
     nodes = np.empty((1, 16, 6))
-    _contract(coeffs, ia, ib, column, 0, 0, nodes, 0)
+    _contract(coeffs, ia, ib, column, 0, nodes, 0)
     return _stencil_sum(ta, tb, ia, ib, nodes, 0)
 
 
 @njit(cache=True, error_model="numpy")
-def database_loads_track(ix, iy, iz, coeffs, step, track, first, t0, track_step, t, work, key):
+def database_loads_track(ix, iy, iz, coeffs, step, track, t0, track_step, t, work, key):
     """:func:`database_loads` with the weights of a cubic-spline track in time: ``weights[m]`` at time ``t``
-    (s) is channel ``first + m`` of the spline coefficients ``track`` (intervals, channels, 4; the layout of
+    (s) is channel m of the spline coefficients ``track`` (intervals, M, 4; the layout of
     ``kernels/interpolation.py``, grid ``t0 + i track_step``), ``c0 + tau (c1 + tau (c2 + tau c3))`` on
     interval i.
 
@@ -134,7 +134,7 @@ def database_loads_track(ix, iy, iz, coeffs, step, track, first, t0, track_step,
         key[0], key[1], key[2], key[3] = i, ia, ib, math.nan
         weights = track[i]
         for k in range(4):
-            _contract(coeffs, ia, ib, weights, first, k, work, k)
+            _contract(coeffs, ia, ib, weights, k, work, k)
     if not key[3] == tau:
         key[3] = tau
         for node in range(16):

@@ -31,6 +31,8 @@ from shiftmass.simulation.cubesat import DEFAULT_INTERACTION, BoxPlant
 from shiftmass.simulation.tracks import SplineTrack, relative_flow_eci, spline_track
 
 _AO = 2  # index of atomic oxygen in SPECIES
+LOOP_CHANNELS = 14
+"""Truth channels the loop interpolates for the mesh plant (the box plant's 0–13); the term weights follow."""
 
 
 @functools.lru_cache(maxsize=8)
@@ -141,16 +143,17 @@ class MeshPlant(BoxPlant):
         return float(self.face_areas[0])
 
     parameters_need_truth = True
-    """The kernel reads the database term weights as the truth track's spline coefficients
-    (``closed_loop.prepare_run`` passes the track to :meth:`parameters`)."""
+    """The kernel reads the database term weights' spline from the truth track (``closed_loop.prepare_run``
+    passes the track to :meth:`parameters`)."""
 
-    def parameters(self, truth: SplineTrack | None = None) -> tuple:
+    def parameters(self, truth: MeshTruthTrack | None = None) -> tuple:
         """Kernel parameters (layout of ``kernels/plugins/mesh_plant.py``) for a run on the truth track ``truth``
-        (built by :meth:`truth_track`; its channels 14 + m are the term weights the kernel reads)."""
+        (:meth:`truth_track`: the loop channels and the term weights' spline the kernel reads itself)."""
         n_terms = self.database.coefficients.shape[2]
-        if truth is None or truth.coefficients.shape[1] != mesh_plant.WEIGHTS + n_terms or np.any(truth.exp_mask):
-            raise ValueError(f"a mesh plant's parameters need its truth track (14 + {n_terms} linear channels from "
-                             "MeshPlant.truth_track)")
+        weights = getattr(truth, "weights", None)
+        if weights is None or weights.coefficients.shape[1] != n_terms or np.any(weights.exp_mask):
+            raise ValueError(f"a mesh plant's parameters need its truth track (MeshPlant.truth_track, with the "
+                             f"spline of the {n_terms} database term weights)")
         box = super().parameters()
         mesh = self.mesh
         centroids = np.ascontiguousarray(mesh.centroids + self.origin)
@@ -158,7 +161,7 @@ class MeshPlant(BoxPlant):
         return box[:16] + (np.ascontiguousarray(mesh.normals), np.ascontiguousarray(mesh.areas), centroids,
                            box[19], area_centre, self.database.coefficients, np.array([self.database.step]),
                            self.origin.copy(), np.zeros((5, 16, 6)), np.full(4, np.nan),
-                           np.ascontiguousarray(truth.coefficients), np.array([truth.t0, truth.step]))
+                           np.ascontiguousarray(weights.coefficients), np.array([weights.t0, weights.step]))
 
     def truth_values(self, samples: EnvironmentSamples, interaction: SurfaceInteraction = DEFAULT_INTERACTION,
                      drag_coefficient=None) -> np.ndarray:
@@ -199,5 +202,19 @@ class MeshPlant(BoxPlant):
         return -database_loads(1.0, 0.0, 0.0, self.database.coefficients, self.database.step, weights)[0]
 
     def truth_track(self, samples: EnvironmentSamples, interaction: SurfaceInteraction = DEFAULT_INTERACTION,
-                    drag_coefficient=None) -> SplineTrack:
-        return spline_track(samples.t_s, self.truth_values(samples, interaction, drag_coefficient))
+                    drag_coefficient=None) -> MeshTruthTrack:
+        """:meth:`truth_values` splined on the environment grid: channels 0–13 for the loop, the term weights
+        beside them (each channel is splined on its own, so the split changes no value)."""
+        values = self.truth_values(samples, interaction, drag_coefficient)
+        loop = spline_track(samples.t_s, values[:, :LOOP_CHANNELS])
+        return MeshTruthTrack(loop.coefficients, loop.t0, loop.step, loop.exp_mask,
+                              weights=spline_track(samples.t_s, values[:, LOOP_CHANNELS:]))
+
+
+@dataclass(frozen=True)
+class MeshTruthTrack(SplineTrack):
+    """The mesh plant's truth track: the loop channels 0–13 (``kernels/plugins/mesh_plant.py``) and ``weights``,
+    the spline of the database term weights on the same grid, which the plant kernel evaluates itself (in
+    its parameters) instead of the loop."""
+
+    weights: SplineTrack = None
