@@ -111,7 +111,7 @@ def database_loads(ix, iy, iz, coeffs, step, weights):
     return _stencil_sum(ta, tb, ia, ib, nodes, 0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def database_loads_track(ix, iy, iz, coeffs, step, track, t0, track_step, t, work, key):
     """:func:`database_loads` with the weights of a cubic-spline track in time: ``weights[m]`` at time ``t``
     (s) is channel m of the spline coefficients ``track`` (intervals, M, 4; the layout of

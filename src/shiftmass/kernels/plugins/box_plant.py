@@ -124,7 +124,7 @@ def derivative(t, y, u, env, p, dy):
     loaded_derivative(y, u, env, p, dy)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def loaded_derivative(y, u, env, p, dy):
     """ẏ (Eq. 17) once the aerodynamic torque and force are in ``p[12]``/``p[13]``: adds gravity gradient,
     magnetorquers and the environment disturbances (shared by the box and mesh plants)."""

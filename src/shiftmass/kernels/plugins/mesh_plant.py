@@ -62,14 +62,14 @@ def aero_load(t, y, env, p):
     tau[2] = q * tz + origin[0] * fy - origin[1] * fx
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def derivative(t, y, u, env, p, dy):
     """ẏ (Eq. 17) under the database aerodynamics, gravity gradient, magnetorquers and disturbances."""
     aero_load(t, y, env, p)
     box_plant.loaded_derivative(y, u, env, p, dy)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def record(t, y, u, env, nav, p, row):
     """Output row as ``box_plant.record``: Euler 3-2-1 relative to the orbit frame, ω, s, ṡ, magnetorquer torque,
     aerodynamic torque about the host CoM."""
