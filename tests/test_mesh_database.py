@@ -111,3 +111,43 @@ def test_netcdf_round_trip_keeps_values_and_mesh_hash(example, tmp_path):
     d = np.array([0.3, -0.4, 0.5])
     np.testing.assert_allclose(again.loads(d, 1.0, [S_O], [1.0], [[VR_O]])[0],
                                db.loads(d, 1.0, [S_O], [1.0], [[VR_O]])[0], rtol=1e-14)
+
+
+def test_track_weighted_evaluation_equals_the_per_time_contraction(example):
+    # database_loads_track (the closed loop's: the stencil contracted with the four cubic coefficients of the
+    # weights' spline, kept per (interval, stencil), one cubic per stencil value for a new time) against
+    # database_loads with the weights evaluated from the same spline: equal up to the reordered sums, whatever
+    # the sequence of calls (same time and stencil, new time, new stencil, interval jumps back and forth)
+    from shiftmass.kernels import mesh_database as kernel
+    from shiftmass.kernels.interpolation import cubic_evaluate
+    from shiftmass.simulation.tracks import spline_track
+
+    _, db = example
+    t = np.arange(0.0, 601.0, 30.0)
+    s = 7.9 + 1.5 * np.sin(t / 170.0)  # a varying gas: speed ratios, mixture and re-emission
+    weights = np.array([db.term_weights([si, si * 1.3], [0.7 + 0.1 * np.cos(ti / 90.0), 0.3 - 0.1 * np.cos(ti / 90.0)],
+                                        [[0.2 + 0.02 * np.sin(ti / 60.0), 0.25]]) for si, ti in zip(s, t)])
+    track = spline_track(t, weights)
+    rng = np.random.default_rng(11)
+    times = np.concatenate([np.repeat(rng.uniform(0.0, t[-1], 40), 3), [0.0, t[-1], 15.0, 15.0, 585.0, 15.0]])
+    directions = _random_directions(times.size, 12)
+    directions[1::3] = directions[::3] * (1 + 1e-6)  # a second call in the same stencil at the same time
+    directions[1::3] /= np.linalg.norm(directions[1::3], axis=1)[:, None]
+    work, key = np.zeros((5, 16, 6)), np.full(4, np.nan)
+    values = np.empty(weights.shape[1])
+    got, expected = [], []
+    for time, d in zip(times, directions):
+        got.append(kernel.database_loads_track(d[0], d[1], d[2], db.coefficients, db.step, track.coefficients,
+                                               track.t0, track.step, time, work, key))
+        cubic_evaluate(track.coefficients, track.t0, track.step, track.exp_mask, time, values)
+        expected.append(kernel.database_loads(d[0], d[1], d[2], db.coefficients, db.step, values))
+    got, expected = np.array(got), np.array(expected)
+    scale = np.abs(expected).max(axis=0)
+    assert np.all(scale > 0.0)
+    error = (np.abs(got - expected) / scale).max()
+    print(f"track-weighted vs per-time contraction: max {error:.2g} of each channel's max")
+    assert error <= 1e-12
+    # a fresh key gives the same bits as a reused one
+    fresh = kernel.database_loads_track(*directions[-1], db.coefficients, db.step, track.coefficients, track.t0,
+                                        track.step, times[-1], np.zeros((5, 16, 6)), np.full(4, np.nan))
+    assert fresh == tuple(got[-1])

@@ -274,3 +274,34 @@ def test_dispersed_mesh_campaign_under_quaternion_feedback_is_the_same_in_worker
     offsets = serial["draw_com_offset_m"].values
     assert np.unique(offsets[:, 0]).size == 2 and np.unique(serial["draw_accommodation"].values).size == 2
     assert np.all(serial["status"].values == 0)
+
+
+def test_database_contraction_reused_over_track_intervals_keeps_the_six_u_trajectory():
+    # the plant contracts the database stencil with the four cubic coefficients of the term weights' spline
+    # once per (track interval, stencil); the second formulation (tests/mesh_reference_plant.py) evaluates the
+    # weights at every derivative and contracts afresh, as the plant did before: same loads up to the order
+    # of the sums, so the 4-orbit closed loop of the example (LQR, masses at their limits part of the time)
+    # must stay together far below any physical meaning (measured 6e-14 rad, 3e-14 of the max torque; the
+    # reference flies the trajectory of the code before the change bit for bit)
+    import mesh_reference_plant
+
+    from shiftmass.simulation.mesh_host import MeshPlant
+
+    @dataclasses.dataclass(frozen=True)
+    class ReferencePlant(MeshPlant):
+        derivative = staticmethod(mesh_reference_plant.derivative)
+        record = staticmethod(mesh_reference_plant.record)
+
+    run = engine.build_sample(load_scenario(EXAMPLES / "mesh_6u.toml"), 0)
+    assert run.schedule.duration >= 4 * 5300.0  # 4 orbits at 300 km
+    reference = dataclasses.replace(run, plant=ReferencePlant(**{field.name: getattr(run.plant, field.name)
+                                                                  for field in dataclasses.fields(run.plant)}))
+    results = [result_dataset(r.plant, r.simulate()) for r in (run, reference)]
+    assert [r.attrs["status"] for r in results] == [0, 0]
+    gap = np.abs(results[0].euler.values - results[1].euler.values).max()
+    torque = [r.aero_torque.values for r in results]
+    torque_gap = np.abs(torque[0] - torque[1]).max() / np.abs(torque[1]).max()
+    moved = np.abs(results[1].euler.values - results[1].euler.values[0]).max()
+    print(f"6U, 4 orbits: attitude {gap:.2g} rad, aerodynamic torque {torque_gap:.2g} of its max from the per-time "
+          f"contraction (the attitude moves {moved:.3g} rad)")
+    assert moved > 0.1 and gap <= 1e-9 and torque_gap <= 1e-9
