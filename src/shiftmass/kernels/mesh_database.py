@@ -124,7 +124,8 @@ def database_loads_track(ix, iy, iz, coeffs, step, track, t0, track_step, t, wor
     ``work[4]`` the stencil at ``tau = key[3]``. So the 16 x M x 6 weight contraction is done four times per
     (interval, stencil) instead of once per distinct time (the closed loop's RK4 asks for two times per step;
     a track interval spans several steps), and a new time costs one cubic per stencil value. The same
-    loads as :func:`database_loads` with the spline's weights up to rounding (the sums are reordered)."""
+    loads as :func:`database_loads` with the spline's weights up to rounding (the sums are reordered).
+    Allocation-free (compiled with ``_nrt=False`` for the mesh plant's derivative, which calls it)."""
     ta, tb, ia, ib = _stencil(ix, iy, iz, step)
     intervals = track.shape[0]
     x = (t - t0) / track_step  # the interval and offset of kernels/interpolation.cubic_evaluate

@@ -127,7 +127,8 @@ def derivative(t, y, u, env, p, dy):
 @njit(cache=True, error_model="numpy", _nrt=False)
 def loaded_derivative(y, u, env, p, dy):
     """ẏ (Eq. 17) once the aerodynamic torque and force are in ``p[12]``/``p[13]``: adds gravity gradient,
-    magnetorquers and the environment disturbances (shared by the box and mesh plants)."""
+    magnetorquers and the environment disturbances (shared by the box and mesh plants). Compiled without
+    reference counting (``_nrt=False``, see ``mesh_plant``): it never allocates."""
     I0, M0, m, axis, home, In = p[0], p[1], p[2], p[3], p[4], p[5]
     rva, spin, tau, force = p[10], p[11], p[12], p[13]
     gx, gy, gz = gravity_gradient(y, env, p)

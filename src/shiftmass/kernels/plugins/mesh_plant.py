@@ -24,6 +24,11 @@ B0, used for the lit cross-section of the solar pressure; ``centre`` the point t
 then ``coeffs`` (database coefficients), ``step`` (rad, a (1,) array), ``origin`` (mesh origin in B0, m), the
 scratch ``work`` (5, 16, 6) and ``key`` (4,) of ``database_loads_track`` (NaN-filled at the start of a run),
 the weights' spline coefficients ``weights`` (intervals, M, 4) and their grid ``[t0, step]`` (s).
+
+``derivative`` and ``record`` are compiled without numba's reference counting (``_nrt=False``): each array
+taken from the parameter tuple otherwise costs an atomic incref/decref pair (measured ≈ 180 ns of a
+≈ 700 ns derivative). They never allocate, and what they call inherits the flag, so nothing on their path
+may allocate (numba then refuses to compile).
 """
 
 from __future__ import annotations
