@@ -2,7 +2,8 @@
 from their spline at every derivative (``kernels/interpolation.cubic_evaluate``, the values the loop used to
 interpolate as truth channels) and contracted afresh by the stateless ``database_loads`` -- the per-time
 contraction the plant did before it reused the contraction over a track interval. Same parameters and
-channels as ``kernels/plugins/mesh_plant.py``; allocates per call (a test kernel, not for speed)."""
+channels as ``kernels/plugins/mesh_plant.py`` (its ``record`` is the plant's); allocates per call (a test kernel,
+not for speed)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,6 @@ from numba import njit
 from shiftmass.kernels.interpolation import cubic_evaluate
 from shiftmass.kernels.mesh_database import database_loads
 from shiftmass.kernels.plugins import box_plant
-from shiftmass.kernels.plugins.sphere_plant import record_state
 from shiftmass.kernels.rotations import quat_rotate_xyz
 
 
@@ -38,14 +38,3 @@ def aero_load(t, y, env, p):
 def derivative(t, y, u, env, p, dy):
     aero_load(t, y, env, p)
     box_plant.loaded_derivative(y, u, env, p, dy)
-
-
-@njit(cache=True, error_model="numpy")
-def record(t, y, u, env, nav, p, row):
-    n_masses = p[2].shape[0]
-    tau, r_ib, r_ob = p[12], p[14], p[15]
-    base = record_state(y, nav, n_masses, r_ib, r_ob, row)
-    row[base], row[base + 1], row[base + 2] = box_plant.magnetic_torque(y, u, env, p)
-    aero_load(t, y, env, p)
-    for c in range(3):
-        row[base + 3 + c] = tau[c]

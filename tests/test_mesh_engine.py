@@ -281,7 +281,7 @@ def test_database_contraction_reused_over_track_intervals_keeps_the_six_u_trajec
     # once per (track interval, stencil); the second formulation (tests/mesh_reference_plant.py) evaluates the
     # weights at every derivative and contracts afresh, as the plant did before: same loads up to the order
     # of the sums, so the 4-orbit closed loop of the example (LQR, masses at their limits part of the time)
-    # must stay together far below any physical meaning (measured 6e-14 rad, 3e-14 of the max torque; the
+    # must stay together far below any physical meaning (measured 6e-14 rad; the
     # reference flies the trajectory of the code before the change bit for bit)
     import mesh_reference_plant
 
@@ -290,7 +290,6 @@ def test_database_contraction_reused_over_track_intervals_keeps_the_six_u_trajec
     @dataclasses.dataclass(frozen=True)
     class ReferencePlant(MeshPlant):
         derivative = staticmethod(mesh_reference_plant.derivative)
-        record = staticmethod(mesh_reference_plant.record)
 
     run = engine.build_sample(load_scenario(EXAMPLES / "mesh_6u.toml"), 0)
     assert run.schedule.duration >= 4 * 5300.0  # 4 orbits at 300 km
@@ -299,9 +298,8 @@ def test_database_contraction_reused_over_track_intervals_keeps_the_six_u_trajec
     results = [result_dataset(r.plant, r.simulate()) for r in (run, reference)]
     assert [r.attrs["status"] for r in results] == [0, 0]
     gap = np.abs(results[0].euler.values - results[1].euler.values).max()
-    torque = [r.aero_torque.values for r in results]
-    torque_gap = np.abs(torque[0] - torque[1]).max() / np.abs(torque[1]).max()
+    travel_gap = np.abs(results[0].travel.values - results[1].travel.values).max()
     moved = np.abs(results[1].euler.values - results[1].euler.values[0]).max()
-    print(f"6U, 4 orbits: attitude {gap:.2g} rad, aerodynamic torque {torque_gap:.2g} of its max from the per-time "
-          f"contraction (the attitude moves {moved:.3g} rad)")
-    assert moved > 0.1 and gap <= 1e-9 and torque_gap <= 1e-9
+    print(f"6U, 4 orbits: attitude {gap:.2g} rad, travels {travel_gap:.2g} m from the per-time contraction (the "
+          f"attitude moves {moved:.3g} rad)")
+    assert moved > 0.1 and gap <= 1e-9 and travel_gap <= 1e-9
