@@ -67,15 +67,17 @@ def _load(y, env, I0, M0, m, axis, home, In, mu, dipole, area, first):
     return gx + mx, gy + my, gz + mz, sx, sy, sz
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def derivative(t, y, u, env, p, dy):
     """ẏ with the aerodynamic force and torque about the host CoM and the ideal actuator torque; no
-    disturbances (channels ``[F (3)]``).(Inlining it into the generated loops would take the parameters out of
-    their tuple once per step, 10-15 % faster, but made the first compilation of each loop 70 % longer: not done.)"""
+    disturbances (channels ``[F (3)]``). Compiled without numba's reference counting (``_nrt=False``, as the mesh
+    plant): it never allocates, and counting the arrays taken out of ``p`` cost a third of the disturbed
+    derivative (225 → 154 ns per evaluation; inlining it into the loops instead made their compilation 70 %
+    longer)."""
     _derivative(t, y, u, env, p, dy, False)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def derivative_disturbed(t, y, u, env, p, dy):
     """:func:`derivative` plus the disturbances (when their channels are present). A separate kernel: the mere
     presence of the disturbance branch made the undisturbed derivative 8× slower (0.2 → 1.6 µs)."""

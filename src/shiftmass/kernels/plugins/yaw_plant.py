@@ -58,13 +58,13 @@ def disturbance_load(y, env, p):
     return gz + mz, sx, sy
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def derivative(t, y, u, env, p, dy):
     """ẏ from Eq. (35), no disturbances (channels ``[F (3)]``)."""
     _derivative(t, y, u, env, p, dy, False)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def derivative_disturbed(t, y, u, env, p, dy):
     """:func:`derivative` plus the disturbances (when their channels are present); a separate kernel so that
     the undisturbed one carries no disturbance code (see ``sphere_plant.derivative_disturbed``)."""
