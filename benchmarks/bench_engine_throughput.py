@@ -12,10 +12,14 @@
   quick sphere example at 4 orbits (dt = 1 s, 2 masses, co-rotation, C_D dispersed, nominal environment: all
   samples share one track) in batches of 25, fresh process, numba cache warm, best of 2. Target ≤ 2.5 s
   (Basilisk C++, 100 sequential runs: 77 s).
-- ``engine.campaign_100_realistic``: the same command for 100 samples × 4 orbits of the quick sphere example with
-  ``profile = "realistic"`` (examples/profiles/realistic.toml: a distinct epoch, orbit phase and activity per
-  sample, hence a distinct environment track, plus disturbances and sensor errors), batches of 10, best of 2.
-  Target ≤ 6 s.
+- ``engine.campaign_100_realistic``: the whole command ``shiftmass run examples/pid_yaw_realistic.toml --workers 2``
+  — the uncertainty issue's "realistic 1-DOF scenario": 100 samples × 4 orbits of the paper's Figs. 5–6 design
+  point (10 cm sphere, one mass, yaw PID) with ``profile = "realistic"`` (examples/profiles/realistic.toml: a
+  distinct epoch, orbit phase, activity and truth atmosphere per sample, hence a distinct environment track,
+  plus disturbances and sensor errors), as shipped (batches of 50), best of 2. Target ≤ 6 s.
+- ``engine.campaign_100_realistic_sphere``: the harder 3-axis variant the earlier sessions measured under the
+  name above: 100 samples × 4 orbits of the quick sphere example (two masses, quaternion feedback) with the
+  realistic profile, batches of 10, best of 2. No target of its own.
 
 Child processes run with the BLAS/OpenMP thread counts set to 1. On a shared machine other load only ever
 lengthens a run, hence best-of; the load average is printed alongside (``# load ...`` on stderr).
@@ -34,6 +38,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 SPHERE_4ORBIT = ROOT / "examples" / "qf_detumble_sphere.toml"
 QUICK = ROOT / "examples" / "quick_sphere.toml"
+REALISTIC_1DOF = ROOT / "examples" / "pid_yaw_realistic.toml"
 SINGLE_THREAD = {name: "1" for name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")}
 
 
@@ -120,15 +125,22 @@ def campaign_100() -> tuple[float, str]:
 
 
 def campaign_100_realistic() -> tuple[float, str]:
-    """Best of 2 fresh-process 100-sample, 4-orbit realistic-profile campaigns on 2 worker processes (s)."""
+    """Best of 2 fresh-process runs of the shipped realistic 1-DOF campaign (100 samples × 4 orbits) on 2 worker
+    processes (s)."""
+    return _campaign({}, REALISTIC_1DOF)
+
+
+def campaign_100_realistic_sphere() -> tuple[float, str]:
+    """Best of 2 fresh-process 100-sample, 4-orbit realistic-profile campaigns of the quick (3-axis) sphere on 2
+    worker processes (s)."""
     return _campaign({"scenario.name": "campaign_100_realistic", "scenario.profile": "realistic",
                       "orbit.duration_orbits": 4.0, "campaign.samples": 100, "campaign.batch_size": 10})
 
 
-def _campaign(overrides: dict) -> tuple[float, str]:
+def _campaign(overrides: dict, base: Path = QUICK) -> tuple[float, str]:
     from shiftmass.simulation.scenario import load_scenario, with_overrides
 
-    scenario = with_overrides(load_scenario(QUICK), overrides)
+    scenario = with_overrides(load_scenario(base), overrides)
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / f"{scenario.name}.toml"
         path.write_text(scenario.to_toml())
@@ -149,6 +161,7 @@ BENCHMARKS = {
     "engine.track_4orbit_sphere": track_4orbit_sphere,
     "engine.campaign_100": campaign_100,
     "engine.campaign_100_realistic": campaign_100_realistic,
+    "engine.campaign_100_realistic_sphere": campaign_100_realistic_sphere,
 }
 
 
