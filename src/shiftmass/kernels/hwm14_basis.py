@@ -56,3 +56,20 @@ def latitude_recursion(theta, nmax, morder, p, v, w):
     for n in range(1, nmax + 1):
         for i in range(points):
             v[n, 0, i] = -p[n, 1, i]
+
+
+@njit(cache=True, error_model="numpy")
+def scalar_harmonics(p, v, w, cos_m, sin_m, n, m, sine, root, gradients, s, g_theta, g_phi):
+    """Quasi-dipole scalar harmonics of the terms (``n``, ``m``, ``sine``) (HWM14 MODEL.md §6.2) at every point,
+    into ``s`` (terms, points) and, with ``gradients``, ``g_theta``, ``g_phi``: a cosine term has S = P̄ cos mφ,
+    G^θ = √(n(n+1)) V cos mφ, G^φ = −√(n(n+1)) W sin mφ; a sine term S = P̄ sin mφ, G^θ = √(n(n+1)) V sin mφ,
+    G^φ = √(n(n+1)) W cos mφ (``cos_m``, ``sin_m``: (mmax + 1, points); ``root`` = √(n(n+1)))."""
+    for k in range(n.shape[0]):
+        nk, mk = n[k], m[k]
+        for i in range(s.shape[1]):
+            along = sin_m[mk, i] if sine[k] else cos_m[mk, i]
+            s[k, i] = p[nk, mk, i] * along
+            if gradients:
+                across = cos_m[mk, i] if sine[k] else -sin_m[mk, i]
+                g_theta[k, i] = (root[k] * v[nk, mk, i]) * along
+                g_phi[k, i] = (root[k] * w[nk, mk, i]) * across
