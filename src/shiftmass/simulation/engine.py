@@ -353,7 +353,8 @@ def adaptive_controller(scenario: Scenario, spec: AdaptiveSpec, plant, closed_lo
     earth_rate = earth_angular_velocity_eci(np.array([scenario.orbit.epoch]))[0] if spec.corotation else np.zeros(3)
     design = AdaptiveFeedback.design(plant.system, plant.radius, closed_loop_frequency, spec.damping, drag_scale,
                                      speed, spec.adaptation_time * scenario.orbit.period, spec.rho_cd_range,
-                                     spec.max_cop_offset, roll_limit, dipole, spec.period, log_every, rows, earth_rate)
+                                     spec.max_cop_offset, roll_limit, dipole, spec.period, log_every, rows, earth_rate,
+                                     orbit_rate=2.0 * math.pi / scenario.orbit.period)
     # (A16) the disturbances the scenario's world has, fed forward from the nominal model: the gravity gradient
     # of the nominal inertia, the solar pressure on the nominal cross-section through the nominal CoP
     disturbances = scenario.disturbances

@@ -89,6 +89,27 @@ DIPOLE_BOUND = 0.05
 """(A15) projection bound of each component of the residual-dipole estimate, × the magnetorquer dipole."""
 DITHER, DITHER_RATE = 0.1, 6.0
 """Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl."""
+DITHER_ORBIT_RATES = 8.0
+"""(A12) floor of the dither frequency in orbit rates: ω_d = max(DITHER_RATE ω_cl, DITHER_ORBIT_RATES ω_o)."""
+DITHER_MAX = 0.4
+"""(A12) cap of the dither amplitude as a fraction of the smallest travel limit."""
+
+
+def dither_design(closed_loop_frequency: float, orbit_rate: float, travel: float) -> tuple[float, float]:
+    """(amplitude (m), frequency (rad/s)) of the travel dither (A12) for the loop ``closed_loop_frequency`` ω_cl,
+    the orbit rate ω_o (rad/s; 0: no floor) and the smallest travel limit ``travel`` (m).
+
+    Rule: ω_d = max(:data:`DITHER_RATE` ω_cl, :data:`DITHER_ORBIT_RATES` ω_o); the amplitude
+    :data:`DITHER` × travel × g² with g = ω_d/(DITHER_RATE ω_cl), capped at :data:`DITHER_MAX` × travel. Above
+    the loop bandwidth the dither's attitude excursion is ~ k₀ |f| m a/(M I ω_d²) and ω_cl² ∝ k₀, so with
+    g = 1 the excursion is the same at every altitude; where the floor binds (low density) the factor g²
+    keeps that excursion (the pointing cost) unchanged while the dither torque k₀ a ∝ k₀ g² stays at the
+    value it has where the floor starts to bind: its ratio to the density-independent disturbances (gravity
+    gradient, solar pressure, residual dipole) no longer falls with the density, and the prediction rate,
+    ≤ ω_d/:data:`SEPARATION`, no longer falls with ω_cl."""
+    base = DITHER_RATE * closed_loop_frequency
+    rate = max(base, DITHER_ORBIT_RATES * orbit_rate)
+    return min(DITHER * (rate / base) ** 2, DITHER_MAX) * travel, rate
 
 
 def sliding_gains(closed_loop_frequency: float, damping: float, inertia: float) -> tuple[float, float, float]:
@@ -171,17 +192,18 @@ class AdaptiveFeedback:
     def design(cls, system: MassSystem, radius: float, closed_loop_frequency: float, damping: float,
                drag_scale: float, speed: float, adaptation_time: float, ratio_bounds, max_offset: float,
                roll_limit: float, max_dipole: float, period: float, log_every: int, log_rows: int,
-               earth_rate) -> AdaptiveFeedback:
+               earth_rate, orbit_rate: float = 0.0) -> AdaptiveFeedback:
         """The controller of a sphere host of ``radius`` (m) with the design rules of (A9) and (A12): lever
-        ℓ = :data:`ADAPTATION_LEVER` × max(|d_c|, R/100), dither :data:`DITHER` × the smallest travel limit at
-        :data:`DITHER_RATE` × ω_cl."""
+        ℓ = :data:`ADAPTATION_LEVER` × max(|d_c|, R/100), the dither of :func:`dither_design` for the orbit
+        rate ``orbit_rate`` (rad/s)."""
         host = system.host
         lever = ADAPTATION_LEVER * max(abs(host.d_c), 0.01 * radius)
-        dither = DITHER * min(min(-mass.s_min, mass.s_max) for mass in system.masses)
+        dither, dither_rate = dither_design(closed_loop_frequency, orbit_rate,
+                                            min(min(-mass.s_min, mass.s_max) for mass in system.masses))
         return cls(system, closed_loop_frequency, damping, host.reference_point, drag_scale, speed, adaptation_time,
                    lever, ratio_bounds, max_offset, roll_limit, max_dipole, period, log_every, log_rows,
                    earth_rate=tuple(float(c) for c in earth_rate), dither=dither,
-                   dither_rate=DITHER_RATE * closed_loop_frequency)
+                   dither_rate=dither_rate)
 
     environment_channels = frozenset()
     """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
