@@ -91,25 +91,20 @@ DITHER, DITHER_RATE = 0.1, 6.0
 """Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl."""
 DITHER_ORBIT_RATES = 8.0
 """(A12) floor of the dither frequency in orbit rates: ω_d = max(DITHER_RATE ω_cl, DITHER_ORBIT_RATES ω_o)."""
-DITHER_MAX = 0.4
-"""(A12) cap of the dither amplitude as a fraction of the smallest travel limit."""
 
 
 def dither_design(closed_loop_frequency: float, orbit_rate: float, travel: float) -> tuple[float, float]:
     """(amplitude (m), frequency (rad/s)) of the travel dither (A12) for the loop ``closed_loop_frequency`` ω_cl,
     the orbit rate ω_o (rad/s; 0: no floor) and the smallest travel limit ``travel`` (m).
 
-    Rule: ω_d = max(:data:`DITHER_RATE` ω_cl, :data:`DITHER_ORBIT_RATES` ω_o); the amplitude
-    :data:`DITHER` × travel × g² with g = ω_d/(DITHER_RATE ω_cl), capped at :data:`DITHER_MAX` × travel. Above
-    the loop bandwidth the dither's attitude excursion is ~ k₀ |f| m a/(M I ω_d²) and ω_cl² ∝ k₀, so with
-    g = 1 the excursion is the same at every altitude; where the floor binds (low density) the factor g²
-    keeps that excursion (the pointing cost) unchanged while the dither torque k₀ a ∝ k₀ g² stays at the
-    value it has where the floor starts to bind: its ratio to the density-independent disturbances (gravity
-    gradient, solar pressure, residual dipole) no longer falls with the density, and the prediction rate,
-    ≤ ω_d/:data:`SEPARATION`, no longer falls with ω_cl."""
-    base = DITHER_RATE * closed_loop_frequency
-    rate = max(base, DITHER_ORBIT_RATES * orbit_rate)
-    return min(DITHER * (rate / base) ** 2, DITHER_MAX) * travel, rate
+    Rule: amplitude :data:`DITHER` × travel, ω_d = max(:data:`DITHER_RATE` ω_cl, :data:`DITHER_ORBIT_RATES` ω_o).
+    ω_cl ∝ √ρ falls with the density while the adaptation time is fixed in orbits; the floor keeps the
+    dither, and with it the prediction rate (≤ ω_d/:data:`SEPARATION`), at least 8 orbit rates: it binds above
+    ~360 km for the 25 cm sphere (450 km: 8 instead of 3.7 ω_o). Cost in pointing: none; above the loop
+    bandwidth the dither's attitude excursion ~ k₀ |f| m a/(M I ω_d²) falls with ω_d². Tried and not kept
+    (docs/controllers.md): an amplitude growing as (ω_d/(DITHER_RATE ω_cl))² (dither torque held constant as
+    the density falls) biased r̂ high at 450 km (samples 2, 3: 1.39, 1.52 against 1.23, 1.26)."""
+    return DITHER * travel, max(DITHER_RATE * closed_loop_frequency, DITHER_ORBIT_RATES * orbit_rate)
 
 
 def sliding_gains(closed_loop_frequency: float, damping: float, inertia: float) -> tuple[float, float, float]:
