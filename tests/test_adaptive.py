@@ -133,6 +133,7 @@ def test_the_estimate_carries_the_inertia_error(error):
     assert scale == pytest.approx(1.0 / (1.0 + error), rel=0.02)  # the masses' share is not stretched
     ratio, _ = run.controller.estimates_at(result.controller_state, result.times)
     assert ratio[-1] == pytest.approx(2.0 * scale.mean(), rel=0.02)
+    assert ratio[-1] == pytest.approx(2.0 * run.controller.identifiable(run.plant.system), rel=0.02)
     assert abs(ratio[-1] / 2.0 - 1.0) > 0.07  # the bias is the inertia's, not hidden by the tolerance
 
 
@@ -237,7 +238,7 @@ def test_adaptive_keys_only_apply_to_the_adaptive_controller():
 
 
 # ------------------------------------------------------------------------- realistic profile, 250–450 km
-ALTITUDES = (250.0, 350.0, 450.0)
+ALTITUDES = (250.0, 350.0, 400.0, 450.0)
 SAMPLES = 2
 ORBITS = 6.0
 
@@ -255,32 +256,45 @@ def realistic_runs():
                                "damping": 0.7, "roll_actuator": "magnetorquers", "magnetorquer_dipole_am2": 0.2}
         feedback = parse_scenario(given)
         context = prepare(adaptive)
-        runs[altitude] = [(simulate_sample(adaptive, i, context), simulate_sample(feedback, i)) for i in range(SAMPLES)]
+        runs[altitude] = [(simulate_sample(adaptive, i, context), simulate_sample(feedback, i), _identifiable(adaptive, i, context))
+                          for i in range(SAMPLES)]
     return runs
+
+
+def _identifiable(scenario, index, context) -> float:
+    """What a torque-based estimate of sample ``index`` can converge to, as a factor on the truth: the
+    controller's over the truth host's transverse moment of inertia (mean of pitch and yaw), the law measuring
+    torque/inertia (test_the_estimate_carries_the_inertia_error). 1.008 and 0.990 for samples 0 and 1."""
+    run = build_sample(scenario, index, context)
+    return run.controller.identifiable(run.plant.system)
 
 
 def _last_orbit(data, period):
     return data.time.values >= data.time.values[-1] - period
 
 
-@pytest.mark.parametrize("altitude", ALTITUDES[:2])
+@pytest.mark.parametrize("altitude", ALTITUDES[:3])
 def test_rho_cd_estimate_converges_within_ten_percent(realistic_runs, altitude):
     """The estimate starts from the mean-density value, off by the sample's solar-activity, atmosphere-model
-    and density-scale draws (0.42–0.69 of the truth here); over the last of 6 orbits its mean is within 10 %
-    of the truth's mean (the truth varies along the orbit; 4 orbits are not always enough from 0.4). Measured
-    0.99, 0.95 at 250 km and 0.95, 0.94 at 350 km.
+    and density-scale draws (0.38–0.69 of the truth here); over the last of 6 orbits its mean, over the truth's
+    mean times what the law can identify (r I_controller/I_truth, :func:`_identifiable`: physics, the attitude
+    motion measures torque/inertia), is within 10 % (the truth varies along the orbit; 4 orbits are not
+    always enough from 0.4). Measured estimate/truth 0.99, 0.95 at 250 km, 0.95, 0.94 at 350 km and 0.94, 0.90
+    at 400 km (identifiable 1.008, 0.990; 400 km needs the dither floor of 8 orbit rates, A12: 0.90, 0.90
+    without it).
 
-    Not at 450 km (0.78, 0.87 for these samples, docs/controllers.md): the dither is only 3.7 orbit rates
-    there, the adaptation must stay slower than it (6 orbits are too few from 0.34) and what is left unmodelled
-    (winds, the lateral CoM offset's closed-loop effect, sensor noise) moves the estimate by 10–30 %."""
+    Not at 450 km (0.95, 0.88 for these samples; samples 2–3 1.23, 1.26, docs/controllers.md): there what is
+    left unmodelled (winds, the lateral CoM offset's closed-loop effect, sensor noise) moves the converged
+    estimate by 10–40 % from orbit to orbit, and longer runs do not average it out (12 orbits: 0.95, 0.80)."""
     period = load_scenario(EXAMPLE).orbit.period
-    for adaptive, _ in realistic_runs[altitude]:
+    for adaptive, _, identifiable in realistic_runs[altitude]:
         assert adaptive.attrs["status"] == 0
         last = _last_orbit(adaptive, period)
         estimate, truth = adaptive.rho_cd_estimate.values, adaptive.rho_cd_truth.values
         assert abs(estimate[0] / truth[last].mean() - 1.0) > 0.3  # a real test: far off at the start
-        assert abs(estimate[last].mean() / truth[last].mean() - 1.0) <= 0.10, (
-            estimate[0] / truth[last].mean(), estimate[last].mean() / truth[last].mean())
+        assert abs(identifiable - 1.0) < 0.02  # samples 0–1: the inertia correction is not what makes it pass
+        assert abs(estimate[last].mean() / (identifiable * truth[last].mean()) - 1.0) <= 0.10, (
+            estimate[0] / truth[last].mean(), estimate[last].mean() / truth[last].mean(), identifiable)
 
 
 @pytest.mark.parametrize("altitude", ALTITUDES)
@@ -289,7 +303,7 @@ def test_pointing_no_worse_than_quaternion_feedback(realistic_runs, altitude):
     summed over the samples (same draws for both)."""
     period = load_scenario(EXAMPLE).orbit.period
     adaptive_rms, feedback_rms = [], []
-    for adaptive, feedback in realistic_runs[altitude]:
+    for adaptive, feedback, _ in realistic_runs[altitude]:
         assert feedback.attrs["status"] == 0
         for data, store in ((adaptive, adaptive_rms), (feedback, feedback_rms)):
             euler = data.euler.values[_last_orbit(data, period)]

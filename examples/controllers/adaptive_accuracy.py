@@ -2,7 +2,9 @@
 mean-density estimate, under the realistic profile (docs/controllers.md, "What it achieves").
 
 For each altitude and sample of ``examples/adaptive_sphere.toml`` (same draws for both controllers): the
-estimate at the start and its last-orbit mean over the truth's last-orbit mean, and the RMS attitude error
+estimate at the start and its last-orbit mean over the truth's last-orbit mean, what the law can identify
+(I_controller/I_truth, transverse mean: the estimate converges to r × that, tests/test_adaptive.py), and the
+RMS attitude error
 (roll, pitch, yaw, °) over the last orbit. ``--without`` switches one disturbance of the profile off to see
 what it does to the estimate (gravity_gradient, solar_pressure, residual_dipole). Every sample is printed,
 none dropped. Run from the repository root:
@@ -19,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shiftmass.simulation.engine import prepare, simulate_sample
+from shiftmass.simulation.engine import build_sample, prepare, simulate_sample
 from shiftmass.simulation.scenario import load_scenario, parse_scenario
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "adaptive_sphere.toml"
@@ -50,7 +52,8 @@ def last_orbit_rms(data, period: float) -> np.ndarray:
 
 
 def measure(altitudes, samples: int, orbits: float, without: str | None = None):
-    """Rows (altitude km, sample, start ratio, last-orbit ratio, adaptive RMS (3), feedback RMS (3))."""
+    """Rows (altitude km, sample, statuses, start ratio, last-orbit ratio, identifiable factor, adaptive RMS (3),
+    feedback RMS (3))."""
     rows = []
     for altitude in altitudes:
         adaptive_doc, feedback_doc = documents(altitude, orbits, without)
@@ -59,12 +62,14 @@ def measure(altitudes, samples: int, orbits: float, without: str | None = None):
         context = prepare(adaptive)
         for index in range(samples):
             data = simulate_sample(adaptive, index, context)
+            run = build_sample(adaptive, index, context)
+            identifiable = run.controller.identifiable(run.plant.system)
             reference = simulate_sample(feedback, index)
             last = data.time.values >= data.time.values[-1] - period
             estimate, truth = data.rho_cd_estimate.values, data.rho_cd_truth.values
             rows.append((altitude, index, data.attrs["status"], reference.attrs["status"],
                          estimate[0] / truth[last].mean(), estimate[last].mean() / truth[last].mean(),
-                         last_orbit_rms(data, period), last_orbit_rms(reference, period)))
+                         identifiable, last_orbit_rms(data, period), last_orbit_rms(reference, period)))
     return rows
 
 
@@ -76,12 +81,13 @@ def main() -> None:
     parser.add_argument("--without", default=None)
     args = parser.parse_args()
     altitudes = [float(a) for a in args.altitudes.split(",")]
-    print("| altitude | sample | start | ρ̂ Ĉ_D / ρ C_D | adaptive RMS (°) | quaternion feedback, mean density (°) |")
-    print("|---|---|---|---|---|---|")
-    for altitude, index, status, status_qf, start, ratio, rms, rms_qf in measure(altitudes, args.samples,
+    print("| altitude | sample | start | ρ̂ Ĉ_D / ρ C_D | identifiable | adaptive RMS (°) "
+          "| quaternion feedback, mean density (°) |")
+    print("|---|---|---|---|---|---|---|")
+    for altitude, index, status, status_qf, start, ratio, identifiable, rms, rms_qf in measure(altitudes, args.samples,
                                                                                 args.orbits, args.without):
         flag = "" if status == status_qf == 0 else f" (status {status}/{status_qf})"
-        print(f"| {altitude:.0f} km | {index} | {start:.2f} | {ratio:.2f}{flag} | "
+        print(f"| {altitude:.0f} km | {index} | {start:.2f} | {ratio:.2f}{flag} | {identifiable:.2f} | "
               f"{', '.join(f'{v:.2f}' for v in rms)} | {', '.join(f'{v:.2f}' for v in rms_qf)} |")
 
 

@@ -209,6 +209,13 @@ class AdaptiveFeedback:
         """The controller's inertia about the system CoM with the masses at home (kg·m²)."""
         return self.system.inertia_about_com(np.zeros(len(self.system.masses)))
 
+    def identifiable(self, truth: MassSystem) -> float:
+        """The factor on the truth r a torque-based estimate converges to when the host is ``truth``: the
+        controller's over the truth's transverse moment of inertia (mean of pitch and yaw, masses at home); the
+        attitude motion measures torque/inertia (tests/test_adaptive.py, inertia error)."""
+        home = np.zeros(len(truth.masses))
+        return float(np.mean(np.diag(self.inertia)[1:] / np.diag(truth.inertia_about_com(home))[1:]))
+
     def gains(self) -> dict:
         """κ, λ, k_q (A9) and the adaptation gains γ_r, γ_η (A9), SI."""
         inertia = self.inertia
