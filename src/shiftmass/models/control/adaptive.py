@@ -100,8 +100,9 @@ def dither_design(closed_loop_frequency: float, orbit_rate: float, travel: float
     Rule: amplitude :data:`DITHER` × travel, ω_d = max(:data:`DITHER_RATE` ω_cl, :data:`DITHER_ORBIT_RATES` ω_o).
     ω_cl ∝ √ρ falls with the density while the adaptation time is fixed in orbits; the floor keeps the
     dither, and with it the prediction rate (≤ ω_d/:data:`SEPARATION`), at least 8 orbit rates: it binds above
-    ~360 km for the 25 cm sphere (450 km: 8 instead of 3.7 ω_o). Cost in pointing: none; above the loop
-    bandwidth the dither's attitude excursion ~ k₀ |f| m a/(M I ω_d²) falls with ω_d². Tried and not kept
+    ~360 km for the 25 cm sphere (450 km: 8 instead of 3.7 ω_o). Cost in pointing: above the loop bandwidth
+    the dither's attitude excursion ~ k₀ |f| m a/(M I ω_d²) falls with ω_d² (measured RMS error at 400–450 km
+    within −0.2°/+0.1° of the unfloored law's, below quaternion feedback's). Tried and not kept
     (docs/controllers.md): an amplitude growing as (ω_d/(DITHER_RATE ω_cl))² (dither torque held constant as
     the density falls) biased r̂ high at 450 km (samples 2, 3: 1.39, 1.52 against 1.23, 1.26)."""
     return DITHER * travel, max(DITHER_RATE * closed_loop_frequency, DITHER_ORBIT_RATES * orbit_rate)
