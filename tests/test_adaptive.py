@@ -246,7 +246,8 @@ ORBITS = 6.0
 @pytest.fixture(scope="module")
 def realistic_runs():
     """Adaptive and quaternion feedback (mean-density estimate, same masses and magnetorquers) on the same
-    samples (common random numbers: same seed, same draws) at each altitude, 6 orbits."""
+    samples (common random numbers: same seed, same draws) at each altitude, 6 orbits, with the sample's
+    identifiable factor."""
     runs = {}
     for altitude in ALTITUDES:
         given = _given()
@@ -256,8 +257,8 @@ def realistic_runs():
                                "damping": 0.7, "roll_actuator": "magnetorquers", "magnetorquer_dipole_am2": 0.2}
         feedback = parse_scenario(given)
         context = prepare(adaptive)
-        runs[altitude] = [(simulate_sample(adaptive, i, context), simulate_sample(feedback, i), _identifiable(adaptive, i, context))
-                          for i in range(SAMPLES)]
+        runs[altitude] = [(simulate_sample(adaptive, i, context), simulate_sample(feedback, i),
+                           _identifiable(adaptive, i, context)) for i in range(SAMPLES)]
     return runs
 
 
