@@ -89,6 +89,23 @@ DIPOLE_BOUND = 0.05
 """(A15) projection bound of each component of the residual-dipole estimate, × the magnetorquer dipole."""
 DITHER, DITHER_RATE = 0.1, 6.0
 """Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl."""
+DITHER_ORBIT_RATES = 8.0
+"""(A12) floor of the dither frequency in orbit rates: ω_d = max(DITHER_RATE ω_cl, DITHER_ORBIT_RATES ω_o)."""
+
+
+def dither_design(closed_loop_frequency: float, orbit_rate: float, travel: float) -> tuple[float, float]:
+    """(amplitude (m), frequency (rad/s)) of the travel dither (A12) for the loop ``closed_loop_frequency`` ω_cl,
+    the orbit rate ω_o (rad/s; 0: no floor) and the smallest travel limit ``travel`` (m).
+
+    Rule: amplitude :data:`DITHER` × travel, ω_d = max(:data:`DITHER_RATE` ω_cl, :data:`DITHER_ORBIT_RATES` ω_o).
+    ω_cl ∝ √ρ falls with the density while the adaptation time is fixed in orbits; the floor keeps the
+    dither, and with it the prediction rate (≤ ω_d/:data:`SEPARATION`), at least 8 orbit rates: it binds above
+    ~360 km for the 25 cm sphere (450 km: 8 instead of 3.7 ω_o). Cost in pointing: above the loop bandwidth
+    the dither's attitude excursion ~ k₀ |f| m a/(M I ω_d²) falls with ω_d² (measured RMS error at 400–450 km
+    within −0.2°/+0.1° of the unfloored law's, below quaternion feedback's). Tried and not kept
+    (docs/controllers.md): an amplitude growing as (ω_d/(DITHER_RATE ω_cl))² (dither torque held constant as
+    the density falls) biased r̂ high at 450 km (samples 2, 3: 1.39, 1.52 against 1.23, 1.26)."""
+    return DITHER * travel, max(DITHER_RATE * closed_loop_frequency, DITHER_ORBIT_RATES * orbit_rate)
 
 
 def sliding_gains(closed_loop_frequency: float, damping: float, inertia: float) -> tuple[float, float, float]:
@@ -171,17 +188,18 @@ class AdaptiveFeedback:
     def design(cls, system: MassSystem, radius: float, closed_loop_frequency: float, damping: float,
                drag_scale: float, speed: float, adaptation_time: float, ratio_bounds, max_offset: float,
                roll_limit: float, max_dipole: float, period: float, log_every: int, log_rows: int,
-               earth_rate) -> AdaptiveFeedback:
+               earth_rate, orbit_rate: float = 0.0) -> AdaptiveFeedback:
         """The controller of a sphere host of ``radius`` (m) with the design rules of (A9) and (A12): lever
-        ℓ = :data:`ADAPTATION_LEVER` × max(|d_c|, R/100), dither :data:`DITHER` × the smallest travel limit at
-        :data:`DITHER_RATE` × ω_cl."""
+        ℓ = :data:`ADAPTATION_LEVER` × max(|d_c|, R/100), the dither of :func:`dither_design` for the orbit
+        rate ``orbit_rate`` (rad/s)."""
         host = system.host
         lever = ADAPTATION_LEVER * max(abs(host.d_c), 0.01 * radius)
-        dither = DITHER * min(min(-mass.s_min, mass.s_max) for mass in system.masses)
+        dither, dither_rate = dither_design(closed_loop_frequency, orbit_rate,
+                                            min(min(-mass.s_min, mass.s_max) for mass in system.masses))
         return cls(system, closed_loop_frequency, damping, host.reference_point, drag_scale, speed, adaptation_time,
                    lever, ratio_bounds, max_offset, roll_limit, max_dipole, period, log_every, log_rows,
                    earth_rate=tuple(float(c) for c in earth_rate), dither=dither,
-                   dither_rate=DITHER_RATE * closed_loop_frequency)
+                   dither_rate=dither_rate)
 
     environment_channels = frozenset()
     """Optional environment channels (``track.OPTIONAL_CHANNELS``) the controller's navigation needs."""
@@ -191,6 +209,13 @@ class AdaptiveFeedback:
     def inertia(self) -> np.ndarray:
         """The controller's inertia about the system CoM with the masses at home (kg·m²)."""
         return self.system.inertia_about_com(np.zeros(len(self.system.masses)))
+
+    def identifiable(self, truth: MassSystem) -> float:
+        """The factor on the truth r a torque-based estimate converges to when the host is ``truth``: the
+        controller's over the truth's transverse moment of inertia (mean of pitch and yaw, masses at home); the
+        attitude motion measures torque/inertia (tests/test_adaptive.py, inertia error)."""
+        home = np.zeros(len(truth.masses))
+        return float(np.mean(np.diag(self.inertia)[1:] / np.diag(truth.inertia_about_com(home))[1:]))
 
     def gains(self) -> dict:
         """κ, λ, k_q (A9) and the adaptation gains γ_r, γ_η (A9), SI."""
