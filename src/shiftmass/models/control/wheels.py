@@ -9,8 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shiftmass.kernels.plugins import wheel_control as kernel
-from shiftmass.kernels.steering import MAX_MASSES
+from shiftmass.kernels.limits import MAX_MASSES
 from shiftmass.models import validation as check
 from shiftmass.models.mass import MassSystem
 
@@ -87,7 +86,13 @@ class WheelController:
 
     environment_channels = frozenset({"magnetic_field"})
     """The magnetometer field (navigation channels) of the magnetorquers."""
-    kernel = staticmethod(kernel.step)
+    @property
+    def kernel(self):
+        """The compiled controller step (imported on first use: loading a scenario with a ``[wheels]`` section
+        needs no numba)."""
+        from shiftmass.kernels.plugins import wheel_control
+
+        return wheel_control.step
 
     def __post_init__(self):
         check.positive("controller.kp", self.kp, "1/s²")

@@ -35,14 +35,38 @@ def latitude_functions(colatitude_rad: np.ndarray, nmax: int, mmax: int) -> Lati
     Works through the auxiliary Q_n^m = P̄_n^m / (sin θ √(n(n+1))), a polynomial in (cos θ, sin θ),
     so nothing is divided by sin θ and the poles need no special case.
     """
-    from shiftmass.kernels.hwm14_basis import latitude_recursion  # numba: on demand
-
-    theta = np.ascontiguousarray(colatitude_rad, dtype=np.float64)
+    theta = np.asarray(colatitude_rad, dtype=np.float64)
+    x, y = np.cos(theta), np.sin(theta)
     morder = max(mmax, 1)  # V_n^0 = -P̄_n^1 needs m = 1
     shape = (nmax + 1, morder + 1) + theta.shape
     p, v, w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
-    latitude_recursion(theta.reshape(-1), nmax, morder, p.reshape(nmax + 1, morder + 1, -1),
-                       v.reshape(nmax + 1, morder + 1, -1), w.reshape(nmax + 1, morder + 1, -1))  # MODEL.md §4.2
+
+    # MODEL.md §4.2, sectoral start and upward recursion in n for m ≥ 1 (Q_{m-1}^m = 0)
+    p[0, 0] = 1.0 / np.sqrt(2.0)
+    for m in range(1, min(morder, nmax) + 1):
+        q_prev = np.zeros_like(theta)
+        q = np.sqrt((2 * m + 1) / (2.0 * m * m * (m + 1))) * p[m - 1, m - 1]
+        for n in range(m, nmax + 1):
+            if n > m:
+                alpha = np.sqrt((2 * n - 1) * (2 * n + 1) * (n - 1) / ((n - m) * (n + m) * (n + 1.0)))
+                beta = np.sqrt(
+                    (2 * n + 1) * (n + m - 1) * (n - m - 1) * (n - 2) * (n - 1)
+                    / ((n - m) * (n + m) * (2 * n - 3) * n * (n + 1.0))
+                )
+                q_prev, q = q, alpha * x * q - beta * q_prev
+            delta = np.sqrt((n - m) * (n + m) * (2 * n + 1) * (n - 1) / ((2 * n - 1) * (n + 1.0)))
+            p[n, m] = y * np.sqrt(n * (n + 1.0)) * q
+            w[n, m] = m * q
+            v[n, m] = n * x * q - delta * q_prev
+
+    # MODEL.md §4.2, zonal functions (m = 0): V_n^0 = -P̄_n^1, W_n^0 = 0
+    if nmax >= 1:
+        p[1, 0] = np.sqrt(3.0) * x * p[0, 0]
+    for n in range(2, nmax + 1):
+        p[n, 0] = (np.sqrt((2 * n - 1) * (2 * n + 1.0)) / n) * x * p[n - 1, 0] - (
+            (n - 1.0) / n
+        ) * np.sqrt((2 * n + 1) / (2 * n - 3.0)) * p[n - 2, 0]
+    v[1:, 0] = -p[1:, 1]
 
     keep = slice(0, mmax + 1)
     return LatitudeFunctions(p=p[:, keep], v=v[:, keep], w=w[:, keep])

@@ -55,18 +55,16 @@ def _harmonics(colat_rad, lon_rad, coeffs: QuasiDipoleCoefficients, gradients: b
     None unless ``gradients``. A cosine term k = (n, m, c) has S = P̄ cos mφ, G^φ = −W sin mφ; a sine term
     S = P̄ sin mφ, G^φ = W cos mφ; both G^θ = √(n(n+1)) V × (the factor of S).
     """
-    from shiftmass.kernels.hwm14_basis import scalar_harmonics  # numba: on demand
-
     lat = latitude_functions(colat_rad, coeffs.nmax, coeffs.mmax)
     n, m, sine, root = _term_indices(coeffs.nmax, coeffs.mmax)
-    angle = np.arange(coeffs.mmax + 1)[:, None] * np.asarray(lon_rad, dtype=np.float64)[None, :]
+    angle = np.arange(coeffs.mmax + 1)[:, None] * np.asarray(lon_rad)[None, :]
     cos_m, sin_m = np.cos(angle), np.sin(angle)
-    s = np.empty((n.size, angle.shape[1]))
-    g_theta = np.empty_like(s) if gradients else s[:0]
-    g_phi = np.empty_like(s) if gradients else s[:0]
-    scalar_harmonics(np.ascontiguousarray(lat.p), np.ascontiguousarray(lat.v), np.ascontiguousarray(lat.w), cos_m,
-                     sin_m, n, m, sine, root, gradients, s, g_theta, g_phi)
-    return (s, g_theta, g_phi) if gradients else (s, None, None)
+    along = np.where(sine[:, None], sin_m[m], cos_m[m])
+    s = lat.p[n, m] * along
+    if not gradients:
+        return s, None, None
+    across = np.where(sine[:, None], cos_m[m], -sin_m[m])
+    return s, (root[:, None] * lat.v[n, m]) * along, (root[:, None] * lat.w[n, m]) * across
 
 
 def geodetic_to_qd(glat_rad: np.ndarray, glon_rad: np.ndarray, coeffs: QuasiDipoleCoefficients) -> QuasiDipole:
