@@ -105,3 +105,19 @@ def test_the_worker_preload_imports_cleanly_without_xarray_pandas_or_scipy_speci
                             timeout=300)
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout.splitlines()[-1]) == []
+
+
+def test_loading_scenarios_and_the_size_estimate_need_no_numba():
+    """Paths that run no compiled loop stay free of numba's start-up (≈ 0.6 s): loading a scenario (also one with
+    a ``[wheels]`` section) and the linear size estimate with its HWM14 nominal flow."""
+    root = Path(__file__).resolve().parents[1]
+    probe = ("import sys, json\n"
+             "from shiftmass.simulation.scenario import load_scenario\n"
+             f"load_scenario({str(root / 'examples' / 'wheels_sphere_masses_unloading.toml')!r})\n"
+             "from shiftmass.cli.main import main\n"
+             f"main(['size', {str(root / 'examples' / 'pid_yaw_sphere.toml')!r}, '--estimate', '--json'])\n"
+             "print(json.dumps('numba' in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, env=dict(os.environ),
+                            timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout.splitlines()[-1]) is False
