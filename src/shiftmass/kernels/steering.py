@@ -301,3 +301,28 @@ def steer_with_roll_torquer(tau, force, total_mass, influence, base_moment, s_mi
     complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
     steer(tau, force, total_mass, influence, base_moment, s_min, s_max, complement, axis, share_floor, travel, rest)
     return min(max(rest[0], -roll_limit), roll_limit)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def steer_with_complement(tau, force, total_mass, influence, base_moment, s_min, s_max, share_floor, roll_limit,
+                          max_dipole, bx, by, bz, take_dipole, axis, travel, rest, command, first):
+    """:func:`steer` with the complementary actuator of quaternion feedback and the adaptive law, its command
+    written to ``command[first:first + 3]``: magnetorquers when ``max_dipole`` > 0 (the torque ⟂ the body field
+    (``bx``, ``by``, ``bz``), T; their dipole when ``take_dipole`` — a plant whose magnetorquers take it — else
+    their torque m × B), otherwise the ideal roll torquer (:func:`steer_with_roll_torquer`; the field is then
+    not read). ``axis`` is scratch."""
+    if max_dipole > 0.0:
+        axis[0], axis[1], axis[2] = bx, by, bz
+        steer(tau, force, total_mass, influence, base_moment, s_min, s_max, COMPLEMENT_PLANE, axis, share_floor,
+              travel, rest)
+        if take_dipole:
+            command[first], command[first + 1], command[first + 2] = magnetorquer_dipole(
+                rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
+        else:
+            command[first], command[first + 1], command[first + 2] = magnetorquer_torque(
+                rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
+    else:
+        command[first] = steer_with_roll_torquer(tau, force, total_mass, influence, base_moment, s_min, s_max,
+                                                 share_floor, roll_limit, axis, travel, rest)
+        command[first + 1] = 0.0
+        command[first + 2] = 0.0

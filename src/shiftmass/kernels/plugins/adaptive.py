@@ -56,7 +56,7 @@ from numba import njit
 from shiftmass.kernels.disturbances import dipole_torque, gravity_gradient, solar_pressure_force
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
-from shiftmass.kernels.steering import COMPLEMENT_PLANE, magnetorquer_torque, steer, steer_with_roll_torquer
+from shiftmass.kernels.steering import steer_with_complement
 
 HEADER = 40
 """Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
@@ -261,17 +261,8 @@ def step(t, y, nav, p, state, command):
     tau[2] = inertia[2, 0] * dx + inertia[2, 1] * dy + inertia[2, 2] * dz + (w0 * gyro_y - w1 * gyro_x) - k_q * q3 - az
     force[0], force[1], force[2] = gx, gy, gz
     # masses for the torque ⟂ F̂ (kernels/steering.py); the complement for the rest
-    if max_dipole > 0.0:
-        axis[0], axis[1], axis[2] = bx, by, bz
-        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_PLANE, axis, share_floor,
-              travel[:n_masses], rest)
-        command[n_masses], command[n_masses + 1], command[n_masses + 2] = magnetorquer_torque(
-            rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
-    else:
-        command[n_masses] = steer_with_roll_torquer(tau, force, total_mass, influence, home_moment, s_min, s_max,
-                                                    share_floor, roll_limit, axis, travel[:n_masses], rest)
-        command[n_masses + 1] = 0.0
-        command[n_masses + 2] = 0.0
+    steer_with_complement(tau, force, total_mass, influence, home_moment, s_min, s_max, share_floor, roll_limit,
+                          max_dipole, bx, by, bz, False, axis, travel[:n_masses], rest, command, n_masses)
     # (A12) excitation: a known travel dither (mass n: phase n π/2) well above the loop bandwidth makes ρ C_D
     # observable on station, where the masses otherwise just hold the CoM on the flow line through the CoP
     # (there any ρ C_D gives zero torque); the regressor sees it through the measured travels

@@ -28,8 +28,7 @@ from numba import njit
 
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
-from shiftmass.kernels.steering import (COMPLEMENT_PLANE, SHARE_FLOOR, magnetorquer_dipole, magnetorquer_torque,
-                                        steer, steer_with_roll_torquer)
+from shiftmass.kernels.steering import SHARE_FLOOR, steer_with_complement
 
 
 @njit(cache=True, error_model="numpy")
@@ -66,23 +65,13 @@ def step(t, y, nav, p, state, command):
     force[0], force[1], force[2] = fx, fy, fz
     # Eqs. (45)–(46) generalised: travels minimising the ⟂ F̂ torque error within the limits; the roll
     # actuator (or the magnetorquers) takes its share along F̂ plus what the masses leave (rest)
+    # (magnetorquers: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit; the plant gets m × B_B, or takes
+    # the dipole itself when p[16])
     max_dipole = p[15]
+    bx = by = bz = 0.0
     if max_dipole > 0.0:
         bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])  # magnetometer, body
-        axis[0], axis[1], axis[2] = bx, by, bz
-        steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_PLANE, axis, SHARE_FLOOR,
-              travel[:n_masses], rest)
-        # magnetorquers: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit; the plant gets m × B_B
-        if p[16]:  # the plant's magnetorquers take the dipole
-            command[n_masses], command[n_masses + 1], command[n_masses + 2] = magnetorquer_dipole(
-                rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
-        else:
-            command[n_masses], command[n_masses + 1], command[n_masses + 2] = magnetorquer_torque(
-                rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
-    else:
-        command[n_masses] = steer_with_roll_torquer(tau, force, total_mass, influence, home_moment, s_min, s_max,
-                                                    SHARE_FLOOR, roll_limit, axis, travel[:n_masses], rest)
-        command[n_masses + 1] = 0.0
-        command[n_masses + 2] = 0.0
+    steer_with_complement(tau, force, total_mass, influence, home_moment, s_min, s_max, SHARE_FLOOR, roll_limit,
+                          max_dipole, bx, by, bz, p[16], axis, travel[:n_masses], rest, command, n_masses)
     for n in range(n_masses):
         command[n] = travel[n]
