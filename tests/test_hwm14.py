@@ -267,6 +267,39 @@ def test_antisolar_point_at_p(coeffs):
     np.testing.assert_allclose(qd.qd_longitude(lat, lon, coeffs.quasi_dipole) / DEG, -103.8244578, atol=1e-6)
 
 
+def test_mlt_from_antisolar_nodes_equals_the_pointwise_angle_along_a_track(coeffs):
+    """The track's MLT (antisolar QD longitude splined from 600 s nodes) equals the point-by-point angle
+    modulo 2π to 1e-6 rad along 8 h of a polar orbit crossing midnight and a day boundary; the winds to 1e-4 m/s."""
+    t = np.arange(0.0, 8 * 3600.0, 30.0)
+    tau = 150 * 86400.0 + 20 * 3600.0 + t  # day 150, 20:00 UT, into day 151
+    day, ut = np.floor(tau / 86400.0), tau % 86400.0
+    phase = 2 * np.pi * t / 5400.0
+    glat = np.arcsin(np.sin(phase) * np.sin(np.radians(97.0)))
+    glon = np.arctan2(np.sin(phase) * np.cos(np.radians(97.0)), np.cos(phase)) - 2 * np.pi * t / 86400.0
+    coords = qd.geodetic_to_qd(glat, glon, coeffs.quasi_dipole)
+    exact = qd.magnetic_local_time_angle(day, ut, coords.qlon, coeffs.quasi_dipole)
+    splined = qd.magnetic_local_time_angle(day, ut, coords.qlon, coeffs.quasi_dipole, node_step_s=600.0)
+    difference = np.angle(np.exp(1j * (splined - exact)))
+    assert np.max(np.abs(difference)) < 1e-6
+    assert np.max(np.abs(difference)) > 0.0  # the nodes were used, not the pointwise path
+    args = (day, ut, np.full(t.size, 300.0), np.degrees(glat), np.degrees(glon), 30.0)
+    np.testing.assert_allclose(hwm14(*args, mlt_node_step_s=600.0), hwm14(*args), rtol=0, atol=1e-4)
+    # out of time order (e.g. a year boundary), every point is evaluated: the same bits as the exact path
+    reverse = slice(None, None, -1)
+    backwards = qd.magnetic_local_time_angle(day[reverse], ut[reverse], coords.qlon[reverse], coeffs.quasi_dipole,
+                                             node_step_s=600.0)
+    np.testing.assert_array_equal(backwards, exact[reverse])
+
+
+def test_latitude_functions_kept_for_the_same_colatitudes_are_read_only():
+    theta = np.linspace(0.1, 3.0, 7)
+    first = latitude_functions(theta, 8, 4)
+    again = latitude_functions(theta.copy(), 8, 4)
+    assert again is first and not first.p.flags.writeable
+    other = latitude_functions(theta + 1e-3, 8, 4)
+    assert other is not first and not np.array_equal(other.p, first.p)
+
+
 def test_aligned_dipole_gives_identity_base_vectors():
     """MODEL.md §6.2 sanity check: x = sinθ cosφ, y = sinθ sinφ, z = cosθ gives f1 = east, f2 = north."""
     x, y, z = np.zeros(61), np.zeros(61), np.zeros(61)

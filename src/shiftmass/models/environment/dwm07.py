@@ -136,14 +136,16 @@ def magnetic_wind(mlt_angle_rad, mlat_rad, kp, coeffs: DisturbanceCoefficients):
 
 
 def disturbance_wind(
-    day, ut_s, alt_m, glat_rad, glon_rad, ap, coeffs: DisturbanceCoefficients, qd_coeffs: QuasiDipoleCoefficients
+    day, ut_s, alt_m, glat_rad, glon_rad, ap, coeffs: DisturbanceCoefficients, qd_coeffs: QuasiDipoleCoefficients,
+    mlt_node_step_s: float | None = None,
 ):
     """DWM07 (meridional, zonal) disturbance wind in m/s, geographic north/east (MODEL.md §6, §7 step 3).
 
-    ``day`` is the integer day number, ``ap`` the 3-hour index (clamped to [0, 400]).
+    ``day`` is the integer day number, ``ap`` the 3-hour index (clamped to [0, 400]); ``mlt_node_step_s`` as
+    in ``quasi_dipole.magnetic_local_time_angle``.
     """
     qd = geodetic_to_qd(glat_rad, glon_rad, qd_coeffs)
-    mlt_angle = magnetic_local_time_angle(day, ut_s, qd.qlon, qd_coeffs)
+    mlt_angle = magnetic_local_time_angle(day, ut_s, qd.qlon, qd_coeffs, mlt_node_step_s)
     mer, zon = magnetic_wind(mlt_angle, qd.mlat, kp_from_ap(ap), coeffs)
     taper = 1.0 / (1.0 + np.exp(-(alt_m - TAPER_ALTITUDE_M) / coeffs.taper_width_m))  # MODEL.md §6.5
     meridional = (qd.f2n * mer + qd.f1n * zon) * taper

@@ -19,7 +19,7 @@ import numpy as np
 from shiftmass.models.environment.dwm07 import disturbance_wind, magnetic_wind
 from shiftmass.models.environment.hwm14_basis import HOUR_ANGLE_RATE
 from shiftmass.models.environment.hwm14_files import KM, load_coefficients
-from shiftmass.models.environment.hwm14_quiet import quiet_wind
+from shiftmass.models.environment.hwm14_quiet import CHUNK_POINTS, quiet_wind
 
 DAY_RANGE = (0, 999)  # MODEL.md §9: any integer day number 0..999 is used as is (no leap-year logic)
 MLT_RAD_PER_HOUR = HOUR_ANGLE_RATE * 3600.0  # ϕ = 15°·MLT
@@ -94,7 +94,7 @@ def dwm07(day_of_year, ut_seconds, alt_km, glat_deg, glon_deg, ap3h):
     return meridional.reshape(shape), zonal.reshape(shape)
 
 
-def hwm14(day_of_year, ut_seconds, alt_km, glat_deg, glon_deg, ap3h):
+def hwm14(day_of_year, ut_seconds, alt_km, glat_deg, glon_deg, ap3h, mlt_node_step_s: float | None = None):
     """HWM14 horizontal wind: returns (meridional, zonal) in m/s, +north and +east (MODEL.md §1.3).
 
     Parameters (published units, broadcast against each other):
@@ -109,19 +109,31 @@ def hwm14(day_of_year, ut_seconds, alt_km, glat_deg, glon_deg, ap3h):
     Total = :func:`hwm14_quiet` + (:func:`dwm07` where ap3h ≥ 0). Non-finite inputs, alt_km < 0,
     |glat_deg| > 90 or a non-integer day raise ``ValueError``; missing or corrupted coefficient files
     raise ``HWM14DataError`` / ``HWM14ChecksumError`` with installation instructions.
+
+    ``mlt_node_step_s``: for points in time order (a track), the antisolar point's QD longitude of the
+    magnetic local time is splined from nodes this far apart (``quasi_dipole.magnetic_local_time_angle``,
+    < 1e-6 rad); ``None`` evaluates it at every point.
     """
     ap = _finite("ap3h", ap3h)
     shape, day, ut, alt, glat, glon, ap = _geographic_si(day_of_year, ut_seconds, alt_km, glat_deg, glon_deg, ap)
     coeffs = load_coefficients()
-    meridional, zonal = quiet_wind(day, ut, alt, glat, glon, coeffs.quiet)
-    disturbed = ap >= 0.0  # MODEL.md §1.3
-    if disturbed.any():
-        i = disturbed
-        d_mer, d_zon = disturbance_wind(
-            day[i], ut[i], alt[i], glat[i], glon[i], ap[i], coeffs.disturbance, coeffs.quasi_dipole
-        )
-        meridional[i] += d_mer
-        zonal[i] += d_zon
+    meridional, zonal = np.empty(alt.size), np.empty(alt.size)
+    # in blocks, so the quiet wind and the QD conversion of a block share its latitude functions
+    for start in range(0, alt.size, CHUNK_POINTS):
+        part = slice(start, start + CHUNK_POINTS)
+        mer, zon = quiet_wind(day[part], ut[part], alt[part], glat[part], glon[part], coeffs.quiet)
+        disturbed = ap[part] >= 0.0  # MODEL.md §1.3
+        if disturbed.all():
+            d_mer, d_zon = disturbance_wind(day[part], ut[part], alt[part], glat[part], glon[part], ap[part],
+                                            coeffs.disturbance, coeffs.quasi_dipole, mlt_node_step_s)
+            mer, zon = mer + d_mer, zon + d_zon
+        elif disturbed.any():
+            i = np.flatnonzero(disturbed) + start
+            d_mer, d_zon = disturbance_wind(day[i], ut[i], alt[i], glat[i], glon[i], ap[i], coeffs.disturbance,
+                                            coeffs.quasi_dipole, mlt_node_step_s)
+            mer[i - start] += d_mer
+            zon[i - start] += d_zon
+        meridional[part], zonal[part] = mer, zon
     return meridional.reshape(shape), zonal.reshape(shape)
 
 

@@ -29,13 +29,31 @@ class LatitudeFunctions:
     w: np.ndarray
 
 
+_LAST: list = [None]  # per process: (key, LatitudeFunctions) of the last evaluation
+
+
 def latitude_functions(colatitude_rad: np.ndarray, nmax: int, mmax: int) -> LatitudeFunctions:
     """Evaluate P̄, V and W for 0 ≤ m ≤ mmax, m ≤ n ≤ nmax at 1-D colatitudes θ (rad), MODEL.md §4.2.
 
     Works through the auxiliary Q_n^m = P̄_n^m / (sin θ √(n(n+1))), a polynomial in (cos θ, sin θ),
     so nothing is divided by sin θ and the poles need no special case.
+
+    The last result is kept and returned again (read-only arrays) for the same colatitudes and orders: the
+    quiet wind and the quasi-dipole conversion of one HWM14 call take the same geographic colatitudes.
     """
     theta = np.asarray(colatitude_rad, dtype=np.float64)
+    key = (nmax, mmax, theta.shape, theta.tobytes())
+    held = _LAST[0]
+    if held is not None and held[0] == key:
+        return held[1]
+    result = _evaluate(theta, nmax, mmax)
+    for array in (result.p, result.v, result.w):
+        array.flags.writeable = False
+    _LAST[0] = (key, result)
+    return result
+
+
+def _evaluate(theta: np.ndarray, nmax: int, mmax: int) -> LatitudeFunctions:
     x, y = np.cos(theta), np.sin(theta)
     morder = max(mmax, 1)  # V_n^0 = -P̄_n^1 needs m = 1
     shape = (nmax + 1, morder + 1) + theta.shape

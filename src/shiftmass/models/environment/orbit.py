@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -102,9 +103,9 @@ class CircularOrbit:
         """Nodal (draconitic) period 2π / (du/dt) (s)."""
         return 2.0 * np.pi / self.argument_of_latitude_rate
 
-    @property
+    @cached_property
     def eci_from_reference(self) -> np.ndarray:
-        """R_ECI,REF (3, 3): CIRS of the epoch → GCRS."""
+        """R_ECI,REF (3, 3): CIRS of the epoch → GCRS (evaluated once per orbit)."""
         return transpose(gcrs_to_cirs(self.epoch))[0]
 
     def raan(self, t_s) -> np.ndarray:

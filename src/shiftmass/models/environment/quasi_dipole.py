@@ -13,6 +13,7 @@ import numpy as np
 
 from shiftmass.models.environment.hwm14_basis import HOUR_ANGLE_RATE, SECONDS_PER_DAY, latitude_functions
 from shiftmass.models.environment.hwm14_files import QuasiDipoleCoefficients
+from shiftmass.models.environment.time import spline_onto
 
 SIN_OBLIQUITY = 0.39781868  # MODEL.md §3: sin ε of the low-precision solar declination
 EQUINOX_DAY = 80.0  # MODEL.md §3: equinox offset (days)
@@ -103,7 +104,31 @@ def qd_longitude(glat_rad: np.ndarray, glon_rad: np.ndarray, coeffs: QuasiDipole
     return np.arctan2(coeffs.y @ s, coeffs.x @ s)
 
 
-def magnetic_local_time_angle(day, ut_s, qlon_rad, coeffs: QuasiDipoleCoefficients) -> np.ndarray:
-    """Magnetic local time as the angle ϕ = λ_q − λ_qa (rad, not wrapped; MLT in hours = ϕ/15°), §6.3."""
+def antisolar_offset(day, ut_s, coeffs: QuasiDipoleCoefficients) -> np.ndarray:
+    """λ_qa − λ_a wrapped to (−π, π]: QD minus geographic longitude of the antisolar point (rad). A smooth
+    function of time (the antisolar point stays within ±23.5° latitude, far from the QD poles, and the
+    expansion has longitude orders ≤ 4: rates ≤ 4 × 15°/h)."""
     lat_a, lon_a = antisolar_point(day, ut_s)
+    return np.angle(np.exp(1j * (qd_longitude(lat_a, lon_a, coeffs) - lon_a)))
+
+
+def magnetic_local_time_angle(day, ut_s, qlon_rad, coeffs: QuasiDipoleCoefficients,
+                              node_step_s: float | None = None) -> np.ndarray:
+    """Magnetic local time as the angle ϕ = λ_q − λ_qa (rad, not wrapped; MLT in hours = ϕ/15°), §6.3.
+
+    ``node_step_s``: for many points in time order (a track), evaluate :func:`antisolar_offset` on uniform
+    nodes at most ``node_step_s`` apart over the span of continuous time D·86400 s + UT and spline it (not-a-knot
+    cubic) onto the points; ϕ is then the same angle modulo 2π. The spline's error, (5/384) h⁴ max|f⁗| with
+    f⁗ ≤ (4 × 15°/h)⁴ × the offset's amplitude, is < 1e-6 rad (< 0.01 s of MLT) at 600 s nodes
+    (tests/test_hwm14.py). ``None`` (default), or points out of time order, evaluate it at every point."""
+    lat_a, lon_a = antisolar_point(day, ut_s)
+    if node_step_s is not None:
+        tau = np.asarray(day, dtype=np.float64) * SECONDS_PER_DAY + ut_s
+        span = float(tau[-1] - tau[0]) if tau.size else 0.0
+        count = max(4, int(np.ceil(span / node_step_s)) + 1)
+        if tau.size > count and np.all(np.diff(tau) > 0.0):
+            nodes = np.linspace(tau[0], tau[-1], count)
+            node_day = np.floor(nodes / SECONDS_PER_DAY)
+            offset = antisolar_offset(node_day, nodes - node_day * SECONDS_PER_DAY, coeffs)
+            return qlon_rad - lon_a - spline_onto(nodes, np.unwrap(offset), tau)
     return qlon_rad - qd_longitude(lat_a, lon_a, coeffs)

@@ -75,11 +75,15 @@ def julian_date(times, scale: str = "UTC") -> tuple[np.ndarray, np.ndarray]:
     return UNIX_EPOCH_JD + days.astype(np.float64), rest / NS_PER_DAY
 
 
+_NODE_VALUES: dict = {}  # per process: the last node evaluations of interpolate_slow, oldest first
+
+
 def interpolate_slow(function: Callable[[np.ndarray], np.ndarray], times, step_s: float) -> np.ndarray:
     """Evaluate a slowly varying ``function(times) -> array (n, ...)`` on nodes and interpolate linearly.
 
     The nodes span ``times`` with spacing ≤ ``step_s``; used for the precession-nutation matrix and the
-    Sun, whose second time derivatives make a one-hour linear interpolation exact to < 1e-10 rad.
+    Sun, whose second time derivatives make a one-hour linear interpolation exact to < 1e-10 rad. The node
+    values of the last few spans are kept (a track evaluates the frames on two grids of one span).
     """
     t = np.atleast_1d(utc(times))
     start, stop = t.min(), t.max()
@@ -88,10 +92,30 @@ def interpolate_slow(function: Callable[[np.ndarray], np.ndarray], times, step_s
         return function(t)
     count = max(2, int(np.ceil(span / step_s)) + 1)
     node_s = np.linspace(0.0, span, count)
-    values = function(after(start, node_s))
+    key = (function, int(start.astype(np.int64)), span, count)
+    values = _NODE_VALUES.get(key)
+    if values is None:
+        values = function(after(start, node_s))
+        values.flags.writeable = False
+        _NODE_VALUES[key] = values
+        while len(_NODE_VALUES) > 8:
+            _NODE_VALUES.pop(next(iter(_NODE_VALUES)))
     query_s = (t - start).astype(np.int64) / NS_PER_S
     flat = values.reshape(count, -1)
     out = np.empty((t.size, flat.shape[1]))
     for column in range(flat.shape[1]):
         out[:, column] = np.interp(query_s, node_s, flat[:, column])
     return out.reshape((t.size,) + values.shape[1:])
+
+
+def spline_onto(t_coarse: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Not-a-knot cubic spline of ``values`` (m, k) on the uniform ``t_coarse``, evaluated at ``t`` (n,)."""
+    step = float(t_coarse[1] - t_coarse[0])
+    from shiftmass.kernels.interpolation import cubic_spline_coefficients  # numba: on demand, not for scenario checks
+
+    coefficients = cubic_spline_coefficients(np.ascontiguousarray(values.reshape(len(t_coarse), -1)), step)
+    x = (t - t_coarse[0]) / step
+    i = np.clip(np.floor(x).astype(np.int64), 0, coefficients.shape[0] - 1)
+    tau = (t - (t_coarse[0] + i * step))[:, None]
+    c = coefficients[i]
+    return (c[..., 0] + tau * (c[..., 1] + tau * (c[..., 2] + tau * c[..., 3]))).reshape((len(t),) + values.shape[1:])

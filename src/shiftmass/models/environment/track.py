@@ -22,7 +22,7 @@ from shiftmass.models.environment.frames import earth_orientation, ecef_from_eci
 from shiftmass.models.environment.geomagnetic import igrf_eci
 from shiftmass.models.environment.orbit import CircularOrbit, NumericalOrbit, sun_synchronous_orbit
 from shiftmass.models.environment.sun import shadow_margin, sun_position_eci
-from shiftmass.models.environment.time import after
+from shiftmass.models.environment.time import after, spline_onto
 from shiftmass.models.environment.winds import WIND_MODELS, atmosphere_velocity_eci, corotation_velocity_eci
 
 OPTIONAL_CHANNELS = ("magnetic_field",)
@@ -42,13 +42,17 @@ margin: HWM14's disturbance winds at high latitude give 0.02 m/s at 30 s, 0.4 m/
 ≈ 3,000 km, ≈ 400 s along the orbit) is splined to ≈ 0.16 nT at 30 s (2 nT at 60 s, 40 nT at 120 s; SSO
 200-450 km), far below a magnetometer's noise (≈ 100 nT) and the model's own error (≈ 100 nT).
 Tolerances: :data:`MODEL_GRID_TOLERANCE`."""
-ATMOSPHERE_STEP_FACTOR = 2
+ATMOSPHERE_STEP_FACTOR = 3
 """The atmosphere model (NRLMSISE-00 / NRLMSIS 2.1; the most costly call of a track) is evaluated on every
-second point of the :data:`MODEL_STEP_S` grid (60 s): its densities and temperature are smoother than the
-disturbance winds. Spline errors (SSO 200-450 km, 2 orbits, low to high activity) at 30/60/90/120 s: density
-1.3e-4/1.4e-4/1.7e-4/2.9e-4, species 1.1e-3/1.1e-3/1.2e-3/1.5e-3, temperature 0.015/0.020/0.026/0.078 K
-(the 30 s errors are those of the models' own non-smooth terms); 60 s keeps every channel within
-:data:`MODEL_GRID_TOLERANCE` with a 2.5× margin on temperature."""
+third point of the :data:`MODEL_STEP_S` grid (90 s): its densities and temperature are smoother than the
+disturbance winds. Largest spline errors (SSO 200/250/350/450 km, 2 orbits, low and high activity, both models)
+at 60/90/120 s: density 5.9e-5/7.1e-5/2.1e-4, species 0.96e-3/1.07e-3/1.53e-3, temperature 0.016/0.026/0.060 K
+(most of it the models' own non-smooth terms); 90 s keeps every channel within :data:`MODEL_GRID_TOLERANCE`
+(margins 7× density, 1.9× species and temperature)."""
+MLT_NODE_STEP_S = 600.0
+"""Node spacing (s) of the antisolar point's QD longitude in HWM14's magnetic local time on the model grid
+(``quasi_dipole.magnetic_local_time_angle``): a smooth function of time splined to < 1e-6 rad, which spares
+one of the two quasi-dipole syntheses per model point."""
 MODEL_GRID_TOLERANCE = {"density": 5e-4, "number_density": 2e-3, "temperature_K": 0.05, "wind_m_s": 0.05,
                         "speed_m_s": 0.05, "flow_angle_rad": 1e-5, "magnetic_field_T": 1e-9}
 """Largest difference between a track on the :data:`MODEL_STEP_S` grid and a direct evaluation at every
@@ -122,19 +126,6 @@ class EnvironmentSamples:
         return after(self.epoch, self.t_s)
 
 
-def _spline_onto(t_coarse: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Not-a-knot cubic spline of ``values`` (m, k) on the uniform ``t_coarse``, evaluated at ``t`` (n,)."""
-    step = float(t_coarse[1] - t_coarse[0])
-    from shiftmass.kernels.interpolation import cubic_spline_coefficients  # numba: on demand, not for scenario checks
-
-    coefficients = cubic_spline_coefficients(np.ascontiguousarray(values.reshape(len(t_coarse), -1)), step)
-    x = (t - t_coarse[0]) / step
-    i = np.clip(np.floor(x).astype(np.int64), 0, coefficients.shape[0] - 1)
-    tau = (t - (t_coarse[0] + i * step))[:, None]
-    c = coefficients[i]
-    return (c[..., 0] + tau * (c[..., 1] + tau * (c[..., 2] + tau * c[..., 3]))).reshape((len(t),) + values.shape[1:])
-
-
 def _air_on_model_grid(orbit: Orbit, t: np.ndarray, model_step: float, activity: SolarActivity, wind: str,
                        atmosphere_model: str, magnetic_field: bool = False):
     """(density, temperature, number densities, wind ECI, IGRF field ECI or None) at ``t``: the air models
@@ -152,18 +143,19 @@ def _air_on_model_grid(orbit: Orbit, t: np.ndarray, model_step: float, activity:
     lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
     every = slice(None, None, factor)
     air = atmosphere_si(times[every], alt[every], lat[every], lon[every], activity, atmosphere_model)
-    _, wind_eci = atmosphere_velocity_eci(wind, times, r, omega, lat, lon, alt, ecef_from_eci, activity.ap)
+    _, wind_eci = atmosphere_velocity_eci(wind, times, r, omega, lat, lon, alt, ecef_from_eci, activity.ap,
+                                          MLT_NODE_STEP_S)
     species = air.number_density
     positive = np.all(species > 0.0, axis=0)  # log-interpolate what is positive; zeros and NaN stay so
     logs = np.where(positive, np.log(np.where(positive, species, 1.0)), species)
     k = species.shape[1]
-    atmosphere = _spline_onto(t_c[every], np.hstack([np.log(air.mass_density)[:, None], air.temperature[:, None],
+    atmosphere = spline_onto(t_c[every], np.hstack([np.log(air.mass_density)[:, None], air.temperature[:, None],
                                                      logs]), t)
     number_density = np.where(positive, np.exp(atmosphere[:, 2:2 + k]), atmosphere[:, 2:2 + k])
     columns = [wind_eci]
     if magnetic_field:
         columns.append(igrf_eci(r, ecef_from_eci, _middle(orbit.times(t[[0, -1]]))))
-    fine = _spline_onto(t_c, np.hstack(columns), t)
+    fine = spline_onto(t_c, np.hstack(columns), t)
     field = fine[:, 3:6] if magnetic_field else None
     return np.exp(atmosphere[:, 0]), atmosphere[:, 1], number_density, fine[:, :3], field
 
