@@ -59,23 +59,24 @@ def _evaluate(theta: np.ndarray, nmax: int, mmax: int) -> LatitudeFunctions:
     shape = (nmax + 1, morder + 1) + theta.shape
     p, v, w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
 
-    # MODEL.md §4.2, sectoral start and upward recursion in n for m ≥ 1 (Q_{m-1}^m = 0)
+    # MODEL.md §4.2, sectoral start and upward recursion in n for m ≥ 1 (Q_{m-1}^m = 0): the recursion fills
+    # Q_n^m for n = m..N (q[n - m + 1]; q[0] = Q_{m-1}^m = 0), then P̄, W and V of every n at once
     p[0, 0] = 1.0 / np.sqrt(2.0)
     for m in range(1, min(morder, nmax) + 1):
-        q_prev = np.zeros_like(theta)
-        q = np.sqrt((2 * m + 1) / (2.0 * m * m * (m + 1))) * p[m - 1, m - 1]
-        for n in range(m, nmax + 1):
-            if n > m:
-                alpha = np.sqrt((2 * n - 1) * (2 * n + 1) * (n - 1) / ((n - m) * (n + m) * (n + 1.0)))
-                beta = np.sqrt(
-                    (2 * n + 1) * (n + m - 1) * (n - m - 1) * (n - 2) * (n - 1)
-                    / ((n - m) * (n + m) * (2 * n - 3) * n * (n + 1.0))
-                )
-                q_prev, q = q, alpha * x * q - beta * q_prev
-            delta = np.sqrt((n - m) * (n + m) * (2 * n + 1) * (n - 1) / ((2 * n - 1) * (n + 1.0)))
-            p[n, m] = y * np.sqrt(n * (n + 1.0)) * q
-            w[n, m] = m * q
-            v[n, m] = n * x * q - delta * q_prev
+        q = np.zeros((nmax - m + 2,) + theta.shape)
+        q[1] = np.sqrt((2 * m + 1) / (2.0 * m * m * (m + 1))) * p[m - 1, m - 1]
+        for n in range(m + 1, nmax + 1):
+            alpha = np.sqrt((2 * n - 1) * (2 * n + 1) * (n - 1) / ((n - m) * (n + m) * (n + 1.0)))
+            beta = np.sqrt(
+                (2 * n + 1) * (n + m - 1) * (n - m - 1) * (n - 2) * (n - 1)
+                / ((n - m) * (n + m) * (2 * n - 3) * n * (n + 1.0))
+            )
+            q[n - m + 1] = alpha * x * q[n - m] - beta * q[n - m - 1]
+        n = np.arange(m, nmax + 1, dtype=np.float64)[:, None]
+        delta = np.sqrt((n - m) * (n + m) * (2 * n + 1) * (n - 1) / ((2 * n - 1) * (n + 1.0)))
+        p[m:, m] = y * np.sqrt(n * (n + 1.0)) * q[1:]
+        w[m:, m] = m * q[1:]
+        v[m:, m] = n * x * q[1:] - delta * q[:-1]
 
     # MODEL.md §4.2, zonal functions (m = 0): V_n^0 = -P̄_n^1, W_n^0 = 0
     if nmax >= 1:

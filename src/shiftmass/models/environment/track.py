@@ -126,21 +126,52 @@ class EnvironmentSamples:
         return after(self.epoch, self.t_s)
 
 
-def _air_on_model_grid(orbit: Orbit, t: np.ndarray, model_step: float, activity: SolarActivity, wind: str,
-                       atmosphere_model: str, magnetic_field: bool = False):
-    """(density, temperature, number densities, wind ECI, IGRF field ECI or None) at ``t``: the air models
-    (and, with ``magnetic_field``, the IGRF field, coefficients at the middle of the span) evaluated on the
-    uniform grid from t[0] to t[-1] with the fewest intervals no longer than ``model_step`` s (at least 3) and
-    splined, densities in log. The atmosphere model takes every :data:`ATMOSPHERE_STEP_FACTOR`-th point of that
-    grid (the interval count is rounded up to a multiple of it)."""
-    factor = ATMOSPHERE_STEP_FACTOR
+def _geometry(orbit: Orbit, t: np.ndarray) -> tuple:
+    """(UTC times, r ECI, v ECI, R_ECEF,ECI, ω_E ECI, geodetic latitude, longitude, height) at ``t``."""
+    times = orbit.times(t)
+    r, v = orbit.state_eci(t)
+    ecef_from_eci, omega = earth_orientation(times)
+    lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
+    return times, r, v, ecef_from_eci, omega, lat, lon, alt
+
+
+def _model_grid(orbit: Orbit, t: np.ndarray, geometry: tuple, model_step: float, factor: int):
+    """(t_c, times, r, R_ECEF,ECI, ω_E, lat, lon, alt) of the model grid: uniform from t[0], at least 3·factor
+    intervals, their count a multiple of ``factor``. On a uniform ``t`` it takes every ``stride``-th track
+    time (stride·step ≤ ``model_step``), so its geometry is the track's own, and evaluates only the few nodes
+    past t[-1]; otherwise (or when the orbit does not reach those nodes) the fewest intervals no longer than
+    ``model_step`` spanning t[0]..t[-1]."""
+    step = t[1] - t[0]
+    stride = max(1, int(np.floor(model_step / step * (1.0 + 1e-9))))
+    intervals = max(3 * factor, int(np.ceil((t.size - 1) / stride - 1e-9)))
+    intervals += -intervals % factor
+    t_c = t[0] + (stride * step) * np.arange(intervals + 1)
+    # an orbit of limited span (NumericalOrbit.duration_s) may not reach the nodes past t[-1]
+    reachable = t_c[-1] <= getattr(orbit, "duration_s", np.inf)
+    if reachable and np.allclose(np.diff(t), step, rtol=1e-9, atol=0.0):
+        index = stride * np.arange(intervals + 1)
+        index = index[index < t.size]
+        parts = [tuple(item[index] for item in geometry)]
+        if index.size < t_c.size:
+            parts.append(_geometry(orbit, t_c[index.size:]))
+        times, r, _, ecef_from_eci, omega, lat, lon, alt = (np.concatenate(items) for items in zip(*parts))
+        return t_c, times, r, ecef_from_eci, omega, lat, lon, alt
     intervals = max(3 * factor, int(np.ceil((t[-1] - t[0]) / model_step - 1e-9)))
     intervals += -intervals % factor
     t_c = np.linspace(t[0], t[-1], intervals + 1)
-    times = orbit.times(t_c)
-    r, _ = orbit.state_eci(t_c)
-    ecef_from_eci, omega = earth_orientation(times)
-    lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
+    times, r, _, ecef_from_eci, omega, lat, lon, alt = _geometry(orbit, t_c)
+    return t_c, times, r, ecef_from_eci, omega, lat, lon, alt
+
+
+def _air_on_model_grid(orbit: Orbit, t: np.ndarray, geometry: tuple, model_step: float, activity: SolarActivity,
+                       wind: str, atmosphere_model: str, magnetic_field: bool = False):
+    """(density, temperature, number densities, wind ECI, IGRF field ECI or None) at ``t`` (track geometry
+    ``geometry`` from :func:`_geometry`): the air models (and, with ``magnetic_field``, the IGRF field,
+    coefficients at the middle of the span) evaluated on the model grid (:func:`_model_grid`: spacing
+    ≤ ``model_step`` s) and splined, densities in log. The atmosphere model takes every
+    :data:`ATMOSPHERE_STEP_FACTOR`-th point of that grid."""
+    factor = ATMOSPHERE_STEP_FACTOR
+    t_c, times, r, ecef_from_eci, omega, lat, lon, alt = _model_grid(orbit, t, geometry, model_step, factor)
     every = slice(None, None, factor)
     air = atmosphere_si(times[every], alt[every], lat[every], lon[every], activity, atmosphere_model)
     _, wind_eci = atmosphere_velocity_eci(wind, times, r, omega, lat, lon, alt, ecef_from_eci, activity.ap,
@@ -182,16 +213,14 @@ def evaluate_environment(orbit: Orbit, t_s, activity: SolarActivity, wind: str =
     choice("wind", wind, WIND_MODELS)
     choice("atmosphere_model", atmosphere_model, MODELS)
     t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
-    times = orbit.times(t)
-    r, v = orbit.state_eci(t)
-    ecef_from_eci, omega = earth_orientation(times)
-    lat, lon, alt = geodetic_from_ecef(rotate(ecef_from_eci, r))
+    geometry = _geometry(orbit, t)
+    times, r, v, ecef_from_eci, omega, lat, lon, alt = geometry
     magnetic = "magnetic_field" in channels
     b_eci = None
     if model_step_s is not None and t.size >= 4 and model_step_s > (t[1] - t[0]) * (1.0 + 1e-9):
         array_in_range("model_step_s", model_step_s, 1e-3, 600.0, "s")
         density, temperature, number_density, wind_eci, b_eci = _air_on_model_grid(
-            orbit, t, float(model_step_s), activity, wind, atmosphere_model, magnetic)
+            orbit, t, geometry, float(model_step_s), activity, wind, atmosphere_model, magnetic)
         air_velocity = corotation_velocity_eci(r, omega) + wind_eci
     else:
         air = atmosphere_si(times, alt, lat, lon, activity, atmosphere_model)
