@@ -49,6 +49,30 @@ def test_design_points_share_the_track_of_a_sample_and_get_the_same_bits(fresh_t
                 (result.status, result.failure_time is None or np.isnan(result.failure_time))
 
 
+def test_design_points_share_the_pieces_of_a_sample_built_from_its_environment(fresh_tracks, monkeypatch):
+    """Sample k at two mass fractions (same host) takes the same scaled truth environment, truth and navigation
+    splines and sensor noise (the objects again); a larger host has its own truth spline (its area); with
+    nothing kept the runs are the same bits."""
+    monkeypatch.setattr(engine, "_SHARED", type(engine._SHARED)())
+    points = [_point(0.02), _point(0.05), _point(0.03, radius=0.2)]
+    contexts = [prepare(point) for point in points]
+    runs = [engine.build_sample(point, 2, context) for point, context in zip(points, contexts)]
+    assert runs[0].truth_samples is runs[1].truth_samples is runs[2].truth_samples
+    assert runs[0].navigation is runs[1].navigation is runs[2].navigation
+    assert runs[0].truth is runs[1].truth and runs[2].truth is not runs[0].truth
+    np.testing.assert_allclose(runs[2].truth.coefficients[:, :3], 4.0 * runs[0].truth.coefficients[:, :3], rtol=1e-12)
+    np.testing.assert_array_equal(runs[0].sensors.noise, runs[1].sensors.noise)
+    assert np.any(runs[0].sensors.noise != 0.0)  # the realistic profile measures with noise
+    results = [run.simulate() for run in runs]
+    monkeypatch.setattr(engine, "SHARED_ENTRIES", 0)  # nothing kept: every piece built afresh
+    engine._SHARED.clear()
+    fresh_tracks.clear()
+    for point, context, result in zip(points, contexts, results):
+        alone = engine.build_sample(point, 2, context)
+        assert len(engine._SHARED) == 0
+        np.testing.assert_array_equal(alone.simulate().rows, result.rows)
+
+
 def test_the_kept_tracks_stay_within_their_memory_budget(fresh_tracks, monkeypatch):
     point = _point(0.03)
     context = prepare(point)

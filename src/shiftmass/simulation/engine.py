@@ -152,6 +152,41 @@ def _track(scenario: Scenario, draw: SampleDraw) -> EnvironmentTrack:
     return track
 
 
+class _Held:
+    """A key part that compares by identity and keeps its object alive (so its id is not reused meanwhile)."""
+
+    __slots__ = ("item",)
+
+    def __init__(self, item) -> None:
+        self.item = item
+
+    def __hash__(self) -> int:
+        return id(self.item)
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Held) and other.item is self.item
+
+
+SHARED_ENTRIES = 24
+"""Pieces of a sample kept per process (:func:`_shared`): design points that share a sample's environment (e.g. the
+sample at every mass fraction of a sweep, run in a row) take its scaled truth environment, truth and navigation
+splines and sensor noise from here instead of building them again."""
+_SHARED: OrderedDict = OrderedDict()
+
+
+def _shared(key: tuple, make):
+    """``make()`` once per ``key`` among the last :data:`SHARED_ENTRIES` (the same object again: read it, do not
+    modify it). ``key`` holds everything the result depends on (objects by identity through :class:`_Held`)."""
+    kept = _SHARED.get(key)
+    if kept is not None:
+        _SHARED.move_to_end(key)
+        return kept
+    value = _SHARED[key] = make()
+    while len(_SHARED) > SHARED_ENTRIES:
+        _SHARED.popitem(last=False)
+    return value
+
+
 def _scaled(samples: EnvironmentSamples, draw: SampleDraw) -> EnvironmentSamples:
     """The truth samples with the drawn density factor (mass and species densities) and HWM14 wind factor
     (co-rotation kept; the relative flow and its angles follow)."""
@@ -256,7 +291,12 @@ def _truth_track(scenario: Scenario, plant, draw: SampleDraw, track: Environment
         if fixed:
             return plant.truth_track(samples, drag_coefficient=draw.cd)
         return plant.truth_track(samples, build_surface_interaction(scenario, draw.accommodation))
-    return plant.truth_track(samples, sphere_drag_coefficient(scenario, draw, samples))
+    cd = sphere_drag_coefficient(scenario, draw, samples)
+    if type(plant) in (SpherePlant, YawPlant):  # their truth channels: the area, the disturbances and the C_D
+        signature = (type(plant), plant.reference_area, plant.disturbances, getattr(plant, "field_channels", False),
+                     np.asarray(cd, dtype=float).tobytes())
+        return _shared(("truth", _Held(samples), signature), lambda: plant.truth_track(samples, cd))
+    return plant.truth_track(samples, cd)
 
 
 def sphere_drag_coefficient(scenario: Scenario, draw: SampleDraw, samples: EnvironmentSamples):
@@ -410,7 +450,8 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
     track = context.nominal_track if _environment_key(draw) == context.nominal_key else _track(scenario, draw)
     plant = _plant(scenario, draw)
     samples = track.samples
-    truth_samples = _scaled(samples, draw)
+    truth_samples = _shared(("scaled", _Held(samples), draw.density_scale, draw.wind_scale),
+                            lambda: _scaled(samples, draw))
     r0, v0 = samples.r_eci[0], samples.v_eci[0]
     spec = scenario.driver
     schedule = Schedule(scenario.integrator.dt, scenario.orbit.duration, scenario.controller.period, spec.period,
@@ -425,7 +466,8 @@ def build_sample(scenario: Scenario, index: int, context: EngineContext | None =
                           lag=scenario.sensors.driver_lag),
         truth=_truth_track(scenario, plant.base if isinstance(plant, WheelPlant) else plant, draw,
                            dataclasses.replace(track, samples=truth_samples)),
-        navigation=navigation_track(samples, scenario.disturbances.reflectivity if solar else None),
+        navigation=_shared(("navigation", _Held(samples), solar, scenario.disturbances.reflectivity),
+                           lambda: navigation_track(samples, scenario.disturbances.reflectivity if solar else None)),
         initial_state=_initial_state(plant, draw, r0, v0),
         schedule=schedule,
         draw=draw,
@@ -471,8 +513,10 @@ def sensors_for(scenario: Scenario, draw: SampleDraw, plant, schedule: Schedule)
     noise = np.zeros((1, 9))
     if np.any(noise_std > 0.0):
         updates = schedule.n_steps // schedule.steps("control_period", schedule.control_period) + 1
-        stream = np.random.SeedSequence(scenario.campaign.seed, spawn_key=(int(draw.index), NOISE_STREAM))
-        noise = np.random.default_rng(stream).standard_normal((updates, 9)) * noise_std
+        seed, index = scenario.campaign.seed, int(draw.index)
+        normals = _shared(("noise", seed, index, updates), lambda: np.random.default_rng(
+            np.random.SeedSequence(seed, spawn_key=(index, NOISE_STREAM))).standard_normal((updates, 9)))
+        noise = normals * noise_std
     return Sensors(bias_std * np.asarray(draw.sensor_normals), noise, spec.travel_resolution,
                    yaw=isinstance(plant, YawPlant))
 
