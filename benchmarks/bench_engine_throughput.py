@@ -17,6 +17,11 @@
   point (10 cm sphere, one mass, yaw PID) with ``profile = "realistic"`` (examples/profiles/realistic.toml: a
   distinct epoch, orbit phase, activity and truth atmosphere per sample, hence a distinct environment track,
   plus disturbances and sensor errors), as shipped (batches of 50), best of 2. Target ≤ 6 s.
+- ``engine.realistic_track_to_loop``: the uncertainty issue's "each sample's environment must not cost more
+  than its closed loop", measured: for 40 samples of that realistic 1-DOF scenario in a warm single-threaded
+  child, the environment track (computed afresh: the track cache emptied) and the closed loop (the compiled
+  run of the built sample) timed in turn for each sample; the value is median track / median loop (≤ 1 meets
+  it), both medians on stderr.
 - ``engine.campaign_100_realistic_sphere``: the harder 3-axis variant the earlier sessions measured under the
   name above: 100 samples × 4 orbits of the quick sphere example (two masses, quaternion feedback) with the
   realistic profile, batches of 10, best of 2. No target of its own.
@@ -118,6 +123,43 @@ def _track_in_process() -> float:
     return best
 
 
+def realistic_track_to_loop() -> tuple[float, str]:
+    """Median environment-track time over median closed-loop time per sample of the realistic 1-DOF scenario."""
+    result = subprocess.run([sys.executable, __file__, "track-to-loop"], env={**os.environ, **SINGLE_THREAD},
+                            capture_output=True, text=True)
+    if result.returncode != 0:
+        raise RuntimeError(f"track-to-loop benchmark failed:\n{result.stderr}")
+    track_ms, loop_ms = (float(value) for value in result.stdout.strip().splitlines()[-1].split())
+    print(f"# realistic 1-DOF sample, medians of 40: environment track {track_ms:.2f} ms, closed loop {loop_ms:.2f} ms",
+          file=sys.stderr)
+    print(_load(), file=sys.stderr)
+    return track_ms / loop_ms, "x"
+
+
+def _track_and_loop_in_process(samples: int = 40) -> tuple[float, float]:
+    import statistics
+
+    from shiftmass.simulation.dispersions import draw_sample
+    from shiftmass.simulation.engine import _TRACKS, _track, build_sample, prepare
+    from shiftmass.simulation.scenario import load_scenario
+
+    scenario = load_scenario(REALISTIC_1DOF)
+    context = prepare(scenario)
+    build_sample(scenario, 1, context).simulate()  # loads the compiled loop
+    tracks, loops = [], []
+    for index in range(2, 2 + samples):
+        draw = draw_sample(scenario, index)
+        _TRACKS.clear()
+        start = time.perf_counter()
+        _track(scenario, draw)
+        tracks.append(time.perf_counter() - start)
+        run = build_sample(scenario, index, context)
+        start = time.perf_counter()
+        run.simulate()
+        loops.append(time.perf_counter() - start)
+    return 1e3 * statistics.median(tracks), 1e3 * statistics.median(loops)
+
+
 def campaign_100() -> tuple[float, str]:
     """Best of 2 fresh-process 100-sample, 4-orbit campaigns on 2 worker processes (s)."""
     return _campaign({"scenario.name": "campaign_100", "orbit.duration_orbits": 4.0, "campaign.samples": 100,
@@ -162,8 +204,12 @@ BENCHMARKS = {
     "engine.campaign_100": campaign_100,
     "engine.campaign_100_realistic": campaign_100_realistic,
     "engine.campaign_100_realistic_sphere": campaign_100_realistic_sphere,
+    "engine.realistic_track_to_loop": realistic_track_to_loop,
 }
 
 
 if __name__ == "__main__":
-    print(_track_in_process())
+    if sys.argv[1:] == ["track-to-loop"]:
+        print(*_track_and_loop_in_process())
+    else:
+        print(_track_in_process())

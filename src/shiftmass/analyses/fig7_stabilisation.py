@@ -104,8 +104,9 @@ def compute(quick: bool = False, profile: str = "realistic") -> xr.Dataset:
     uncertainty ``profile`` ("paper": Table 1 as written; "realistic": docs/uncertainty.md)."""
     altitudes = (300.0, 450.0) if quick else ALTITUDES_KM
     samples, orbits, longest = (4, 10.0, 10.0) if quick else (SAMPLES, ORBITS, MAX_ORBITS)
+    # the highest altitudes first: they settle slowest and are run longest, so on a pool they start first
     results = map_altitudes(partial(settle_altitude, samples=samples, orbits=orbits, longest=longest, profile=profile),
-                            altitudes)
+                            altitudes[::-1])[::-1]
     curve_time = np.linspace(0.0, max(float(result[2].max()) for result in results), CURVE_POINTS)
     quantile_names = ("km_median", "km_q90")
     seconds = {"units": "s"}

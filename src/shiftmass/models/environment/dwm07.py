@@ -6,6 +6,8 @@ time in s; winds in m/s. Kp and ap are the dimensionless geomagnetic indices.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from shiftmass.models.environment.hwm14_basis import bspline_basis, latitude_functions
@@ -63,29 +65,43 @@ def vsh_terms(mlt_angle_rad, mlat_rad, nmax: int, mmax: int) -> tuple[np.ndarray
     """The VSH terms (T^mer, T^zon) in the order of MODEL.md §6.4.1, each (nterms + 1, npoints).
 
     The extra last row is 1: it stands for the "no VSH term" (999) entries of the coupling table.
+    Per degree n the terms are m = 0: (−V, 0), (0, −V); then for each order m = 1..min(n, mmax) the 4-group
+    mer = (−V cos, V sin, W sin, W cos), zon = (−W sin, −W cos, −V cos, V sin) of mφ; each order's products
+    are formed for all its degrees at once (:func:`_vsh_rows`).
     """
     lat = latitude_functions(0.5 * np.pi - mlat_rad, nmax, mmax)
     mer = np.zeros((vsh_term_count(nmax, mmax) + 1, mlat_rad.size))
     zon = np.zeros_like(mer)
     mer[-1] = zon[-1] = 1.0
-    cos_m = [np.cos(m * mlt_angle_rad) for m in range(mmax + 1)]
-    sin_m = [np.sin(m * mlt_angle_rad) for m in range(mmax + 1)]
-    j = 0
+    zonal_rows, order_rows = _vsh_rows(nmax, mmax)
+    mer[zonal_rows] = -lat.v[1:, 0]  # m = 0: (-V, 0), (0, -V)
+    zon[zonal_rows + 1] = mer[zonal_rows]
+    for m in range(1, mmax + 1):
+        rows = order_rows[m]
+        v, w = lat.v[m:, m], lat.w[m:, m]
+        c, s = np.cos(m * mlt_angle_rad), np.sin(m * mlt_angle_rad)
+        vc, vs, wc, ws = v * c, v * s, w * c, w * s
+        mer[rows] = -vc
+        mer[rows + 1], mer[rows + 2], mer[rows + 3] = vs, ws, wc
+        zon[rows] = -ws
+        zon[rows + 1] = -wc
+        zon[rows + 2] = -vc
+        zon[rows + 3] = vs
+    return mer, zon
+
+
+@lru_cache(maxsize=8)
+def _vsh_rows(nmax: int, mmax: int) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+    """First rows of the m = 0 pair of every degree n = 1..nmax, and per order m the first rows of its 4-groups
+    for n = m..nmax, in the order of :func:`vsh_terms`."""
+    zonal, orders, j = [], {m: [] for m in range(1, mmax + 1)}, 0
     for n in range(1, nmax + 1):
-        np.negative(lat.v[n, 0], out=mer[j])  # m = 0: (-V, 0), (0, -V)
-        np.negative(lat.v[n, 0], out=zon[j + 1])
+        zonal.append(j)
         j += 2
         for m in range(1, min(n, mmax) + 1):
-            v, w, c, s = lat.v[n, m], lat.w[n, m], cos_m[m], sin_m[m]
-            vc, vs, wc, ws = v * c, v * s, w * c, w * s
-            np.negative(vc, out=mer[j])
-            mer[j + 1], mer[j + 2], mer[j + 3] = vs, ws, wc
-            np.negative(ws, out=zon[j])
-            np.negative(wc, out=zon[j + 1])
-            np.negative(vc, out=zon[j + 2])
-            zon[j + 3] = vs
+            orders[m].append(j)
             j += 4
-    return mer, zon
+    return np.array(zonal), {m: np.array(rows, dtype=np.int64) for m, rows in orders.items()}
 
 
 _COUPLINGS: dict[int, tuple] = {}  # per process: id(coeffs) → (coeffs, factors, matrix)
