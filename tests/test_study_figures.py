@@ -114,15 +114,17 @@ def test_fig7_lengthens_only_the_unsettled_runs_and_censors_each_at_its_own_end(
     settle = np.array([5.0, 12.0, 29.0, 31.0, 45.0, 59.0, 75.0, 200.0, 20.0, 50.0])
     calls = []
 
-    def fake_run(altitude, samples, orbits, indices=None, profile="paper"):
+    def fake_run(altitude, samples, orbits, indices=None, profile="paper", earlier=None):
         indices = np.arange(samples) if indices is None else np.asarray(indices)
-        calls.append((orbits, indices.tolist()))
+        calls.append((orbits, indices.tolist(), earlier))
         times = np.where(settle[indices] <= orbits, settle[indices], np.nan)
-        return times, np.zeros(indices.size, bool), float(orbits)
+        return times, np.zeros(indices.size, bool), float(orbits), {int(i): f"run {i} of {orbits:g}" for i in indices}
 
     monkeypatch.setattr(fig7, "run_altitude", fake_run)
     times, failed, censoring, length, summary = fig7.settle_altitude(450.0, 10, 30.0, 60.0)
-    assert calls == [(30.0, list(range(10))), (60.0, [3, 4, 5, 6, 7, 9])] and length == 60.0
+    pending = [3, 4, 5, 6, 7, 9]  # the longer runs go on from the shorter runs of the same samples
+    assert calls == [(30.0, list(range(10)), None), (60.0, pending, {i: f"run {i} of 30" for i in pending})]
+    assert length == 60.0
     np.testing.assert_array_equal(times, np.where(settle <= 60.0, settle, np.nan))
     assert censoring.tolist() == [30.0, 30.0, 30.0, 60.0, 60.0, 60.0, 60.0, 60.0, 30.0, 60.0]
     assert (summary.n_total, summary.n_censored, summary.fraction_settled) == (10, 2, 0.8)

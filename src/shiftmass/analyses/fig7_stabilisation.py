@@ -31,7 +31,8 @@ import xarray as xr
 from matplotlib.figure import Figure
 
 from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, map_altitudes, plural, write_figure
-from shiftmass.simulation.engine import prepare, simulate_sample
+from shiftmass.simulation.closed_loop import result_dataset
+from shiftmass.simulation.engine import build_sample, prepare
 from shiftmass.simulation.scenario import parse_scenario
 from shiftmass.simulation.statistics import CONFIDENCE, stabilisation_time, time_to_event_summary
 
@@ -66,39 +67,46 @@ def scenario_document(altitude_km: float, samples: int, orbits: float, profile: 
     }
 
 
-def run_altitude(altitude_km: float, samples: int, orbits: float, indices=None,
-                 profile: str = "paper") -> tuple[np.ndarray, np.ndarray, float]:
+def run_altitude(altitude_km: float, samples: int, orbits: float, indices=None, profile: str = "paper",
+                 earlier: dict | None = None) -> tuple[np.ndarray, np.ndarray, float, dict]:
     """Stabilisation time of samples ``indices`` (default all; NaN: not settled by the end, or failed), their
-    failed flags, and the run length (s, the last output time: where unsettled samples are censored)."""
+    failed flags, the run length (s, the last output time: where unsettled samples are censored) and the runs
+    ({index: closed_loop.RunResult}). ``earlier``: shorter runs of these samples to go on from (the steps they
+    ran are not run again)."""
     scenario = parse_scenario(scenario_document(altitude_km, samples, orbits, profile), source="fig7_stabilisation")
     context = prepare(scenario)
     indices = range(samples) if indices is None else indices
-    runs = [simulate_sample(scenario, int(i), context) for i in indices]
-    failed = np.array([run.attrs["status"] != 0 for run in runs], dtype=bool)
-    euler = xr.concat([run.euler for run in runs], dim="sample")
+    runs, data = {}, []
+    for i in indices:
+        sample = build_sample(scenario, int(i), context)
+        runs[int(i)] = sample.simulate(resume=None if earlier is None else earlier[int(i)])
+        data.append(result_dataset(sample.plant, runs[int(i)]))
+    failed = np.array([run.status != 0 for run in runs.values()], dtype=bool)
+    euler = xr.concat([run.euler for run in data], dim="sample")
     times = stabilisation_time(euler, np.radians(THRESHOLD_DEG)).values
-    return np.where(failed, np.nan, times), failed, float(euler["time"].values[-1])
+    return np.where(failed, np.nan, times), failed, float(euler["time"].values[-1]), runs
 
 
 def settle_altitude(altitude_km: float, samples: int, orbits: float, longest: float, profile: str = "paper"):
     """Run every sample for ``orbits``; while fewer than :data:`SETTLED_TARGET` have settled and a doubled run
-    fits within ``longest`` orbits, run the samples that have not settled (and did not fail) again, twice as
-    long. A sample's draws do not depend on the run length, so a settled run is the same run whatever the
-    length; each sample is censored at the end of its own last run (Kaplan–Meier takes per-sample
-    censoring). Returns (times, failed, censoring times, longest run in orbits, summary)."""
-    times, failed, run_length = run_altitude(altitude_km, samples, orbits, profile=profile)
+    fits within ``longest`` orbits, run the samples that have not settled (and did not fail) on, twice as
+    long: each goes on from the end of its shorter run (``closed_loop.simulate(resume=…)``), on an
+    environment track evaluated for the longer run (the two tracks agree to their interpolation tolerance), so
+    the orbits already flown are not flown again. A sample's draws do not depend on the run length; each
+    sample is censored at the end of its own last run (Kaplan–Meier takes per-sample censoring). Returns
+    (times, failed, censoring times, longest run in orbits, summary)."""
+    times, failed, run_length, runs = run_altitude(altitude_km, samples, orbits, profile=profile)
     censoring = np.full(samples, run_length)
     length = orbits
     summary = time_to_event_summary(times, censoring, failed)
     while summary.fraction_settled < SETTLED_TARGET and 2.0 * length <= longest:
         length *= 2.0
         pending = np.flatnonzero(~np.isfinite(times) & ~failed)
-        times[pending], failed[pending], censoring[pending] = run_altitude(altitude_km, samples, length, pending,
-                                                                          profile=profile)
+        times[pending], failed[pending], censoring[pending], longer = run_altitude(
+            altitude_km, samples, length, pending, profile=profile, earlier={int(i): runs[int(i)] for i in pending})
+        runs.update(longer)
         summary = time_to_event_summary(times, censoring, failed)
     return times, failed, censoring, length, summary
-
-
 def compute(quick: bool = False, profile: str = "realistic") -> xr.Dataset:
     """Stabilisation time of every sample at every altitude and its censored-data statistics, with the
     uncertainty ``profile`` ("paper": Table 1 as written; "realistic": docs/uncertainty.md)."""

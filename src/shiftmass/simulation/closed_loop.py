@@ -88,6 +88,10 @@ class RunResult:
     failure_time: float
     final_state: np.ndarray
     controller_state: np.ndarray | None = None
+    carry: tuple | None = None
+    """What the loop holds between steps at the end of the run besides the state and the controller's state:
+    (step, held command, held input, driver state, sensor state, measured state); what :func:`simulate`
+    needs to go on with ``resume``."""
 
     @property
     def reason(self) -> str:
@@ -95,11 +99,19 @@ class RunResult:
 
 
 def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTrack, y0: np.ndarray,
-             schedule: Schedule, t_start: float = 0.0, chunk_steps: int | None = None, sensors=None) -> RunResult:
+             schedule: Schedule, t_start: float = 0.0, chunk_steps: int | None = None, sensors=None,
+             resume: RunResult | None = None) -> RunResult:
     """Integrate the closed loop from ``y0`` at ``t_start`` (s after the tracks' epoch) for the schedule.
 
     ``sensors`` (``models/control/sensors.py``) produce what the controller sees; None: perfect sensors (the
     controller sees the truth state).
+
+    ``resume``: the result of a shorter run of the same sample (same plant, controller, driver, sensors and
+    start, a schedule of the same steps that ended with status 0): this run goes on from where that one
+    ended — its state, held command and input, controller, driver and sensor states and output rows — and
+    integrates only the remaining steps. On the same tracks that gives the same bits as running the whole
+    schedule at once (tests/test_closed_loop.py); on tracks evaluated for the longer run, the steps already
+    run saw the shorter run's tracks.
 
     The compiled loop runs in chunks of ``chunk_steps`` steps, or (default) of about
     :data:`CHUNK_SECONDS` each; the chunk hook (:func:`set_chunk_hook`) and Python's signal handlers run
@@ -116,6 +128,8 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
     if size < 1:
         raise ValueError(f"chunk_steps = {chunk_steps!r}: expected an integer ≥ 1")
     step, status = 0, 0
+    if resume is not None:
+        step, control_state = _resumed(run, resume, control_state, t0, dt)
     while True:
         last = min(step + size, run.n_steps)
         started = time.perf_counter()
@@ -132,7 +146,33 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
         hook = _chunk_hook[0]
         if hook is not None:
             hook()
-    return dataclasses.replace(run.result(schedule, status, step), controller_state=control_state)
+    return dataclasses.replace(run.result(schedule, status, step), controller_state=control_state,
+                               carry=(step, run.command.copy(), run.u.copy(), run.drive_state.copy(),
+                                      run.sensor_state.copy(), run.measured.copy()))
+
+
+def _resumed(run: RunBuffers, resume: RunResult, control_state: np.ndarray, t0: float, dt: float):
+    """Load the end of the shorter run ``resume`` into the buffers of ``run``; returns (first step, controller
+    state). The truth channels at that step (carried from step to step in the loop) come from this run's track."""
+    from shiftmass.kernels.interpolation import cubic_evaluate
+
+    if resume.status != 0 or resume.carry is None:
+        raise ValueError(f"resume: only a run that ended normally can be continued (status {resume.status})")
+    step, command, u, drive_state, sensor_state, measured = resume.carry
+    if step > run.n_steps or resume.rows.shape[1] != run.rows.shape[1] or resume.final_state.shape != run.y.shape:
+        raise ValueError(f"resume: a run of {step} steps cannot be continued as one of {run.n_steps} steps of this "
+                         "plant")
+    run.y[:] = resume.final_state
+    for target, value in ((run.command, command), (run.u, u), (run.drive_state, drive_state),
+                          (run.sensor_state, sensor_state), (run.measured, measured)):
+        target[...] = value
+    run.rows[:resume.rows.shape[0]] = resume.rows
+    truth = run.truth
+    cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t0 + step * dt, run.work[3])
+    state = np.array(resume.controller_state, dtype=float, copy=True)
+    if state.shape != np.shape(control_state):
+        raise ValueError(f"resume: the controller's state has shape {state.shape}, this run's {np.shape(control_state)}")
+    return int(step), state
 
 
 @dataclass

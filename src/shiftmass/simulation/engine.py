@@ -432,12 +432,16 @@ class SampleRun:
     sensors: object = None
     truth_samples: EnvironmentSamples | None = None
 
-    def simulate(self):
+    def simulate(self, resume=None):
+        """The closed-loop run (``closed_loop.RunResult``); ``resume``: the result of a shorter run of this sample
+        to go on from (``closed_loop.simulate``; compiled controllers only)."""
         if isinstance(self.controller, PythonController):
+            if resume is not None:
+                raise ValueError("resume: a run with a Python controller cannot be continued; run it whole")
             return simulate_python(self.plant, self.controller, self.driver, self.truth, self.navigation,
                                    self.initial_state, self.schedule, sensors=self.sensors)
         return simulate(self.plant, self.controller, self.driver, self.truth, self.navigation, self.initial_state,
-                        self.schedule, sensors=self.sensors)
+                        self.schedule, sensors=self.sensors, resume=resume)
 
 
 def build_sample(scenario: Scenario, index: int, context: EngineContext | None = None,
