@@ -327,3 +327,24 @@ def test_failures_are_counted_by_reason():
     assert "299" in summary.attrs["notes"]
     np.testing.assert_array_equal(summary["max_abs_euler"].sel(statistic="n_failed"), 3)
     np.testing.assert_array_equal(summary["max_abs_euler"].sel(statistic="n_total"), 50)
+
+
+def test_cell_statistics_of_many_cells_equal_each_cell_alone():
+    """The studies' per-cell statistics in one bootstrap pass (analyses.common.cell_statistics) are those of each
+    cell alone, to the bit; a cell with a failed or non-finite sample keeps +∞ moments, never a finite prefix."""
+    from shiftmass.analyses.common import cell_statistics, sample_statistics
+
+    rng = np.random.default_rng(3)
+    values = rng.lognormal(1.0, 0.5, (12, 100))
+    failed = np.zeros(values.shape, dtype=bool)
+    failed[3, 7] = True
+    values[5, 2] = np.nan
+    together = cell_statistics(values, failed)
+    for cell, flags, mine in zip(values, failed, together):
+        alone = sample_statistics(cell, flags)
+        assert mine.keys() == alone.keys()
+        for key in alone:
+            assert mine[key] == alone[key] or (np.isnan(mine[key]) and np.isnan(alone[key])), key
+    assert together[3]["three_sigma"] == together[5]["three_sigma"] == np.inf
+    assert together[3]["n_failed"] == together[5]["n_failed"] == 1
+    assert np.isfinite(together[4]["three_sigma"])

@@ -112,12 +112,14 @@ def add_caption_block(png: Path, caption: str) -> None:
     figure.savefig(png, dpi=dpi)
 
 
-def sample_statistics(values: np.ndarray, failed: np.ndarray | None = None) -> dict[str, float]:
+def sample_statistics(values: np.ndarray, failed: np.ndarray | None = None,
+                      moments: dict | None = None) -> dict[str, float]:
     """Monte Carlo statistics of all entries of ``values`` (1-D); failed (``failed`` or non-finite) samples
     count as exceeding every value (+∞), never dropped: n_total, n_failed, the paper's 3σ value (mean + 3
     std, ddof = 1) with its 95 % seeded-bootstrap interval (+∞ when a sample failed), the median and 99 %
     order-statistic quantile with its distribution-free 95 % interval, and the Wilks 99 %/95 % tolerance
-    bound (NaN below the 299 samples it needs)."""
+    bound (NaN below the 299 samples it needs). ``moments``: the ``column_statistics`` of these values computed
+    already (:func:`cell_statistics`)."""
     from shiftmass.simulation.statistics import (COVERAGE, STATISTICS, column_statistics, empirical_quantile,
                                                  exceeding_values, quantile_interval, tolerance_bound)
 
@@ -127,11 +129,31 @@ def sample_statistics(values: np.ndarray, failed: np.ndarray | None = None) -> d
               "quantile_99": empirical_quantile(values, COVERAGE),
               "tolerance_99_95": tolerance_bound(values, COVERAGE).value}
     result["quantile_99_ci_low"], result["quantile_99_ci_high"] = quantile_interval(values, COVERAGE)
-    moments = dict(zip(STATISTICS, column_statistics(values[:, None])[:, 0])) if not n_failed else \
-        dict.fromkeys(STATISTICS, np.inf)
+    if n_failed:
+        moments = dict.fromkeys(STATISTICS, np.inf)
+    elif moments is None:
+        moments = dict(zip(STATISTICS, column_statistics(values[:, None])[:, 0]))
     for name in ("mean", "std", "three_sigma", "three_sigma_ci_low", "three_sigma_ci_high"):
         result[name] = float(moments[name])
     return result
+
+
+def cell_statistics(values: np.ndarray, failed: np.ndarray) -> list[dict[str, float]]:
+    """:func:`sample_statistics` of every row of ``values`` (cells × samples; ``failed`` the same shape), with the
+    bootstrap of all cells that have no failed sample in one pass: each cell gets the resamples it gets alone
+    (one seed, the same drawn indices for every column), at the cost of one cell."""
+    from shiftmass.simulation.statistics import STATISTICS, column_statistics, exceeding_values
+
+    values, failed = np.atleast_2d(values), np.atleast_2d(failed)
+    clean = np.array([np.all(np.isfinite(exceeding_values(row, flags))) for row, flags in zip(values, failed)],
+                     dtype=bool)
+    moments = column_statistics(np.asarray(values[clean], dtype=float).T) if clean.any() else None
+    results, column = [], 0
+    for row, flags, whole in zip(values, failed, clean):
+        result = sample_statistics(row, flags, moments=dict(zip(STATISTICS, moments[:, column])) if whole else None)
+        column += int(whole)
+        results.append(result)
+    return results
 
 
 def write_dataset(data: xr.Dataset, path: Path) -> Path:

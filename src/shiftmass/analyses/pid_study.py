@@ -22,7 +22,7 @@ import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
 
-from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, map_altitudes, plural, sample_statistics
+from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, cell_statistics, map_altitudes, plural
 from shiftmass.simulation.closed_loop import OUTPUT_AXES, output_arrays
 from shiftmass.simulation.engine import prepare, run_sample
 from shiftmass.simulation.scenario import parse_scenario
@@ -79,8 +79,8 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
                               {"long_name": "flagged by the engine (NaN maxima; counted as exceeding every value)"}),
             "failed": (dims, failed.sum(axis=-1), {"units": "1", "long_name": "samples flagged by the engine"})}
     for name in ("shifting_range", "attitude_error"):
-        rows = [[sample_statistics(cell, flags) for cell, flags in zip(point, point_failed)]
-                for point, point_failed in zip(data[name][1], failed)]
+        cells = cell_statistics(data[name][1].reshape(-1, samples), failed.reshape(-1, samples))
+        rows = [cells[i * len(altitudes):(i + 1) * len(altitudes)] for i in range(len(values))]
 
         def table(statistic: str) -> np.ndarray:
             return np.array([[cell[statistic] for cell in point] for point in rows])

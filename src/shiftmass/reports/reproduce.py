@@ -216,9 +216,13 @@ def _run_parallel(order: list[str], workers: int, figures: str, quick: bool, pro
 
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(method)) as pool:
         def mapper(function, items):
+            name = getattr(part, "name", None)
+            if name in queued:  # queue behind the split parts listed before this one (longest first)
+                for before in split[:split.index(name)]:
+                    queued[before].wait(QUEUE_WAIT_S)
             futures = [pool.submit(function, item) for item in items]
-            if getattr(part, "name", None) in queued:
-                queued[part.name].set()
+            if name in queued:
+                queued[name].set()
             return (future.result() for future in futures)
 
         with altitudes_mapped_by(mapper), ThreadPoolExecutor(max_workers=max(1, len(split))) as threads:
