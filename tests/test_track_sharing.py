@@ -117,3 +117,36 @@ def test_a_sweep_gives_the_same_bits_with_its_altitudes_on_a_process_pool():
         pooled = run()
     xr.testing.assert_identical(serial, pooled)
     assert np.isfinite(serial.shifting_range.values).all()
+
+
+def test_joint_sweeps_give_each_sweep_its_own_bits_and_run_a_shared_point_once(fresh_tracks, monkeypatch):
+    """Figs. 5 and 6 in one computation (``pid_study.joint_sweeps``, as ``shiftmass reproduce`` runs them, here
+    from two threads): each sweep's data are those of the sweep alone, to the bit, and the design point both
+    contain (m/M = 3 %, d_p = 3 % R) runs once per sample: 3 points, not 4."""
+    import threading
+
+    import xarray as xr
+
+    from shiftmass.analyses import pid_study
+
+    first = ("mass_fraction", (0.02, 0.03), {"d_p_over_radius": 0.03})
+    second = ("d_p_over_radius", (-0.01, 0.03), {"mass_fraction": 0.03})
+
+    def run(spec):
+        return pid_study.sweep(*spec, quick=True, altitudes=(300.0,), samples=2, profile="realistic")
+
+    alone = [run(first), run(second)]
+    calls = []
+    original = pid_study.run_sample
+    monkeypatch.setattr(pid_study, "run_sample", lambda *args: calls.append(args[1]) or original(*args))
+    together = [None, None]
+    with pid_study.joint_sweeps(first, second):
+        threads = [threading.Thread(target=lambda i=i, spec=spec: together.__setitem__(i, run(spec)))
+                   for i, spec in enumerate((first, second))]
+        for thread in threads:
+            thread.start()
+        for thread in threads:
+            thread.join()
+    assert len(calls) == 3 * 2  # 3 distinct points × 2 samples
+    for mine, theirs in zip(together, alone):
+        xr.testing.assert_identical(mine, theirs)

@@ -15,10 +15,14 @@ COM_OFFSETS = (-0.03, -0.01, 0.01, 0.03)
 """d_p / R (d_p = 0 has no aerodynamic spring to tune the PID against)."""
 
 
+def sweep_spec(quick: bool = False) -> tuple:
+    """(parameter, values, fixed) of the figure's sweep (``pid_study.sweep``; ``pid_study.joint_sweeps``)."""
+    return "d_p_over_radius", COM_OFFSETS[::3] if quick else COM_OFFSETS, {"mass_fraction": 0.03}
+
+
 def run(out_dir: Path, quick: bool = False, profile: str = "realistic") -> list[Path]:
     """Write ``fig6_com_offset.png`` and ``fig6_com_offset.nc`` into ``out_dir``."""
-    offsets = COM_OFFSETS[::3] if quick else COM_OFFSETS
-    data = sweep("d_p_over_radius", offsets, {"mass_fraction": 0.03}, quick, profile=profile)
+    data = sweep(*sweep_spec(quick), quick, profile=profile)
     data.attrs["caption"] = data.attrs["caption"] + "\n" + profile_caption(data)
     return write_figure(out_dir, "fig6_com_offset", data, lambda d, path: plot(
         d, "d_p_over_radius", lambda v: f"d_p = {100 * v:+g} % R", f"10 cm sphere, m/M = 3 %, yaw PID [{profile} profile]", path))

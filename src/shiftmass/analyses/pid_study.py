@@ -15,6 +15,8 @@ controller and driver at 1 Hz. Quick: 2 altitudes, 8 samples, 1 orbit.
 
 from __future__ import annotations
 
+import threading
+from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
 
@@ -66,9 +68,9 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
     altitudes = altitudes if altitudes is not None else ((300.0, 400.0) if quick else ALTITUDES_KM)
     default_samples, orbits = (8, 1.0) if quick else (SAMPLES, 4.0)
     samples = default_samples if samples is None else samples
-    per_altitude = map_altitudes(partial(sweep_altitude, parameter=parameter, values=tuple(values), fixed=dict(fixed),
-                                         samples=samples, orbits=orbits, profile=profile), altitudes)
-    travel, error, failed = (np.stack([result[n] for result in per_altitude], axis=1) for n in range(3))
+    points = design_points(parameter, values, fixed)
+    travel, error, failed = (np.stack([result[n] for result in _per_altitude(points, tuple(altitudes), samples, orbits,
+                                                                             profile)], axis=1) for n in range(3))
     travel_bound = 100.0 * TRAVEL_OVER_RADIUS
     dims = (parameter, "altitude")
     data = {"shifting_range": ((*dims, "sample"), travel, {"units": "percent of R", "long_name": "max |travel|",
@@ -110,25 +112,91 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
                              "caption": _caption(parameter, values, fixed, altitudes, samples, orbits)})
 
 
-def sweep_altitude(altitude: float, parameter: str, values: tuple, fixed: dict, samples: int, orbits: float,
-                   profile: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(max |travel| in % of R, max |ψ| in degrees, failed), each (len(values), samples), of the design points
-    ``parameter`` ∈ ``values`` at ``altitude`` (km); a failed sample has NaN maxima."""
-    shape = (len(values), samples)
+def design_points(parameter: str, values, fixed: dict) -> tuple[tuple[float, float, float], ...]:
+    """(mass fraction, d_p / R, radius in m) of each design point ``parameter`` ∈ ``values``, the rest ``fixed``."""
+    points = []
+    for value in values:
+        settings = {**fixed, parameter: value}
+        points.append((float(settings["mass_fraction"]), float(settings["d_p_over_radius"]),
+                       float(settings.get("radius", RADIUS))))
+    return tuple(points)
+
+
+class _JointSweeps:
+    """The design points of the sweeps of one :func:`joint_sweeps` block and their runs, per (altitudes, samples,
+    orbits, profile): computed once by the first sweep that needs them, waited for by the others."""
+
+    def __init__(self, points: tuple) -> None:
+        self.points = points
+        self.lock = threading.Lock()
+        self.results: dict = {}
+
+    def per_altitude(self, key: tuple) -> list:
+        altitudes, samples, orbits, profile = key
+        with self.lock:
+            entry = self.results.get(key)
+            owner = entry is None
+            if owner:
+                entry = self.results[key] = [threading.Event(), None]
+        if owner:
+            try:
+                entry[1] = map_altitudes(partial(sweep_points, points=self.points, samples=samples, orbits=orbits,
+                                                 profile=profile), altitudes)
+            finally:
+                entry[0].set()
+        else:
+            map_altitudes(sweep_points, [])  # nothing to queue: tells a pool's mapper this analysis has queued its part
+            entry[0].wait()
+        if entry[1] is None:
+            raise RuntimeError("the joint sweep of these design points failed in the analysis that ran it")
+        return entry[1]
+
+
+_JOINT: list[_JointSweeps] = []  # the active joint_sweeps blocks, innermost last
+
+
+@contextmanager
+def joint_sweeps(*specs):
+    """Within the block, :func:`sweep` computes the design points of every sweep ``(parameter, values, fixed)`` in
+    ``specs`` together, at every altitude (sample i of all of them in a row: one environment track and one set
+    of a sample's shared pieces for all, and a design point common to two sweeps run once), and serves each
+    sweep its own points from those runs — the same bits as each sweep alone (tests/test_track_sharing.py).
+    ``shiftmass reproduce`` runs Figs. 5 and 6 this way; the sweeps may run in threads of this process."""
+    _JOINT.append(_JointSweeps(tuple(dict.fromkeys(point for spec in specs for point in design_points(*spec)))))
+    try:
+        yield
+    finally:
+        _JOINT.pop()
+
+
+def _per_altitude(points: tuple, altitudes: tuple, samples: int, orbits: float, profile: str) -> list:
+    """[(travel, error, failed), each (len(points), samples)] per altitude (:func:`sweep_points` on the altitude
+    mapper), from the joint computation of an enclosing :func:`joint_sweeps` when it holds these points."""
+    joint = next((entry for entry in reversed(_JOINT) if set(points) <= set(entry.points)), None)
+    if joint is None:
+        return map_altitudes(partial(sweep_points, points=points, samples=samples, orbits=orbits, profile=profile),
+                             altitudes)
+    rows = [joint.points.index(point) for point in points]
+    return [tuple(array[rows] for array in result)
+            for result in joint.per_altitude((altitudes, samples, orbits, profile))]
+
+
+def sweep_points(altitude: float, points: tuple, samples: int, orbits: float,
+                 profile: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(max |travel| in % of R, max |ψ| in degrees, failed), each (len(points), samples), of the design points
+    (mass fraction, d_p / R, radius) at ``altitude`` (km); a failed sample has NaN maxima."""
+    shape = (len(points), samples)
     travel, error, failed = np.full(shape, np.nan), np.full(shape, np.nan), np.zeros(shape, dtype=bool)
     yaw = OUTPUT_AXES.index("yaw")
-    points = []
-    for i, value in enumerate(values):
-        settings = {**fixed, parameter: value}
-        radius = settings.get("radius", RADIUS)
-        scenario = parse_scenario(scenario_document(altitude, settings["mass_fraction"], settings["d_p_over_radius"],
-                                                    samples, orbits, radius, profile),
+    prepared = []
+    for i, (mass_fraction, d_p, radius) in enumerate(points):
+        scenario = parse_scenario(scenario_document(altitude, mass_fraction, d_p, samples, orbits, radius, profile),
                                   source="pid_study")
-        points.append((i, radius, scenario, prepare(scenario)))
+        prepared.append((i, radius, scenario, prepare(scenario)))
     # sample k of every design point in a row: they share the environment track (the same epoch, orbit phase
     # and activity draws at this altitude; the engine keeps the last tracks it computed)
     for k in range(samples):
-        for i, radius, scenario, context in points:
+        for i, radius, scenario, context in prepared:
             run, result = run_sample(scenario, k, context)
             if result.status != 0:  # no whole-run maximum: flagged, counted as exceeding
                 failed[i, k] = True

@@ -24,6 +24,7 @@ import subprocess
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -154,16 +155,17 @@ def reproduce(out: Path, quick: bool = False, profile: str = "realistic", worker
     results: dict[str, PartResult] = {}
     # the longest parts first, so the pool ends together
     order = sorted(parts, key=lambda name: -_EXPECTED_SECONDS.get(name, 1.0))
-    if workers == 1:
-        for name in order:
-            results[name] = run_part(name, str(figures), quick, profile, str(logs))
-            if progress:
-                progress(len(results), len(parts), name)
-    else:
-        for name, result in _run_parallel(order, workers, str(figures), quick, profile, str(logs)):
-            results[name] = result
-            if progress:
-                progress(len(results), len(parts), name)
+    with _joint_sweeps(parts, quick):
+        if workers == 1:
+            for name in order:
+                results[name] = run_part(name, str(figures), quick, profile, str(logs))
+                if progress:
+                    progress(len(results), len(parts), name)
+        else:
+            for name, result in _run_parallel(order, workers, str(figures), quick, profile, str(logs)):
+                results[name] = result
+                if progress:
+                    progress(len(results), len(parts), name)
     ordered = [results[name] for name in parts]
     claims = [claim for part in ordered for claim in
               (assess(part.name, figures) if part.status == "ok" else
@@ -178,6 +180,27 @@ def reproduce(out: Path, quick: bool = False, profile: str = "realistic", worker
                "claims": [asdict(c) for c in claims]}
     (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=2, ensure_ascii=False))
     return reproduction
+
+
+JOINT_SWEEP_PARTS = ("fig5", "fig6")
+"""Parts whose sweeps (``pid_study.sweep``: the same orbits, samples and draws) run as one computation when more
+than one of them is asked for (``pid_study.joint_sweeps``): a sample's track and pieces serve every design
+point, and the point the figures share (m/M = 3 %, d_p = 3 % R) runs once."""
+
+
+@contextmanager
+def _joint_sweeps(parts, quick: bool):
+    import importlib
+
+    from shiftmass.analyses.pid_study import joint_sweeps
+    from shiftmass.analyses.registry import FIGURES
+
+    joint = [name for name in JOINT_SWEEP_PARTS if name in parts]
+    if len(joint) < 2:
+        yield
+        return
+    with joint_sweeps(*(importlib.import_module(FIGURES[name]).sweep_spec(quick) for name in joint)):
+        yield
 
 
 SPLIT_PARTS = ("fig7", "fig5", "fig6", "size", "savings")
