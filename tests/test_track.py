@@ -138,6 +138,16 @@ def test_kernel_reproduces_cubics_and_log_channels():
         assert out[1] == pytest.approx(1e-11 * np.exp(-query / 3e3), rel=1e-12)
     with pytest.raises(ValueError, match="at least 4 samples"):
         cubic_spline_coefficients(values[:3], step)
+    # many times at once (the track's spline onto its grid): the loop's evaluation, bit for bit, and the cubic
+    from shiftmass.kernels.interpolation import cubic_evaluate_many
+
+    queries = np.linspace(0.0, 110.0, 37)
+    many = np.empty((queries.size, 2))
+    cubic_evaluate_many(coefficients, 0.0, step, queries, many)
+    for query, row in zip(queries, many):
+        cubic_evaluate(coefficients, 0.0, step, np.array([False, False]), query, out)
+        np.testing.assert_array_equal(row, out)
+    np.testing.assert_allclose(many[:, 0], 2.0 + 0.3 * queries - 0.01 * queries**2 + 1e-4 * queries**3, rtol=1e-12)
 
 
 @pytest.mark.parametrize("altitude, activity", [(250e3, "moderate"), (300e3, "high")])

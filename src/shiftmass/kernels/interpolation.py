@@ -79,3 +79,16 @@ def cubic_evaluate(coefficients, t0, step, exp_mask, t, out):
         value = coefficients[i, c, 0] + tau * (coefficients[i, c, 1] + tau * (coefficients[i, c, 2]
                                                                             + tau * coefficients[i, c, 3]))
         out[c] = math.exp(value) if exp_mask[c] else value
+
+
+@njit(cache=True, error_model="numpy")
+def cubic_evaluate_many(coefficients, t0, step, t, out):
+    """Every channel at each time of ``t`` (s) into ``out`` (len(t), channels), no exponentiation; a time outside
+    the grid takes the polynomial of the nearest interval (extrapolation, for callers that check their span)."""
+    intervals = coefficients.shape[0]
+    for k in range(t.shape[0]):
+        i = min(max(int(math.floor((t[k] - t0) / step)), 0), intervals - 1)
+        tau = t[k] - (t0 + i * step)
+        for c in range(coefficients.shape[1]):
+            out[k, c] = coefficients[i, c, 0] + tau * (coefficients[i, c, 1] + tau * (coefficients[i, c, 2]
+                                                                                   + tau * coefficients[i, c, 3]))

@@ -37,16 +37,18 @@ def level_weights(alt_m: np.ndarray, quiet: QuietCoefficients) -> np.ndarray:
     nlevels = quiet.coefficients.shape[0]
     last = nlevels - 1  # level 29
     z_fold, z_top = knots[last], knots[last + 2]  # 155 km, 200 km
-    splines = bspline_basis(alt_m, knots, degree)  # (33, npoints)
-
-    weights = splines[:nlevels].copy()  # case 1
-    fold = (alt_m >= z_fold) & (alt_m <= z_top)  # case 2
-    folded = splines[last - 1 : last + 2, fold]
-    weights[last - 1, fold] = quiet.e1[:3] @ folded
-    weights[last, fold] = quiet.e2[:3] @ folded
-    above = alt_m > z_top  # case 3
+    above = alt_m > z_top  # case 3: no B-spline needed (an orbit's points all lie here)
+    weights = np.zeros((nlevels, alt_m.size))
+    below = ~above
+    if below.any():
+        splines = bspline_basis(alt_m[below], knots, degree)  # (33, points at or below z_top)
+        weights[:, below] = splines[:nlevels]  # case 1
+        fold = (alt_m[below] >= z_fold)  # case 2
+        folded = splines[last - 1 : last + 2, fold]
+        index = np.flatnonzero(below)[fold]
+        weights[last - 1, index] = quiet.e1[:3] @ folded
+        weights[last, index] = quiet.e2[:3] @ folded
     decay = np.exp(-(alt_m[above] - z_top) / SCALE_HEIGHT_M)
-    weights[:, above] = 0.0
     weights[last - 1, above] = quiet.e1[3] * decay + quiet.e1[4]
     weights[last, above] = quiet.e2[3] * decay + quiet.e2[4]
     return weights
@@ -214,6 +216,8 @@ def quiet_wind(day, ut_s, alt_m, glat_rad, glon_rad, quiet: QuietCoefficients):
         out_u, out_m = np.empty(days.size), np.empty(days.size)
         for value in np.unique(days):
             same = days == value
+            if same.all():  # one day in the block (the common case): no copies of the basis
+                same = slice(None)
             coefficients = folded_coefficients(quiet, levels, float(seasonal_phase(value)))
             out_u[same] = np.einsum("dp,dp->p", weights[:, same], coefficients @ u_basis[:, same])
             out_m[same] = np.einsum("dp,dp->p", weights[:, same], coefficients @ m_basis[:, same])

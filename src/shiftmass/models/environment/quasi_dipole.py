@@ -60,11 +60,13 @@ def _harmonics(colat_rad, lon_rad, coeffs: QuasiDipoleCoefficients, gradients: b
     n, m, sine, root = _term_indices(coeffs.nmax, coeffs.mmax)
     angle = np.arange(coeffs.mmax + 1)[:, None] * np.asarray(lon_rad)[None, :]
     cos_m, sin_m = np.cos(angle), np.sin(angle)
-    along = np.where(sine[:, None], sin_m[m], cos_m[m])
+    orders = coeffs.mmax + 1
+    trig = np.concatenate([cos_m, sin_m, -sin_m])  # rows: cos mφ, sin mφ, −sin mφ
+    along = trig[m + orders * sine]  # cosine term: cos mφ; sine term: sin mφ
     s = lat.p[n, m] * along
     if not gradients:
         return s, None, None
-    across = np.where(sine[:, None], cos_m[m], -sin_m[m])
+    across = trig[m + orders * np.where(sine, 0, 2)]  # cosine term: −sin mφ; sine term: cos mφ
     return s, (root[:, None] * lat.v[n, m]) * along, (root[:, None] * lat.w[n, m]) * across
 
 

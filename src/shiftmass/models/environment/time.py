@@ -111,11 +111,10 @@ def interpolate_slow(function: Callable[[np.ndarray], np.ndarray], times, step_s
 def spline_onto(t_coarse: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Not-a-knot cubic spline of ``values`` (m, k) on the uniform ``t_coarse``, evaluated at ``t`` (n,)."""
     step = float(t_coarse[1] - t_coarse[0])
-    from shiftmass.kernels.interpolation import cubic_spline_coefficients  # numba: on demand, not for scenario checks
+    # numba: on demand, not for scenario checks
+    from shiftmass.kernels.interpolation import cubic_evaluate_many, cubic_spline_coefficients
 
     coefficients = cubic_spline_coefficients(np.ascontiguousarray(values.reshape(len(t_coarse), -1)), step)
-    x = (t - t_coarse[0]) / step
-    i = np.clip(np.floor(x).astype(np.int64), 0, coefficients.shape[0] - 1)
-    tau = (t - (t_coarse[0] + i * step))[:, None]
-    c = coefficients[i]
-    return (c[..., 0] + tau * (c[..., 1] + tau * (c[..., 2] + tau * c[..., 3]))).reshape((len(t),) + values.shape[1:])
+    out = np.empty((len(t), coefficients.shape[1]))
+    cubic_evaluate_many(coefficients, float(t_coarse[0]), step, np.ascontiguousarray(t, dtype=np.float64), out)
+    return out.reshape((len(t),) + values.shape[1:])
