@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -172,18 +173,22 @@ SHARED_ENTRIES = 24
 sample at every mass fraction of a sweep, run in a row) take its scaled truth environment, truth and navigation
 splines and sensor noise from here instead of building them again."""
 _SHARED: OrderedDict = OrderedDict()
+_SHARED_LOCK = threading.Lock()
 
 
 def _shared(key: tuple, make):
     """``make()`` once per ``key`` among the last :data:`SHARED_ENTRIES` (the same object again: read it, do not
     modify it). ``key`` holds everything the result depends on (objects by identity through :class:`_Held`)."""
-    kept = _SHARED.get(key)
-    if kept is not None:
-        _SHARED.move_to_end(key)
-        return kept
-    value = _SHARED[key] = make()
-    while len(_SHARED) > SHARED_ENTRIES:
-        _SHARED.popitem(last=False)
+    with _SHARED_LOCK:
+        kept = _SHARED.get(key)
+        if kept is not None:
+            _SHARED.move_to_end(key)
+            return kept
+    value = make()
+    with _SHARED_LOCK:
+        _SHARED[key] = value
+        while len(_SHARED) > SHARED_ENTRIES:
+            _SHARED.popitem(last=False)
     return value
 
 

@@ -8,6 +8,7 @@ fraction keeps nanosecond resolution.
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable
 
 import numpy as np
@@ -76,6 +77,7 @@ def julian_date(times, scale: str = "UTC") -> tuple[np.ndarray, np.ndarray]:
 
 
 _NODE_VALUES: dict = {}  # per process: the last node evaluations of interpolate_slow, oldest first
+_NODE_LOCK = threading.Lock()
 
 
 def interpolate_slow(function: Callable[[np.ndarray], np.ndarray], times, step_s: float) -> np.ndarray:
@@ -97,9 +99,10 @@ def interpolate_slow(function: Callable[[np.ndarray], np.ndarray], times, step_s
     if values is None:
         values = function(after(start, node_s))
         values.flags.writeable = False
-        _NODE_VALUES[key] = values
-        while len(_NODE_VALUES) > 8:
-            _NODE_VALUES.pop(next(iter(_NODE_VALUES)))
+        with _NODE_LOCK:
+            _NODE_VALUES[key] = values
+            while len(_NODE_VALUES) > 8:
+                _NODE_VALUES.pop(next(iter(_NODE_VALUES)))
     query_s = (t - start).astype(np.int64) / NS_PER_S
     flat = values.reshape(count, -1)
     out = np.empty((t.size, flat.shape[1]))
