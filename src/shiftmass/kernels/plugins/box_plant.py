@@ -124,11 +124,12 @@ def derivative(t, y, u, env, p, dy):
     loaded_derivative(y, u, env, p, dy)
 
 
-@njit(cache=True, error_model="numpy", _nrt=False)
+@njit(cache=True, error_model="numpy", inline="always")
 def loaded_derivative(y, u, env, p, dy):
     """ẏ (Eq. 17) once the aerodynamic torque and force are in ``p[12]``/``p[13]``: adds gravity gradient,
-    magnetorquers and the environment disturbances (shared by the box and mesh plants). Compiled without
-    reference counting (``_nrt=False``, see ``mesh_plant``): it never allocates."""
+    magnetorquers and the environment disturbances (shared by the box and mesh plants). Inlined into the plants'
+    derivatives: called as a compiled function it cost ≈ 490 ns per call in handing over the parameter tuple
+    (≈ 28 arrays) against ≈ 80 ns of work; it never allocates (the mesh plant compiles it with ``_nrt=False``)."""
     I0, M0, m, axis, home, In = p[0], p[1], p[2], p[3], p[4], p[5]
     rva, spin, tau, force = p[10], p[11], p[12], p[13]
     gx, gy, gz = gravity_gradient(y, env, p)
