@@ -107,6 +107,8 @@ def settle_altitude(altitude_km: float, samples: int, orbits: float, longest: fl
         runs.update(longer)
         summary = time_to_event_summary(times, censoring, failed)
     return times, failed, censoring, length, summary
+
+
 def compute(quick: bool = False, profile: str = "realistic") -> xr.Dataset:
     """Stabilisation time of every sample at every altitude and its censored-data statistics, with the
     uncertainty ``profile`` ("paper": Table 1 as written; "realistic": docs/uncertainty.md)."""

@@ -110,7 +110,7 @@ def simulate(plant, controller, driver, truth: SplineTrack, navigation: SplineTr
     start, a schedule of the same steps that ended with status 0): this run goes on from where that one
     ended — its state, held command and input, controller, driver and sensor states and output rows — and
     integrates only the remaining steps. On the same tracks that gives the same bits as running the whole
-    schedule at once (tests/test_closed_loop.py); on tracks evaluated for the longer run, the steps already
+    schedule at once (tests/test_resume.py); on tracks evaluated for the longer run, the steps already
     run saw the shorter run's tracks.
 
     The compiled loop runs in chunks of ``chunk_steps`` steps, or (default) of about
