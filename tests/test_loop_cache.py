@@ -140,3 +140,48 @@ def test_chunk_hook_runs_between_chunks_and_can_stop_a_run():
     calls.clear()
     chunked(run, 10)  # hook removed
     assert calls == []
+
+
+ALLOCATING_PLUGIN = '''
+import numpy as np
+from numba import njit
+
+
+@njit(cache=False)
+def step(t, y, nav, p, state, command):
+    scratch = np.zeros(command.shape[0])
+    for i in range(command.shape[0]):
+        command[i] = scratch[i]
+'''
+
+
+def test_a_plugin_that_allocates_is_named_with_what_to_do(tmp_path, monkeypatch):
+    """The loop runs without numba's reference counting; a controller plugin that allocates cannot be compiled
+    into it, and the error names the plugins and the remedy (scratch in the parameters) instead of numba's
+    typing trace alone."""
+    from shiftmass.kernels.closed_loop import PluginAllocates
+
+    (tmp_path / "allocating_controller.py").write_text(ALLOCATING_PLUGIN)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import allocating_controller
+
+    run = build_sample(with_overrides(load_scenario(EXAMPLES / "quick_sphere.toml"), SHORT), 0)
+
+    @dataclasses.dataclass(frozen=True)
+    class Allocating:
+        inner: object
+        kernel = staticmethod(allocating_controller.step)
+
+        def parameters(self):
+            return self.inner.parameters()
+
+        def state(self):
+            return self.inner.state()
+
+    with pytest.raises(PluginAllocates) as caught:
+        closed_loop.simulate(run.plant, Allocating(run.controller), run.driver, run.truth, run.navigation,
+                             run.initial_state, run.schedule, sensors=run.sensors)
+    message = str(caught.value)
+    assert "allocating_controller.step" in message
+    assert "reference counting" in message and "parameters" in message
+    assert "zeros" in message  # numba's own account follows

@@ -291,6 +291,10 @@ def test_database_contraction_reused_over_track_intervals_keeps_the_six_u_trajec
     class ReferencePlant(MeshPlant):
         derivative = staticmethod(mesh_reference_plant.derivative)
 
+        def parameters(self, truth=None):
+            p = super().parameters(truth)
+            return p + mesh_reference_plant.reference_scratch(p[26])
+
     run = engine.build_sample(load_scenario(EXAMPLES / "mesh_6u.toml"), 0)
     assert run.schedule.duration >= 4 * 5300.0  # 4 orbits at 300 km
     reference = dataclasses.replace(run, plant=ReferencePlant(**{field.name: getattr(run.plant, field.name)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from scipy.optimize import lsq_linear
 
-from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, SHARE_FLOOR, steer
+from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, COMPLEMENT_PLANE, SHARE_FLOOR, steer, workspace
 from shiftmass.simulation.scenario import ScenarioError, load_scenario, parse_scenario
 
 EXACT = 0.25
@@ -36,7 +36,7 @@ def _steer(tau, force, influence, base, s_min, s_max, complement=COMPLEMENT_NONE
     rest = np.zeros(3)
     steer(np.asarray(tau, float), np.asarray(force, float), TOTAL_MASS, np.ascontiguousarray(influence),
           np.asarray(base, float), np.asarray(s_min, float), np.asarray(s_max, float), complement,
-          np.asarray(axis, float), floor, travel, rest)
+          np.asarray(axis, float), floor, travel, rest, workspace(influence.shape[1]))
     return travel, rest
 
 

@@ -7,7 +7,9 @@ controller (``QuaternionFeedback.parameters()``), so both fly the same design. T
 a compiled kernel, ``step(t, y, nav, p, state, command)``: ``y`` the plant state [q_IB (4), ω (3, rad/s,
 body), travels, speeds], ``nav`` = [r (3, m), v (3, m/s), B (3, T)] in ECI, ``command`` written in place:
 [s_ref (N, m), τ_act (3, N·m)]. To port it to a compiled plugin, replace the numpy calls by scalar loops
-(as in ``kernels/plugins/quaternion_feedback.py``) and decorate ``step`` with ``numba.njit``.
+(as in ``kernels/plugins/quaternion_feedback.py``), move every scratch array (here r_ib, r_ob, q_ob, travel, rest
+and the steering's ``workspace(n)``) into the parameters (the compiled loop runs without reference counting, so a
+compiled plugin must not allocate) and decorate ``step`` with ``numba.njit``.
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ import numpy as np
 
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
-from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, SHARE_FLOOR, steer
+from shiftmass.kernels.steering import COMPLEMENT_AXIS, COMPLEMENT_NONE, SHARE_FLOOR, steer, workspace
 
 
 def step(t, y, nav, p, state, command):
@@ -52,7 +54,7 @@ def step(t, y, nav, p, state, command):
     travel, rest = np.zeros(n), np.zeros(3)
     complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
     steer(torque, force, total_mass, influence, home_moment, s_min, s_max, complement, np.array([1.0, 0.0, 0.0]),
-          SHARE_FLOOR, travel, rest)
+          SHARE_FLOOR, travel, rest, workspace(n))
     command[:n] = travel
     command[n] = min(max(rest[0], -roll_limit), roll_limit)
     command[n + 1:n + 3] = 0.0

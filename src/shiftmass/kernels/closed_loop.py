@@ -30,6 +30,12 @@ globals and holds the source of :func:`loop_chunk`, compiled there with ``cache=
 loads the machine code from disk and compiles nothing. Adding a slot is one entry in :data:`SLOTS`, one
 call in :func:`loop_chunk` and one argument in the caller.
 
+Reference counting: the loop is compiled without numba's reference counting (``_nrt=False``). With it, every
+array taken from a parameter tuple and handed to a plugin costs an atomic incref/decref pair; on the mesh
+host that was ≈ 45 % of the loop (4-orbit run with a no-op controller 0.080 → 0.043 s). Nothing on the loop's
+path may allocate: the plugins keep their scratch in their parameters (e.g. ``steering.workspace``); a plugin that
+allocates cannot be typed in such a loop, and :class:`Loop` says so (:class:`PluginAllocates`).
+
 Chunks: :func:`loop_chunk` integrates steps ``first … last − 1`` of a run and keeps everything it needs
 between calls in the caller's arrays (state, held command and input, controller and driver states and
 the ``work`` buffers, whose truth-channel values carry over from one step to the next), so a run cut into
@@ -51,6 +57,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from numba.core.errors import TypingError
 
 from shiftmass.kernels.interpolation import cubic_evaluate
 
@@ -176,8 +183,32 @@ def _module_source(references: list[tuple[str, str]]) -> str:
     for slot, (module, name) in zip(SLOTS, references):
         lines.append(f"from {module} import {name} as {slot}")
     lines += ["", "", inspect.getsource(loop_chunk), "",
-              'run_chunk = njit(cache=True, error_model="numpy")(loop_chunk)', ""]
+              'run_chunk = njit(cache=True, error_model="numpy", _nrt=False)(loop_chunk)', ""]
     return "\n".join(lines)
+
+
+class PluginAllocates(TypeError):
+    """A plugin of the loop could not be compiled without reference counting (it allocates an array)."""
+
+
+class Loop:
+    """A generated loop (``run_chunk`` of its module), called like :func:`loop_chunk`. When numba cannot type it
+    (most often a plugin that allocates, which a loop without reference counting cannot do; numba's own
+    message follows), the error says so and what to do."""
+
+    def __init__(self, module, references):
+        self._chunk = module.run_chunk
+        self._plugins = ", ".join(f"{module}.{name}" for module, name in references)
+
+    def __call__(self, *arguments):
+        try:
+            return self._chunk(*arguments)
+        except TypingError as error:
+            raise PluginAllocates(
+                f"the closed loop with the plugins {self._plugins} could not be compiled. The loop runs without "
+                "numba's reference counting, so no plugin may allocate (np.zeros, np.empty, array copies or "
+                "slices returned from a function): keep scratch arrays in the plugin's parameters (docs/engine.md, "
+                f"'Compilation'). numba said: {error}") from error
 
 
 def compiled_loop(*kernels):
@@ -207,7 +238,7 @@ def compiled_loop(*kernels):
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
         spec.loader.exec_module(module)
-    loop = _loaded[key] = module.run_chunk
+    loop = _loaded[key] = Loop(module, references)
     return loop
 
 

@@ -103,10 +103,17 @@ def database_loads(ix, iy, iz, coeffs, step, weights):
     ``(ix, iy, iz)``: ``sum_m weights[m] * S_m(a, b)`` with S_m the periodic bicubic spline of
     ``coeffs[:, :, m, :]`` on nodes ``-pi + k * step`` (rad) in both angles (allocates its stencil buffer;
     the closed loop calls :func:`database_loads_track`)."""
+    return database_loads_into(ix, iy, iz, coeffs, step, weights, np.empty((weights.shape[0], 1)),
+                               np.empty((1, 16, 6)))
+
+
+@njit(cache=True, error_model="numpy")
+def database_loads_into(ix, iy, iz, coeffs, step, weights, column, nodes):
+    """:func:`database_loads` with its buffers given: ``column`` (M, 1) and ``nodes`` (1, 16, 6) (no allocation,
+    so a plant of the closed loop can call it)."""
     ta, tb, ia, ib = _stencil(ix, iy, iz, step)
-    column = np.empty((weights.shape[0], 1))
-    column[:, 0] = weights
-    nodes = np.empty((1, 16, 6))
+    for m in range(weights.shape[0]):
+        column[m, 0] = weights[m]
     _contract(coeffs, ia, ib, column, 0, nodes, 0)
     return _stencil_sum(ta, tb, ia, ib, nodes, 0)
 

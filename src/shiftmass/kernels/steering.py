@@ -63,6 +63,14 @@ EIGEN_COLUMNS = 6
 """Columns of one row of :func:`_gram_eigen`: v0, v1 (unit eigenvector of λ1), λ1, λ2 and the use flags."""
 
 
+def workspace(n_masses: int) -> np.ndarray:
+    """Scratch of :func:`steer` for ``n_masses`` masses (rows 0–1: B; rows 2…: the work of
+    :func:`bounded_least_squares`, one row per free set and one for the trial travels). The controllers hold
+    one in their parameters, so the steering (and with it the whole closed loop) never allocates: the loop
+    is compiled without numba's reference counting (``kernels/closed_loop.py``)."""
+    return np.zeros((2 + (1 << n_masses) + 1, max(EIGEN_COLUMNS, n_masses)))
+
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _gram_eigen(b, mask, work):
     """Closed-form eigen-decomposition of the 2×2 Gram matrix M = B_f B_fᵀ of the columns in the bit ``mask``
@@ -118,14 +126,14 @@ def _pinv_apply(b, mask, work, r0, r1, out):
 
 
 @njit(cache=True, error_model="numpy")
-def bounded_least_squares(b, rhs0, rhs1, s_min, s_max, travel):
+def bounded_least_squares(b, rhs0, rhs1, s_min, s_max, travel, work):
     """Exact solution of min |rhs − B s|² subject to s_min ≤ s ≤ s_max for B (2 × N), written to
     ``travel`` (N); returns the minimum residual norm. Among equal minima the smallest |s| is taken.
-    (One scratch allocation per call: the trial travels and the Gram eigen-decomposition of every free set,
-    computed on first use; a face with no free mass needs none.)"""
+    ``work`` (≥ 2^N + 1 rows, ≥ max(EIGEN_COLUMNS, N) columns) is scratch: row 2^N the trial travels, rows
+    0…2^N − 1 the Gram eigen-decomposition of every free set, computed on first use (a face with no free mass
+    needs none)."""
     n = b.shape[1]
     full = (1 << n) - 1
-    work = np.empty((full + 2, max(EIGEN_COLUMNS, n)))  # row full + 1: the trial travels; 0..full: per free set
     trial = work[full + 1]
     for k in range(n):
         trial[k] = 0.0
@@ -198,14 +206,14 @@ def bounded_least_squares(b, rhs0, rhs1, s_min, s_max, travel):
 
 @njit(cache=True, error_model="numpy")
 def steer(tau, force, total_mass, influence, base_moment, s_min, s_max, complement, axis, share_floor, travel,
-          rest):
+          rest, work):
     """Travels ``travel`` (N, m) and the complement's torque request ``rest`` (3, N·m) for the requested
     torque ``tau`` (3, N·m, body) and the estimated aerodynamic force ``force`` (3, N, body).
 
     ``influence`` G = [m_n u_n] (3 × N, kg); ``base_moment`` S₀ (3, kg·m) the first moment at s = 0 that
     the request includes (zeros when ``tau`` is relative to home); ``complement`` one of COMPLEMENT_NONE,
     COMPLEMENT_AXIS (roll actuator about ``axis``) or COMPLEMENT_PLANE (magnetorquers ⟂ ``axis`` = B);
-    ``share_floor`` φ of the complement's share along F̂.
+    ``share_floor`` φ of the complement's share along F̂; ``work`` the scratch of :func:`workspace`.
     ``rest`` = τ_req − τ_m(s): everything the masses do not deliver (see the module docstring). Returns
     the residual of the masses' bounded least-squares problem (N·m).
     """
@@ -247,7 +255,7 @@ def steer(tau, force, total_mass, influence, base_moment, s_min, s_max, compleme
         e1x, e1y, e1z = px / pn, py / pn, pz / pn
         e2x, e2y, e2z = uy * e1z - uz * e1y, uz * e1x - ux * e1z, ux * e1y - uy * e1x
         # B = [e_k · (F̂ × G_n) / M]; the target minus the torque of S₀
-        b = np.empty((2, n))
+        b = work[0:2, 0:n]
         for k in range(n):
             gx, gy, gz = influence[0, k], influence[1, k], influence[2, k]
             cx = inv_mass * (fy * gz - fz * gy)
@@ -260,7 +268,7 @@ def steer(tau, force, total_mass, influence, base_moment, s_min, s_max, compleme
         hy = ty - inv_mass * (fz * sx - fx * sz)
         hz = tz - inv_mass * (fx * sy - fy * sx)
         residual = bounded_least_squares(b, e1x * hx + e1y * hy + e1z * hz, e2x * hx + e2y * hy + e2z * hz,
-                                         s_min, s_max, travel)
+                                         s_min, s_max, travel, work[2:])
     # what the masses do not deliver: τ_req − F̂ × (S₀ + G s) / M
     sx, sy, sz = base_moment[0], base_moment[1], base_moment[2]
     for k in range(n):
@@ -294,27 +302,29 @@ def magnetorquer_torque(rx, ry, rz, bx, by, bz, max_dipole):
 
 @njit(cache=True, error_model="numpy")
 def steer_with_roll_torquer(tau, force, total_mass, influence, base_moment, s_min, s_max, share_floor, roll_limit,
-                            axis, travel, rest):
+                            axis, travel, rest, work):
     """:func:`steer` with the ideal roll torquer about body x as complement (none when ``roll_limit`` is 0);
-    returns the roll torque command (N·m), ``rest`` clipped to ±``roll_limit``. ``axis`` is scratch."""
+    returns the roll torque command (N·m), ``rest`` clipped to ±``roll_limit``. ``axis`` and ``work``
+    (:func:`workspace`) are scratch."""
     axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
     complement = COMPLEMENT_AXIS if roll_limit > 0.0 else COMPLEMENT_NONE
-    steer(tau, force, total_mass, influence, base_moment, s_min, s_max, complement, axis, share_floor, travel, rest)
+    steer(tau, force, total_mass, influence, base_moment, s_min, s_max, complement, axis, share_floor, travel, rest,
+          work)
     return min(max(rest[0], -roll_limit), roll_limit)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
 def steer_with_complement(tau, force, total_mass, influence, base_moment, s_min, s_max, share_floor, roll_limit,
-                          max_dipole, bx, by, bz, take_dipole, axis, travel, rest, command, first):
+                          max_dipole, bx, by, bz, take_dipole, axis, travel, rest, command, first, work):
     """:func:`steer` with the complementary actuator of quaternion feedback and the adaptive law, its command
     written to ``command[first:first + 3]``: magnetorquers when ``max_dipole`` > 0 (the torque ⟂ the body field
     (``bx``, ``by``, ``bz``), T; their dipole when ``take_dipole`` — a plant whose magnetorquers take it — else
     their torque m × B), otherwise the ideal roll torquer (:func:`steer_with_roll_torquer`; the field is then
-    not read). ``axis`` is scratch."""
+    not read). ``axis`` and ``work`` (:func:`workspace`) are scratch."""
     if max_dipole > 0.0:
         axis[0], axis[1], axis[2] = bx, by, bz
         steer(tau, force, total_mass, influence, base_moment, s_min, s_max, COMPLEMENT_PLANE, axis, share_floor,
-              travel, rest)
+              travel, rest, work)
         if take_dipole:
             command[first], command[first + 1], command[first + 2] = magnetorquer_dipole(
                 rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
@@ -323,6 +333,6 @@ def steer_with_complement(tau, force, total_mass, influence, base_moment, s_min,
                 rest[0], rest[1], rest[2], bx, by, bz, max_dipole)
     else:
         command[first] = steer_with_roll_torquer(tau, force, total_mass, influence, base_moment, s_min, s_max,
-                                                 share_floor, roll_limit, axis, travel, rest)
+                                                 share_floor, roll_limit, axis, travel, rest, work)
         command[first + 1] = 0.0
         command[first + 2] = 0.0

@@ -262,7 +262,7 @@ def step(t, y, nav, p, state, command):
     force[0], force[1], force[2] = gx, gy, gz
     # masses for the torque ⟂ F̂ (kernels/steering.py); the complement for the rest
     steer_with_complement(tau, force, total_mass, influence, home_moment, s_min, s_max, share_floor, roll_limit,
-                          max_dipole, bx, by, bz, False, axis, travel[:n_masses], rest, command, n_masses)
+                          max_dipole, bx, by, bz, False, axis, travel[:n_masses], rest, command, n_masses, p[36])
     # (A12) excitation: a known travel dither (mass n: phase n π/2) well above the loop bandwidth makes ρ C_D
     # observable on station, where the masses otherwise just hold the CoM on the flow line through the CoP
     # (there any ρ C_D gives zero torque); the regressor sees it through the measured travels

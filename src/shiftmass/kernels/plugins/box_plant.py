@@ -129,7 +129,8 @@ def loaded_derivative(y, u, env, p, dy):
     """ẏ (Eq. 17) once the aerodynamic torque and force are in ``p[12]``/``p[13]``: adds gravity gradient,
     magnetorquers and the environment disturbances (shared by the box and mesh plants). Inlined into the plants'
     derivatives: called as a compiled function it cost ≈ 490 ns per call in handing over the parameter tuple
-    (≈ 28 arrays) against ≈ 80 ns of work; it never allocates (the mesh plant compiles it with ``_nrt=False``)."""
+    (≈ 28 arrays) against ≈ 80 ns of work; it never allocates (the closed loop and the mesh plant are compiled with
+    ``_nrt=False``)."""
     I0, M0, m, axis, home, In = p[0], p[1], p[2], p[3], p[4], p[5]
     rva, spin, tau, force = p[10], p[11], p[12], p[13]
     gx, gy, gz = gravity_gradient(y, env, p)

@@ -135,7 +135,8 @@ def step(t, y, nav, p, state, command):
     force[0], force[1], force[2] = fx, fy, fz
     bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])
     field[0], field[1], field[2] = bx, by, bz
-    steer(tau, force, total_mass, influence, zero, s_min, s_max, COMPLEMENT_PLANE, field, SHARE_FLOOR, travel, rest)
+    steer(tau, force, total_mass, influence, zero, s_min, s_max, COMPLEMENT_PLANE, field, SHARE_FLOOR, travel, rest,
+          p[25])
     for n in range(n_masses):
         command[n] = travel[n]
     # the magnetorquers: m = B_B × τ_rest / |B_B|², scaled into the per-rod limit

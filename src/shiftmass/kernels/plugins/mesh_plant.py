@@ -28,7 +28,8 @@ the weights' spline coefficients ``weights`` (intervals, M, 4) and their grid ``
 ``derivative`` and ``record`` are compiled without numba's reference counting (``_nrt=False``): each array
 taken from the parameter tuple otherwise costs an atomic incref/decref pair (measured ≈ 180 ns of a
 ≈ 700 ns derivative). They never allocate, and what they call inherits the flag, so nothing on their path
-may allocate (numba then refuses to compile).
+may allocate (numba then refuses to compile). The closed loop itself is now compiled so as well
+(``kernels/closed_loop.py``), which makes the flag matter only when they are called outside it.
 """
 
 from __future__ import annotations

@@ -72,6 +72,6 @@ def step(t, y, nav, p, state, command):
     if max_dipole > 0.0:
         bx, by, bz = quat_rotate_xyz(conj, nav[6], nav[7], nav[8])  # magnetometer, body
     steer_with_complement(tau, force, total_mass, influence, home_moment, s_min, s_max, SHARE_FLOOR, roll_limit,
-                          max_dipole, bx, by, bz, p[16], axis, travel[:n_masses], rest, command, n_masses)
+                          max_dipole, bx, by, bz, p[16], axis, travel[:n_masses], rest, command, n_masses, p[17])
     for n in range(n_masses):
         command[n] = travel[n]

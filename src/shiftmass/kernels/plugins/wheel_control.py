@@ -109,7 +109,7 @@ def step(t, y, nav, p, state, command):
         force[0], force[1], force[2] = fx, fy, fz
         axis[0], axis[1], axis[2] = 1.0, 0.0, 0.0
         steer(tau, force, total_mass, influence, home_moment, s_min, s_max, COMPLEMENT_NONE, axis, SHARE_FLOOR,
-              travel[:n_masses], rest)
+              travel[:n_masses], rest, p[28])
         for n in range(n_masses):
             command[n] = travel[n]
     else:

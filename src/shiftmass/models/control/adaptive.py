@@ -63,6 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shiftmass.kernels.plugins import adaptive as kernel
+from shiftmass.kernels import steering
 from shiftmass.kernels.steering import SHARE_FLOOR
 from shiftmass.models import validation as check
 from shiftmass.models.control.quaternion_feedback import check_actuators
@@ -249,7 +250,8 @@ class AdaptiveFeedback:
                 float(self.period / (BIAS_TIME / self.closed_loop_frequency)) if self.gyro_bias else 0.0,
                 1.0 if self.instrument else 0.0,
                 float(gains["dipole_rate"]) if self.dipole_estimate and self.max_dipole > 0.0 else 0.0,
-                float(DIPOLE_BOUND * self.max_dipole), float(self.gravity_parameter), float(self.solar_area))
+                float(DIPOLE_BOUND * self.max_dipole), float(self.gravity_parameter), float(self.solar_area),
+                steering.workspace(n))
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""

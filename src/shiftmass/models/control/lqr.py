@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shiftmass.kernels.plugins import lqr_magnetic as kernel
+from shiftmass.kernels import steering
 from shiftmass.kernels.steering import MAX_MASSES
 from shiftmass.models import validation as check
 from shiftmass.models.environment.constants import MU_EARTH
@@ -236,7 +237,7 @@ class MagneticLqr:
                 np.array([mass.s_max for mass in masses], dtype=float), float(self.max_dipole),
                 np.ascontiguousarray(inertia_inv), m, home, axis, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
                 np.zeros((5, 3)), np.ascontiguousarray(self.k_integral), self.feedforward.copy(), float(self.period),
-                float(self.integral_limit))
+                float(self.integral_limit), steering.workspace(len(masses)))
 
     def state(self) -> np.ndarray:
         """[schedule, z (3)]: starts detumbling with a zero integral."""

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shiftmass.kernels.plugins import quaternion_feedback as kernel
+from shiftmass.kernels import steering
 from shiftmass.kernels.steering import MAX_MASSES
 from shiftmass.models import validation as check
 from shiftmass.models.mass import MassSystem
@@ -83,7 +84,8 @@ class QuaternionFeedback:
         return (np.ascontiguousarray(inertia), float(self.kp), float(self.kd), self.centre.copy(),
                 float(self.drag_scale), float(self.system.total_mass), influence, home_moment, s_min, s_max,
                 float(self.roll_limit), np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
-                np.zeros((5, max(len(masses), 3))), float(self.max_dipole), bool(self.dipole_command))
+                np.zeros((5, max(len(masses), 3))), float(self.max_dipole), bool(self.dipole_command),
+                steering.workspace(len(masses)))
 
     def state(self) -> np.ndarray:
         return np.zeros(0)

@@ -121,6 +121,8 @@ class WheelController:
                              f"{MAX_MASSES}")
 
     def parameters(self) -> tuple:
+        from shiftmass.kernels import steering  # with the kernel (numba), on first use
+
         masses = self.system.masses
         home = np.zeros(len(masses))
         influence = np.ascontiguousarray(np.array([m.mass * m.axis for m in masses]).T.reshape(3, len(masses)))
@@ -134,7 +136,7 @@ class WheelController:
                 float(self.magnetic_gain), float(self.on_fraction), float(self.off_fraction),
                 1.0 if self.dipole_output else 0.0, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(4),
                 np.zeros((5, max(len(masses), 3))), float(self.ki), 1.0 if self.anti_windup else 0.0,
-                float(self.period))
+                float(self.period), steering.workspace(len(masses)))
 
     def state(self) -> np.ndarray:
         """[unloading (0/1), ∫q_e dt (3, s)]."""
