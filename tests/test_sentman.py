@@ -145,3 +145,33 @@ def test_box_torque_about_its_centre_vanishes_for_any_flow(flow_dir, s, vr):
     body = box((0.34, 0.1, 0.2), centre=(0.1, 0.2, -0.3))
     force, torque = _panel(body, flow_dir, about=np.array([0.1, 0.2, -0.3]), s=s, vr=vr)
     assert np.linalg.norm(torque) <= 1e-15 * np.linalg.norm(force) + 1e-18
+
+
+def test_opposite_faces_share_one_exponential_and_error_function_to_the_bit():
+    """The box's opposite faces take their coefficients from one exp and one erf (P even, erf odd): the pair
+    kernel equals two separate evaluations bit for bit (2,000 random γ, s, v_r/v), and the panel sum of a box
+    (faces in ± pairs) equals the same box with its faces reordered so that no face is followed by its opposite
+    (every face evaluated on its own), up to the rounding of the reordered sums, over 500 random flows and a
+    3-term mixture."""
+    rng = np.random.default_rng(5)
+    for _ in range(2000):
+        gamma, s, vr = rng.uniform(-1.0, 1.0), rng.uniform(0.1, 40.0), rng.uniform(0.0, 2.0)
+        pair = sentman.drag_and_lift_pair(gamma, s, vr)
+        assert pair == (*sentman.drag_and_lift_per_sine(gamma, s, vr), *sentman.drag_and_lift_per_sine(-gamma, s, vr))
+    body = box((0.34, 0.1, 0.2), centre=(0.01, -0.02, 0.005))
+    assert np.array_equal(body.normals[1], -body.normals[0])  # laid out in ± pairs
+    unpaired = [0, 2, 4, 1, 3, 5]  # +x, +y, +z, -x, -y, -z: no face followed by its opposite
+    speed, vr_ratio, weight = np.array([6.0, 3.5, 9.0]), np.array([0.1, 0.2, 0.05]), np.array([0.7, 0.2, 0.1])
+    for _ in range(500):
+        flow = rng.normal(size=3)
+        flow /= np.linalg.norm(flow)
+        loads = []
+        for order in (np.arange(6), unpaired):
+            force, torque = np.empty(3), np.empty(3)
+            sentman.panel_force_torque(flow, np.ascontiguousarray(body.normals[order]), body.areas[order],
+                                       np.ascontiguousarray(body.centroids[order]), np.zeros(3), 2.0e-3, speed,
+                                       vr_ratio, weight, force, torque)
+            loads.append((force, torque))
+        # the face order changes the order of the sums (rounding) but not the loads
+        np.testing.assert_allclose(loads[0][0], loads[1][0], rtol=1e-14, atol=1e-18)
+        np.testing.assert_allclose(loads[0][1], loads[1][1], rtol=1e-13, atol=1e-19)

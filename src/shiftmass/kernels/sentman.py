@@ -45,12 +45,31 @@ def drag_and_lift_per_sine(gamma, s, vr):
     """
     g = 0.5 / (s * s)  # Eq. (26), G = 1/(2 s^2) (see module docstring)
     p = math.exp(-gamma * gamma * s * s) / s  # Eq. (26)
-    q = 1.0 + g  # Eq. (27)
     z = 1.0 + math.erf(gamma * s)  # Eq. (27)
+    return _drag_and_lift_from(gamma, g, p, z, vr)
+
+
+@njit(cache=True, inline="always")
+def _drag_and_lift_from(gamma, g, p, z, vr):
+    """``(C_d, C_l / l)`` of :func:`drag_and_lift_per_sine` from its G, P and Z (Eqs. 23-27)."""
+    q = 1.0 + g  # Eq. (27)
     reemitted = 0.5 * vr * (gamma * SQRT_PI * z + p)
     c_d = p / SQRT_PI + gamma * q * z + gamma * reemitted  # Eq. (23)
     c_l_per_sine = g * z + reemitted  # Eq. (24) divided by l
     return c_d, c_l_per_sine
+
+
+@njit(cache=True, inline="always")
+def drag_and_lift_pair(gamma, s, vr):
+    """:func:`drag_and_lift_per_sine` at ``gamma`` and at ``-gamma`` (an element and the opposite face of a
+    box): ``(C_d, C_l / l)`` of both, from one exponential and one error function — P is even in gamma and
+    erf odd, so Z(-gamma) = 1 - erf(gamma s); the same bits as two calls."""
+    g = 0.5 / (s * s)  # Eq. (26)
+    p = math.exp(-gamma * gamma * s * s) / s  # Eq. (26)
+    e = math.erf(gamma * s)
+    c_d, c_l_per_sine = _drag_and_lift_from(gamma, g, p, 1.0 + e, vr)
+    c_d_back, c_l_per_sine_back = _drag_and_lift_from(-gamma, g, p, 1.0 - e, vr)
+    return c_d, c_l_per_sine, c_d_back, c_l_per_sine_back
 
 
 @njit(cache=True)
@@ -139,31 +158,50 @@ def panel_loads(ix, iy, iz, normals, areas, centroids, ax, ay, az, dynamic_press
         dF = q A [-C_d i_F - (C_l/l) (n - gamma i_F)]
 
     No shadowing: on a convex body no face hides another from the free stream.
+
+    A face followed by its exact opposite (normal −n, as the faces of a box) takes the opposite face's
+    coefficients from the same exponential and error function (:func:`drag_and_lift_pair`); the sums run in
+    the same order, so the loads are the same bits either way.
     """
     fx = fy = fz = tx = ty = tz = 0.0
-    for i in range(areas.shape[0]):
+    n_faces = areas.shape[0]
+    i = 0
+    while i < n_faces:
         nx, ny, nz = normals[i, 0], normals[i, 1], normals[i, 2]
         gamma = ix * nx + iy * ny + iz * nz  # Eq. (25): gamma = cos(phi)
-        c_d = 0.0
-        c_l_per_sine = 0.0
+        paired = (i + 1 < n_faces and normals[i + 1, 0] == -nx and normals[i + 1, 1] == -ny
+                  and normals[i + 1, 2] == -nz)
+        c_d = c_l_per_sine = c_d_back = c_l_per_sine_back = 0.0
         for k in range(n_terms):
-            d, l = drag_and_lift_per_sine(gamma, speed_ratios[s_first + k], vr_ratios[vr_first + k])
-            c_d += weights[w_first + k] * d
-            c_l_per_sine += weights[w_first + k] * l
-        qa = dynamic_pressure * areas[i]
-        # along -i_F: drag (Eqs. 21, 23); along -(n - gamma i_F): lift (Eqs. 22, 24)
-        along_flow = qa * (c_l_per_sine * gamma - c_d)
-        along_normal = -qa * c_l_per_sine
-        dfx = along_flow * ix + along_normal * nx
-        dfy = along_flow * iy + along_normal * ny
-        dfz = along_flow * iz + along_normal * nz
-        rx, ry, rz = centroids[i, 0] - ax, centroids[i, 1] - ay, centroids[i, 2] - az
-        fx += dfx
-        fy += dfy
-        fz += dfz
-        tx += ry * dfz - rz * dfy
-        ty += rz * dfx - rx * dfz
-        tz += rx * dfy - ry * dfx
+            w = weights[w_first + k]
+            if paired:
+                d, l, d_back, l_back = drag_and_lift_pair(gamma, speed_ratios[s_first + k], vr_ratios[vr_first + k])
+                c_d_back += w * d_back
+                c_l_per_sine_back += w * l_back
+            else:
+                d, l = drag_and_lift_per_sine(gamma, speed_ratios[s_first + k], vr_ratios[vr_first + k])
+            c_d += w * d
+            c_l_per_sine += w * l
+        for face in range(2 if paired else 1):
+            j = i + face
+            if face == 1:
+                nx, ny, nz = normals[j, 0], normals[j, 1], normals[j, 2]
+                gamma, c_d, c_l_per_sine = -gamma, c_d_back, c_l_per_sine_back
+            qa = dynamic_pressure * areas[j]
+            # along -i_F: drag (Eqs. 21, 23); along -(n - gamma i_F): lift (Eqs. 22, 24)
+            along_flow = qa * (c_l_per_sine * gamma - c_d)
+            along_normal = -qa * c_l_per_sine
+            dfx = along_flow * ix + along_normal * nx
+            dfy = along_flow * iy + along_normal * ny
+            dfz = along_flow * iz + along_normal * nz
+            rx, ry, rz = centroids[j, 0] - ax, centroids[j, 1] - ay, centroids[j, 2] - az
+            fx += dfx
+            fy += dfy
+            fz += dfz
+            tx += ry * dfz - rz * dfy
+            ty += rz * dfx - rx * dfz
+            tz += rx * dfy - ry * dfx
+        i += 2 if paired else 1
     return fx, fy, fz, tx, ty, tz
 
 
