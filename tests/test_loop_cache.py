@@ -20,10 +20,14 @@ from shiftmass.simulation.scenario import load_scenario, with_overrides
 
 REPO = Path(__file__).resolve().parents[1]
 EXAMPLES = REPO / "examples"
-COMBINATIONS = {  # one shipped example per plugin combination (plant, controller, driver)
+COMBINATIONS = {  # one shipped example per plugin combination (plant, controller, driver, sensors)
     "sphere + quaternion feedback": "quick_sphere.toml",
     "yaw + PID": "pid_yaw_sphere.toml",
+    "yaw + PID, realistic sensors and disturbances": "pid_yaw_realistic.toml",
     "box + magnetic LQR": "lqr_cubesat.toml",
+    "mesh + magnetic LQR": "mesh_6u.toml",
+    "sphere + adaptive law, realistic": "adaptive_sphere.toml",
+    "sphere + reaction wheels + wheel controller": "wheels_sphere_masses_unloading.toml",
 }
 SHORT = {"orbit.duration_s": 300.0, "outputs.interval_s": 10.0}
 
