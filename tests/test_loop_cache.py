@@ -88,7 +88,7 @@ def test_cold_compiled_loop_gives_the_bits_of_the_cached_one(tmp_path):
 
 def chunked(run, chunk_steps):
     return closed_loop.simulate(run.plant, run.controller, run.driver, run.truth, run.navigation, run.initial_state,
-                                run.schedule, chunk_steps=chunk_steps)
+                                run.schedule, chunk_steps=chunk_steps, sensors=run.sensors)
 
 
 @pytest.mark.parametrize("example", COMBINATIONS.values())
