@@ -95,14 +95,16 @@ def chunked(run, chunk_steps):
 def test_chunked_run_gives_the_bits_of_one_call(example):
     run = build_sample(with_overrides(load_scenario(EXAMPLES / example), SHORT), 1)
     whole = chunked(run, run.schedule.n_steps)
-    assert np.isfinite(whole.rows).all()
+    # (an output without its source is NaN by design: the sphere's magnetorquer dipole with no field channel)
+    assert whole.status == 0 and np.isfinite(whole.final_state).all()
     for steps in (1, 7, 64):  # chunk ends on and off the control, drive and output periods
         parts = chunked(run, steps)
         assert parts.status == whole.status
         assert np.array_equal(parts.rows, whole.rows, equal_nan=True)
         assert np.array_equal(parts.final_state, whole.final_state)
     adaptive = run.simulate()
-    assert np.array_equal(adaptive.rows, whole.rows) and np.array_equal(adaptive.final_state, whole.final_state)
+    assert np.array_equal(adaptive.rows, whole.rows, equal_nan=True)
+    assert np.array_equal(adaptive.final_state, whole.final_state)
 
 
 def test_chunked_failure_stops_at_the_same_step():
