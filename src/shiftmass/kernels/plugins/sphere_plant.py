@@ -39,6 +39,9 @@ TRAVEL_TOLERANCE = 0.01
 """Allowed overshoot of a travel limit, as a fraction of the travel range, before the sample is flagged."""
 
 
+INLINE_IN_LOOP = ("derivative", "derivative_disturbed", "post_step")
+"""Kernels the closed loop compiles into itself instead of calling them (``kernels/closed_loop.py``)."""
+
 @njit(cache=True, error_model="numpy", inline="always")
 def _body_force(y, env):
     """Truth aerodynamic force in body axes: R(q_IB)ᵀ F_I."""
