@@ -191,3 +191,45 @@ def test_a_plugin_that_allocates_is_named_with_what_to_do(tmp_path, monkeypatch)
     assert "allocating_controller.step" in message
     assert "reference counting" in message and "parameters" in message
     assert "zeros" in message  # numba's own account follows
+
+
+CALLED_SPHERE_DERIVATIVE = '''
+from numba import njit
+
+from shiftmass.kernels.plugins import sphere_plant
+
+
+@njit(cache=False, error_model="numpy")
+def derivative(t, y, u, env, p, dy):
+    sphere_plant.derivative(t, y, u, env, p, dy)
+'''
+
+
+def test_inlined_derivative_with_one_rk4_call_site_gives_the_bits_of_the_called_one(tmp_path, monkeypatch):
+    """The sphere plant's derivative is compiled into the loop (INLINE_IN_LOOP) and the RK4 stages then share
+    one call site (closed_loop.RK4_ONE_CALL_SITE); the same plant behind a wrapper module that does not ask for
+    inlining runs the loop's four call sites. Both give the same trajectory, bit for bit."""
+    from shiftmass.kernels import closed_loop as kernel_loop
+    from shiftmass.kernels.plugins import sphere_plant
+
+    assert "derivative" in sphere_plant.INLINE_IN_LOOP
+    (tmp_path / "called_sphere_derivative.py").write_text(CALLED_SPHERE_DERIVATIVE)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import called_sphere_derivative
+
+    run = build_sample(with_overrides(load_scenario(EXAMPLES / "qf_detumble_sphere.toml"), SHORT), 2)
+    references = [("shiftmass.kernels.plugins.sphere_plant", "derivative"), ("called_sphere_derivative", "derivative")]
+    assert [kernel_loop._inlined(reference) for reference in references] == [True, False]
+
+    @dataclasses.dataclass(frozen=True)
+    class CalledPlant(type(run.plant)):
+        derivative = staticmethod(called_sphere_derivative.derivative)
+
+    called = dataclasses.replace(run, plant=CalledPlant(**{f.name: getattr(run.plant, f.name)
+                                                           for f in dataclasses.fields(run.plant)}))
+    inlined_result, called_result = run.simulate(), called.simulate()
+    assert inlined_result.status == called_result.status == 0
+    assert np.array_equal(inlined_result.rows, called_result.rows, equal_nan=True)
+    assert np.array_equal(inlined_result.final_state, called_result.final_state)
+    moved = np.abs(inlined_result.rows[-1, :3] - inlined_result.rows[0, :3]).max()
+    assert moved > 1e-3  # the attitude moved: the comparison is not of a resting state

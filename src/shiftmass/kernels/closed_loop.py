@@ -113,6 +113,7 @@ def loop_chunk(y, t_start, dt, first, last, n_steps, control_every, drive_every,
             driver_step(drive_every * dt, y, command, drive_p, drive_state, u)  # noqa: F821 (slot)
         cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t + 0.5 * dt, env_mid)
         cubic_evaluate(truth[0], truth[1], truth[2], truth[3], t + dt, env1)
+        # rk4: begin (four call sites; a plant compiled into the loop gets RK4_ONE_CALL_SITE instead)
         plant_derivative(t, y, u, env0, plant_p, k)  # noqa: F821 (slot)
         for i in range(size):
             total[i] = k[i]
@@ -126,6 +127,7 @@ def loop_chunk(y, t_start, dt, first, last, n_steps, control_every, drive_every,
             total[i] += 2.0 * k[i]
             tmp[i] = y[i] + dt * k[i]
         plant_derivative(t + dt, tmp, u, env1, plant_p, k)  # noqa: F821 (slot)
+        # rk4: end
         finite = True
         for i in range(size):
             y[i] += (dt / 6.0) * (total[i] + k[i])
@@ -143,6 +145,33 @@ def loop_chunk(y, t_start, dt, first, last, n_steps, control_every, drive_every,
         cubic_evaluate(nav_track[0], nav_track[1], nav_track[2], nav_track[3], t, nav)
         plant_record(t, y, u, env0, nav, plant_p, out[n_steps // output_every])  # noqa: F821 (slot)
     return STATUS_OK, last
+
+
+RK4_ONE_CALL_SITE = """        # RK4 with one call site of the derivative: inlined once, not four times
+        for stage in range(4):
+            at, state, env = t, y, env0
+            if stage == 1 or stage == 2:
+                at, state, env = t + 0.5 * dt, tmp, env_mid
+            elif stage == 3:
+                at, state, env = t + dt, tmp, env1
+            plant_derivative(at, state, u, env, plant_p, k)  # noqa: F821 (slot)
+            if stage == 0:
+                for i in range(size):
+                    total[i] = k[i]
+                    tmp[i] = y[i] + 0.5 * dt * k[i]
+            elif stage == 1:
+                for i in range(size):
+                    total[i] += 2.0 * k[i]
+                    tmp[i] = y[i] + 0.5 * dt * k[i]
+            elif stage == 2:
+                for i in range(size):
+                    total[i] += 2.0 * k[i]
+                    tmp[i] = y[i] + dt * k[i]
+"""
+"""The RK4 stages of :func:`loop_chunk` with one call site of the derivative (the same arithmetic, so the same
+bits: tests/test_loop_cache.py), put in the generated loop in place of the four calls when the plant's
+derivative is compiled into it: inlined once instead of four times, a quarter of its compile time. A called
+derivative keeps the four call sites (one site made the mesh host's loop ≈ 1.8× slower)."""
 
 
 _loaded: dict[tuple, object] = {}  # per process: plugin combination → compiled loop dispatcher
@@ -167,7 +196,8 @@ step: the sphere and yaw plants' derivatives (measured, interleaved, same machin
 4-orbit sphere detumbling at dt = 0.1 s 0.116 → 0.056 s, ``engine.closed_loop_4orbit`` 0.014–0.016 →
 0.010 s). The price is compile time, paid once per plugin combination (the loop is cached on disk): the
 box plant's derivative, whose Sentman panel sum inlined four times took the CubeSat loop's first
-compilation from 13 to 44 s for no measurable gain, stays a call."""
+compilation from 13 to 44 s for no measurable gain, stays a call; so do the post-step and the mass driver, whose
+inlining made the mesh host's loop ≈ 1.7× and the sphere's ≈ 1.3× slower."""
 
 
 def _inlined(reference: tuple[str, str]) -> bool:
@@ -211,7 +241,11 @@ def _module_source(references: list[tuple[str, str]], inline_options: list[str |
         else:  # the plugin's own function, compiled into the loop (numba IR inlining) with its options
             lines += [f"from {module} import {name} as _{slot}",
                       f"{slot} = njit(inline=\"always\"{options})(_{slot}.py_func)"]
-    lines += ["", "", inspect.getsource(loop_chunk), "",
+    source = inspect.getsource(loop_chunk)
+    if inline_options[0] is not None:  # the derivative compiled into the loop: one call site
+        begin, end = source.index("        # rk4: begin"), source.index("        # rk4: end\n")
+        source = source[:begin] + RK4_ONE_CALL_SITE + source[end + len("        # rk4: end\n"):]
+    lines += ["", "", source, "",
               'run_chunk = njit(cache=True, error_model="numpy", _nrt=False)(loop_chunk)', ""]
     return "\n".join(lines)
 

@@ -20,9 +20,6 @@ import math
 from numba import njit
 
 
-INLINE_IN_LOOP = ("step",)
-"""Kernels the closed loop compiles into itself instead of calling them (``kernels/closed_loop.py``)."""
-
 @njit(cache=True, error_model="numpy")
 def step(h, y, command, p, state, u):
     """Update the held input ``u = [s̈ (N), τ_act (3), …]`` from the command ``[s_ref (N), τ_act (3), …]``."""

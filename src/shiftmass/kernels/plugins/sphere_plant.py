@@ -39,7 +39,7 @@ TRAVEL_TOLERANCE = 0.01
 """Allowed overshoot of a travel limit, as a fraction of the travel range, before the sample is flagged."""
 
 
-INLINE_IN_LOOP = ("derivative", "derivative_disturbed", "post_step")
+INLINE_IN_LOOP = ("derivative", "derivative_disturbed")
 """Kernels the closed loop compiles into itself instead of calling them (``kernels/closed_loop.py``)."""
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -75,8 +75,8 @@ def derivative(t, y, u, env, p, dy):
     """ẏ with the aerodynamic force and torque about the host CoM and the ideal actuator torque; no
     disturbances (channels ``[F (3)]``). Compiled without numba's reference counting (``_nrt=False``, as the mesh
     plant): it never allocates, and counting the arrays taken out of ``p`` cost a third of the disturbed
-    derivative (225 → 154 ns per evaluation; inlining it into the loops instead made their compilation 70 %
-    longer)."""
+    derivative (225 → 154 ns per evaluation). The closed loop compiles it into itself (``INLINE_IN_LOOP``):
+    the call's hand-over of the parameter tuple was half of the 4-orbit detumbling run."""
     _derivative(t, y, u, env, p, dy, False)
 
 

@@ -31,7 +31,7 @@ from shiftmass.kernels.disturbances import dipole_torque, gravity_gradient, sola
 from shiftmass.kernels.plugins.sphere_plant import FIELD, POSITION, SHADOW, SOLAR, TRAVEL_TOLERANCE
 
 
-INLINE_IN_LOOP = ("derivative", "derivative_disturbed", "post_step")
+INLINE_IN_LOOP = ("derivative", "derivative_disturbed")
 """Kernels the closed loop compiles into itself instead of calling them (``kernels/closed_loop.py``)."""
 
 @njit(cache=True, error_model="numpy", inline="always")
