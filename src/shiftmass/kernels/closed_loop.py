@@ -170,8 +170,9 @@ RK4_ONE_CALL_SITE = """        # RK4 with one call site of the derivative: inlin
 """
 """The RK4 stages of :func:`loop_chunk` with one call site of the derivative (the same arithmetic, so the same
 bits: tests/test_loop_cache.py), put in the generated loop in place of the four calls when the plant's
-derivative is compiled into it: inlined once instead of four times, a quarter of its compile time. A called
-derivative keeps the four call sites (one site made the mesh host's loop ≈ 1.8× slower)."""
+derivative is compiled into it: inlined once instead of four times (the 4-orbit sphere loop's first
+compilation 20 → 13 s; 9 s with the derivative called). A called derivative keeps :func:`loop_chunk`'s four call
+sites as they are."""
 
 
 _loaded: dict[tuple, object] = {}  # per process: plugin combination → compiled loop dispatcher
@@ -197,7 +198,7 @@ step: the sphere and yaw plants' derivatives (measured, interleaved, same machin
 0.010 s). The price is compile time, paid once per plugin combination (the loop is cached on disk): the
 box plant's derivative, whose Sentman panel sum inlined four times took the CubeSat loop's first
 compilation from 13 to 44 s for no measurable gain, stays a call; so do the post-step and the mass driver, whose
-inlining made the mesh host's loop ≈ 1.7× and the sphere's ≈ 1.3× slower."""
+inlining made the mesh host's loop ≈ 1.7× and the sphere's ≈ 1.2× slower."""
 
 
 def _inlined(reference: tuple[str, str]) -> bool:

@@ -35,7 +35,7 @@ from the prediction error and μ̂ × B fed forward; (A16) the nominal gravity g
 Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
 s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
 share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta, instrument,
-dipole_rate, dipole_max, mu, solar_area)``: ``drag_scale`` k₀
+dipole_rate, dipole_max, mu, solar_area, steering workspace)``: ``drag_scale`` k₀
 (kg/m), ``influence`` (3, N) = [m_n u_n] (kg), ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the
 ideal roll actuator's limit (N·m, 0 = none), ``max_dipole`` > 0 (A·m² per rod) replaces it by
 magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3)) are scratch; ``weight`` ϖ, ``alpha`` T/τ_f,

@@ -27,7 +27,7 @@ projected area of the box for that flow, ``F̂ = −½ ρ̂ Ĉ_D A_p(f) |v|² f`
 Parameters ``p = (k_detumble (3, 6), k_nominal (3, 6), rate_on, rate_off, sin_half_angle_on, drag_scale,
 face_areas (3,), total_mass, travel (N,), influence (3, N), s_min, s_max, max_dipole, inertia_inv
 (3, 3), masses (N,), home (N, 3), axis (N, 3), r_ib, r_ob, q_ob, scratch (5, 3), k_integral, feedforward,
-period, integral_limit)``: rates in rad/s;
+period, integral_limit, steering workspace)``: rates in rad/s;
 sin_half_angle_on = sin(angle_on/2); drag_scale = ½ ρ̂ Ĉ_D (kg/m³); influence = [m_n u_n] (kg); max_dipole
 the per-rod limit (A·m²); inertia_inv = I_c⁻¹ with the masses at home; the masses (kg), homes (m) and unit
 axes in B0; travel, r_ib, r_ob, q_ob and scratch are scratch (scratch[4] stays zero); then k_integral

@@ -11,7 +11,7 @@ within the travel limits (bounded least squares); the ideal roll actuator takes 
 masses do not deliver, including the roll torque they create themselves.
 
 Parameters ``p = (inertia, kp, kd, centre, drag_scale, total_mass, influence, home_moment, s_min, s_max,
-roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, dipole_command)``: ``influence`` (3, N) = [m_n u_n] (kg);
+roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, dipole_command, steering workspace)``: ``influence`` (3, N) = [m_n u_n] (kg);
 ``home_moment`` = Σ m_n home_n; ``roll_limit`` the ideal roll actuator's torque limit (0 disables it);
 ``r_ib``, ``r_ob``, ``q_err`` and ``scratch`` (5, max(N, 3)) are scratch; ``max_dipole`` > 0 (A·m² per
 rod) replaces the roll actuator by magnetorquers (torques ⟂ B, the field from the navigation channels

@@ -43,7 +43,7 @@ Momentum management (the slow loop). Wanted external torque τ_u = −k_u h_w.
 Parameters ``p = (inertia (3, 3), kp, kd, centre (3,), drag_scale, sphere_area, face_areas (3,), total_mass,
 influence (3, N), home_moment (3,), s_min, s_max, h_max (3,), tau_max (3,), use_masses, k_u, max_dipole, k_m,
 on_fraction, off_fraction, dipole_output, r_ib, r_ob, q_err, scratch (5, max(N, 3)), ki, anti_windup,
-period)``: drag_scale =
+period, steering workspace (``steering.workspace``))``: drag_scale =
 ½ ρ̂ Ĉ_D (kg/m³); the projected area is ``sphere_area`` (m², > 0: a sphere) or Σ_a A_a |f_a| with the box
 ``face_areas`` (as the magnetic LQR); rates in rad/s, gains k_u, k_m in 1/s; r_ib … scratch are scratch;
 k_i (1/s³), anti_windup (1: on) and the controller period T (s).
