@@ -50,7 +50,7 @@ from matplotlib.figure import Figure
 from shiftmass.analyses.common import ALTITUDES_KM, EPOCH, LTAN_H, iter_altitudes, plural, write_figure
 from shiftmass.analyses.fig9_cubesat import scenario_document as cubesat_document
 from shiftmass.models.control.wheels import RPM, UNLOAD_MAGNETORQUERS, UNLOAD_MASSES, ReactionWheels
-from shiftmass.simulation.closed_loop import result_dataset
+from shiftmass.simulation.closed_loop import output_arrays
 from shiftmass.simulation.engine import build_sample, prepare
 from shiftmass.simulation.scenario import parse_scenario
 from shiftmass.simulation.wheels import wheel_controller, with_locked_masses, with_wheels
@@ -161,18 +161,18 @@ METRICS = {
 }
 
 
-def run_metrics(data: xr.Dataset, wheels: ReactionWheels, settle: float, wheeled: bool = True) -> dict[str, float]:
-    """The per-sample metrics (:data:`METRICS`) of one run's dataset (the wheel plant's outputs); unloading
-    events only for a set with wheels (``wheeled``: without wheels the magnetorquers control the attitude
-    all the time, NaN)."""
-    times = data.time.values
+def run_metrics(times: np.ndarray, outputs: dict, wheels: ReactionWheels, settle: float,
+                wheeled: bool = True) -> dict[str, float]:
+    """The per-sample metrics (:data:`METRICS`) of one run from its output times (s) and recorded outputs
+    (``closed_loop.output_arrays``: the wheel plant's columns, no dataset per run); unloading events only for a
+    set with wheels (``wheeled``: without wheels the magnetorquers control the attitude all the time, NaN)."""
     after = times >= settle
-    angle = np.degrees(pointing_angle(data.euler.values))[after]
-    dipole = data.dipole.values
+    angle = np.degrees(pointing_angle(outputs["euler"]))[after]
+    dipole = outputs["dipole"]
     magnitude = np.linalg.norm(dipole, axis=1)
     dt = float(times[1] - times[0])
     on = magnitude > 0.0
-    momentum = data.wheel_momentum.values
+    momentum = outputs["wheel_momentum"]
     # trapezoidal ∫ (m_n/m_max)² dt over the output rows (the dipole is held between controller updates)
     square = np.sum((dipole / MAX_DIPOLE) ** 2, axis=1)
     return {
@@ -183,7 +183,7 @@ def run_metrics(data: xr.Dataset, wheels: ReactionWheels, settle: float, wheeled
         "wheel_momentum_peak": float(np.max(np.linalg.norm(momentum, axis=1))),
         "wheel_capacity_peak": float(np.max(np.abs(momentum)) / wheels.max_momentum),
         "unloading_events": float(np.count_nonzero(on[1:] & ~on[:-1]) + int(on[0])) if wheeled else np.nan,
-        "travel_peak": float(np.max(np.abs(data.travel.values))),
+        "travel_peak": float(np.max(np.abs(outputs["travel"]))),
     }
 
 
@@ -227,8 +227,8 @@ def _point(item: tuple[str, float], samples: int, orbits: float) -> tuple[dict, 
             if result.status != 0:
                 failed[c, k] = True
                 continue
-            data = result_dataset(flown.plant, result)
-            for metric, value in run_metrics(data, wheels, settle, name.startswith("wheels")).items():
+            outputs = output_arrays(flown.plant, result)
+            for metric, value in run_metrics(result.times, outputs, wheels, settle, name.startswith("wheels")).items():
                 values[metric][c, k] = value
     return values, failed
 
@@ -250,7 +250,7 @@ def _limit_point(item: tuple[str, float], samples: int, orbits: float) -> tuple[
         if result.status != 0:
             failed[k] = True
             continue
-        momentum = result_dataset(flown.plant, result).wheel_momentum.values
+        momentum = output_arrays(flown.plant, result)["wheel_momentum"]
         middle[k], last[k] = momentum_thirds(momentum)
         bounded[k] = unloading_bounded(momentum, capacity)
     return middle, last, bounded, failed
