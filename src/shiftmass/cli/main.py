@@ -63,24 +63,43 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def console() -> None:
-    """The console script: :func:`main`, then exit. After a stop signal (exit code > 128) the process leaves
-    at once once its output is flushed and the multiprocessing finalizers have run: the campaign's files are
-    complete and its workers stopped by then, and the interpreter's ordinary teardown (seconds with numba
-    and the models loaded) would only delay the exit the user asked for."""
-    code = main()
-    if code > 128:
-        import os
+    """The console script: :func:`main`, then :func:`leave` with its exit code."""
+    leave(main())
 
-        sys.stdout.flush()
-        sys.stderr.flush()
-        try:
+
+def leave(code: int) -> None:
+    """Exit with ``code`` doing what the interpreter's shutdown does that keeps anything — join the threads
+    that are not daemons and run their exit hooks (``concurrent.futures`` shuts its pools down there), run the
+    ``atexit`` callbacks (multiprocessing's finalizers stop the workers and release their semaphores,
+    ``weakref.finalize`` removes temporary folders, logging flushes), flush stdout and stderr — and then
+    leave at once, without the teardown of every module and object that follows (0.03–0.45 s once numba
+    and LLVM are loaded, measured on a 1-sample run; it writes nothing: every file of ours is written by a
+    ``with`` block or ``Path.write_*`` and closed before this point). After a stop signal (code > 128) only
+    multiprocessing's finalizers run: the campaign's files are complete and its workers stopped by then, and
+    nothing is left to wait for."""
+    import atexit
+    import os
+    import threading
+
+    try:
+        if code > 128:  # stopped: the workers are told to stop, nothing left to wait for
             from multiprocessing import util
 
             util._exit_function()  # release the pool's semaphores and pipes (no leak warnings)
-        except Exception:  # noqa: BLE001 - leaving anyway
-            pass
+        else:
+            shutdown = getattr(threading, "_shutdown", None)  # what Py_Finalize calls first (CPython 3.8+)
+            if shutdown is not None:
+                shutdown()
+            atexit._run_exitfuncs()
+    except Exception:  # noqa: BLE001 - leaving anyway, with the code the command returned
+        pass
+    finally:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # a closed or broken pipe: nothing more can be said there
+                pass
         os._exit(code)
-    sys.exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover
