@@ -233,3 +233,50 @@ def test_inlined_derivative_with_one_rk4_call_site_gives_the_bits_of_the_called_
     assert np.array_equal(inlined_result.final_state, called_result.final_state)
     moved = np.abs(inlined_result.rows[-1, :3] - inlined_result.rows[0, :3]).max()
     assert moved > 1e-3  # the attitude moved: the comparison is not of a resting state
+
+
+def test_the_compiled_loop_releases_the_gil_and_runs_one_at_a_time(monkeypatch):
+    """The loop is compiled ``nogil`` (kernels/closed_loop.py, ``Loop``): a Python thread keeps running while a
+    chunk runs — with the GIL held it would get no time slice at all for the chunk's whole duration — and the
+    chunks hold ``RUNNING``, so two loops never run at once in one process (their scratch is per process)."""
+    import threading
+    import time as clock
+
+    from shiftmass.kernels import closed_loop as kernel_loop
+
+    run = build_sample(load_scenario(EXAMPLES / "qf_detumble_sphere.toml"), 0)
+    run.simulate()  # loaded (or compiled) before anything is timed
+    lock = kernel_loop.RUNNING
+    spans = []
+
+    class Recorded:
+        def __enter__(self):
+            assert not lock.locked()  # nothing else runs a loop now
+            lock.acquire()
+            spans.append([clock.perf_counter(), None])
+
+        def __exit__(self, *exc):
+            spans[-1][1] = clock.perf_counter()
+            lock.release()
+
+    monkeypatch.setattr(kernel_loop, "RUNNING", Recorded())
+    ticks, stop = [], threading.Event()
+
+    def count():
+        while not stop.is_set():
+            ticks.append(clock.perf_counter())
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    try:
+        run.simulate()
+    finally:
+        stop.set()
+        counter.join()
+    ticks = np.array(ticks)
+    longest = max(spans, key=lambda span: span[1] - span[0])
+    duration = longest[1] - longest[0]
+    assert duration > 0.01, spans  # a chunk long enough to tell (4 orbits at dt = 0.1 s)
+    inside = ticks[(ticks > longest[0]) & (ticks < longest[1])]
+    gaps = np.diff(np.concatenate([[longest[0]], inside, [longest[1]]]))
+    assert gaps.max() < 0.5 * duration, (gaps.max(), duration, inside.size)

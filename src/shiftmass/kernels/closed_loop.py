@@ -54,6 +54,7 @@ import math
 import os
 import sys
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -247,7 +248,7 @@ def _module_source(references: list[tuple[str, str]], inline_options: list[str |
         begin, end = source.index("        # rk4: begin"), source.index("        # rk4: end\n")
         source = source[:begin] + RK4_ONE_CALL_SITE + source[end + len("        # rk4: end\n"):]
     lines += ["", "", source, "",
-              'run_chunk = njit(cache=True, error_model="numpy", _nrt=False)(loop_chunk)', ""]
+              'run_chunk = njit(cache=True, error_model="numpy", nogil=True, _nrt=False)(loop_chunk)', ""]
     return "\n".join(lines)
 
 
@@ -255,10 +256,18 @@ class PluginAllocates(TypeError):
     """A plugin of the loop could not be compiled without reference counting (it allocates an array)."""
 
 
+RUNNING = threading.Lock()
+"""Held while a compiled loop runs (see :class:`Loop`)."""
+
+
 class Loop:
     """A generated loop (``run_chunk`` of its module), called like :func:`loop_chunk`. When numba cannot type it
     (most often a plugin that allocates, which a loop without reference counting cannot do; numba's own
-    message follows), the error says so and what to do."""
+    message follows), the error says so and what to do.
+
+    The compiled loop releases the GIL (``nogil``), so that other threads of the process (the batch writer's
+    prefetch, a progress display) go on while it runs; loops still run one at a time per process
+    (:data:`RUNNING`): the work buffers and the plugins' scratch in their parameters are per process."""
 
     def __init__(self, module, references):
         self._chunk = module.run_chunk
@@ -266,7 +275,8 @@ class Loop:
 
     def __call__(self, *arguments):
         try:
-            return self._chunk(*arguments)
+            with RUNNING:
+                return self._chunk(*arguments)
         except TypingError as error:
             raise PluginAllocates(
                 f"the closed loop with the plugins {self._plugins} could not be compiled. The loop runs without "

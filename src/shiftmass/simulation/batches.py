@@ -142,8 +142,9 @@ def simulate_batch_to_file(scenario, start: int, stop: int, stabilisation_thresh
     caller commits it in the manifest). Used when the workers see the campaign directory: the results then
     never travel back, and the worker never imports xarray."""
     from shiftmass.simulation.scenario import scenario_hash
-    from shiftmass.simulation.storage import CampaignStore, batch_checksum
+    from shiftmass.simulation.storage import CampaignStore, batch_checksum, prefetch_writer
 
+    prefetch_writer()
     batch = simulate_batch_arrays(scenario, start, stop, stabilisation_threshold)
     path = CampaignStore(Path(root)).write_batch(number, batch, scenario_hash(scenario))
     return batch.sizes["sample"], batch_checksum(path)

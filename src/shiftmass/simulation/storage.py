@@ -513,6 +513,35 @@ def netcdf_image(data: xr.Dataset) -> bytes:
                             for name, variable in data.variables.items()}, dict(data.attrs))
 
 
+WRITER_MODULES = ("h5py", "h5netcdf")
+"""What :func:`netcdf_image_of` imports (≈ 40–50 ms in a fresh process)."""
+
+
+def prefetch_writer() -> None:
+    """Import the batch writer's libraries in a background thread, once per process, so that a process about to
+    simulate does it while the compiled loop runs (the loop releases the GIL: ``kernels/closed_loop.py``) —
+    the one-sample ``shiftmass run`` otherwise pays it after the loop. A failed import is left for the writer to
+    report, where it is needed."""
+    import sys
+    import threading
+
+    if all(name in sys.modules for name in WRITER_MODULES) or _PREFETCH:
+        return
+    _PREFETCH.append(True)
+
+    def load() -> None:
+        for name in WRITER_MODULES:
+            try:
+                __import__(name)
+            except Exception:  # noqa: BLE001 - reported by the writer itself when it imports
+                return
+
+    threading.Thread(target=load, name="shiftmass-prefetch-writer", daemon=True).start()
+
+
+_PREFETCH: list = []
+
+
 def netcdf_image_of(variables: dict, attrs: dict | None = None) -> bytes:
     """The netCDF-4 file of ``variables`` ({name: (dims, values, attrs)}; a variable named as its one dimension
     is that dimension's coordinate) as bytes, written with h5netcdf's own API: numbers as they are, without a
