@@ -1,5 +1,5 @@
 """The sample path imports only what a run needs: importing the engine (and building and running one
-sample of a sphere scenario) pulls in no plotting, cluster, dataframe, control-design or analysis module."""
+sample of a sphere scenario) pulls in no plotting, cluster, dataframe, control-design or analysis module, nor the mesh host's."""
 
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ from pathlib import Path
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "quick_sphere.toml"
 HEAVY = ("matplotlib", "dask", "distributed", "pandas", "control", "xarray", "shiftmass.analyses", "shiftmass.cli",
-         "rich", "ppigrf", "scipy.signal", "scipy.stats", "scipy.integrate")
+         "rich", "ppigrf", "scipy.signal", "scipy.stats", "scipy.integrate", "trimesh",
+         "shiftmass.simulation.mesh_host", "shiftmass.models.aero.mesh")
 
 
 def imported_after(code: str) -> list[str]:

@@ -39,7 +39,6 @@ from shiftmass.simulation.closed_loop import Schedule, result_dataset, simulate
 from shiftmass.models.control.sensors import PerfectSensors, Sensors
 from shiftmass.simulation.dispersions import NOISE_STREAM, SampleDraw, draw_sample
 from shiftmass.simulation.cubesat import BoxPlant
-from shiftmass.simulation.mesh_host import MeshPlant, mesh_and_database
 from shiftmass.simulation.python_controller import PythonController, load_function, simulate_python
 from shiftmass.simulation.plants import Disturbances, SpherePlant, YawPlant
 from shiftmass.simulation.scenario import (
@@ -89,6 +88,8 @@ def _environment_key(draw: SampleDraw) -> tuple:
 def _plant_class(scenario: Scenario):
     """The host plant's class (with ``[wheels]`` the plant is a :class:`WheelPlant` on it, see :func:`_plant`)."""
     if isinstance(scenario.host, MeshHostSpec):
+        from shiftmass.simulation.mesh_host import MeshPlant  # ≈ 10 ms of imports only a mesh host needs
+
         return MeshPlant
     if not isinstance(scenario.host, SphereHostSpec):
         return BoxPlant
@@ -276,7 +277,9 @@ def _host_plant(scenario: Scenario, draw: SampleDraw | None = None):
     if draw is not None:
         dipole = tuple(a + b for a, b in zip(dipole, draw.residual_dipole_am2))
     disturbances = Disturbances(spec.gravity_gradient, dipole, spec.solar_pressure, spec.reflectivity)
-    if plant is MeshPlant:
+    if isinstance(host, MeshHostSpec):
+        from shiftmass.simulation.mesh_host import MeshPlant, mesh_and_database
+
         mesh, database = mesh_and_database(host.mesh_file, host.mesh_unit, host.database_file)
         return MeshPlant(system, host.size, mu=disturbances.mu, disturbances=disturbances, mesh=mesh,
                          database=database)
