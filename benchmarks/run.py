@@ -34,15 +34,30 @@ def discover() -> dict:
     return found
 
 
+def machine_speed() -> float:
+    """Seconds a pure-Python loop of 10⁷ additions takes now: the development machine's speed drifts by up to
+    2.3× with other tenants' load (0.46 s in its fast windows, 1.0–1.2 s in its slowest), and every benchmark
+    with it; printed (on stderr) before and after the benchmarks so that their numbers can be read against it."""
+    import time
+
+    start = time.perf_counter()
+    total = 0
+    for i in range(10**7):
+        total += i
+    return time.perf_counter() - start
+
+
 def main(argv: list[str]) -> int:
     prefix = argv[0] if argv else ""
     benchmarks = {k: v for k, v in discover().items() if k.startswith(prefix)}
     if not benchmarks:
         print(f"no benchmark name starts with {prefix!r}", file=sys.stderr)
         return 2
+    print(f"# machine speed before: 10^7 Python additions in {machine_speed():.2f} s", file=sys.stderr, flush=True)
     for name, function in benchmarks.items():
         value, unit = function()
         print(f"BENCH {name} {value:.6g} {unit}", flush=True)
+    print(f"# machine speed after: 10^7 Python additions in {machine_speed():.2f} s", file=sys.stderr, flush=True)
     return 0
 
 
