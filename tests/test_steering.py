@@ -71,6 +71,27 @@ def test_travels_match_scipy_bounded_least_squares_on_random_problems():
     assert saturated > 300  # the limits really were active in a good share of the problems
 
 
+def test_locked_masses_stay_where_they_are_held_and_the_complement_takes_the_whole_request():
+    """Masses held (s_min = s_max: the actuator-savings study's "without masses" sets) have one feasible point;
+    the kernel returns it at once (``bounded_least_squares``' locked case) and it agrees with the closed form —
+    travels at the held values, the masses' torque F̂ × (S₀ + G s)/M, and the rest τ_req minus it — on 200 random
+    problems, with the masses held at home or away from it."""
+    rng = np.random.default_rng(5)
+    for trial in range(200):
+        n = int(rng.integers(1, 4))
+        force = rng.normal(size=3) * 10.0 ** rng.uniform(-6, 0)
+        axes = rng.normal(size=(n, 3))
+        axes /= np.linalg.norm(axes, axis=1)[:, None]
+        influence = (rng.uniform(0.05, 0.5, n)[:, None] * axes).T
+        base = rng.normal(scale=0.01, size=3)
+        held = np.zeros(n) if trial % 2 else rng.uniform(-0.03, 0.03, n)
+        tau = rng.normal(size=3) * np.linalg.norm(force) * 1e-2
+        travel, rest = _steer(tau, force, influence, base, held, held, COMPLEMENT_PLANE, rng.normal(size=3))
+        assert np.array_equal(travel, held)
+        scale = np.linalg.norm(tau) + np.linalg.norm(_mass_torque(force, base, influence, held))
+        np.testing.assert_allclose(rest, tau - _mass_torque(force, base, influence, held), rtol=0, atol=1e-14 * scale)
+
+
 @pytest.mark.parametrize("beta_deg", [30.0, 45.0, 60.0])
 def test_two_masses_deliver_the_full_achievable_torque_off_axis(beta_deg):
     """F̂ at β from roll in the roll–pitch plane, masses along pitch and yaw: the delivered torque is the

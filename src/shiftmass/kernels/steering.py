@@ -133,6 +133,17 @@ def bounded_least_squares(b, rhs0, rhs1, s_min, s_max, travel, work):
     0…2^N − 1 the Gram eigen-decomposition of every free set, computed on first use (a face with no free mass
     needs none)."""
     n = b.shape[1]
+    locked = True
+    for k in range(n):
+        if s_max[k] > s_min[k]:
+            locked = False
+    if locked:  # every mass held (s_min = s_max, e.g. locked at home): the one feasible point, the same
+        e0, e1 = rhs0, rhs1  # bits as the enumeration below, which would find it first (face 0) and keep it
+        for k in range(n):
+            travel[k] = s_min[k]
+            e0 -= b[0, k] * travel[k]
+            e1 -= b[1, k] * travel[k]
+        return math.sqrt(e0 * e0 + e1 * e1)
     full = (1 << n) - 1
     trial = work[full + 1]
     for k in range(n):
