@@ -4,7 +4,7 @@
   5. Target ≤ 0.5 s.
 - ``engine.cold_single_run``: wall time of the whole command ``shiftmass run examples/qf_detumble_sphere.toml
   --samples 1`` (the 4-orbit sphere example: HWM14, NRLMSISE-00, dt = 0.1 s) in a fresh process, numba cache
-  warm (one unmeasured run first), best of 3. Target ≤ 0.9 s (Basilisk: 1.79 s).
+  warm (one unmeasured run first), best of 5 (the machine is shared: other load only lengthens a run). Target ≤ 0.9 s (Basilisk: 1.79 s).
 - ``engine.track_4orbit_sphere``: the environment track one sample of that example needs (NRLMSISE-00, HWM14,
   co-rotation; no IGRF: neither the sphere plant nor quaternion feedback declares it), in a warm process,
   best of 5, each computed afresh (the engine's per-process track cache emptied first). Target ≤ 10 ms.
@@ -84,14 +84,14 @@ def import_engine() -> tuple[float, str]:
 
 
 def cold_single_run() -> tuple[float, str]:
-    """Best of 3 fresh-process ``shiftmass run`` of the 4-orbit sphere example, 1 sample (s)."""
+    """Best of 5 fresh-process ``shiftmass run`` of the 4-orbit sphere example, 1 sample (s)."""
     with tempfile.TemporaryDirectory() as folder:
         def once(index: int) -> float:
             return _wall([*_shiftmass(), "run", str(SPHERE_4ORBIT), "--samples", "1", "--quiet",
                           "--out", str(Path(folder) / f"run-{index}")])
 
         once(0)  # fills the numba cache if anything is missing
-        best = min(once(index) for index in range(1, 4))
+        best = min(once(index) for index in range(1, 6))
     print(_load(), file=sys.stderr)
     return best, "s"
 

@@ -34,17 +34,26 @@ def discover() -> dict:
     return found
 
 
-def machine_speed() -> float:
-    """Seconds a pure-Python loop of 10⁷ additions takes now: the development machine's speed drifts by up to
-    2.3× with other tenants' load (0.46 s in its fast windows, 1.0–1.2 s in its slowest), and every benchmark
-    with it; printed (on stderr) before and after the benchmarks so that their numbers can be read against it."""
+def machine_speed() -> str:
+    """The development machine's speed now, which drifts by 2× and more with other tenants' load, and every
+    benchmark with it: a pure-Python loop of 10⁷ additions (CPU-bound; 0.2–1.2 s seen) and the best of three
+    fresh processes importing numba (start-up-bound, like the cold-run benchmarks: 0.27–0.55 s seen; the two do
+    not drift together). Printed (on stderr) before and after the benchmarks so their numbers can be read
+    against it."""
+    import subprocess
     import time
 
     start = time.perf_counter()
     total = 0
     for i in range(10**7):
         total += i
-    return time.perf_counter() - start
+    loop = time.perf_counter() - start
+    starts = []
+    for _ in range(3):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import numba"], check=False)
+        starts.append(time.perf_counter() - start)
+    return f"10^7 Python additions {loop:.2f} s, fresh 'import numba' {min(starts):.2f} s"
 
 
 def main(argv: list[str]) -> int:
@@ -53,11 +62,11 @@ def main(argv: list[str]) -> int:
     if not benchmarks:
         print(f"no benchmark name starts with {prefix!r}", file=sys.stderr)
         return 2
-    print(f"# machine speed before: 10^7 Python additions in {machine_speed():.2f} s", file=sys.stderr, flush=True)
+    print(f"# machine speed before: {machine_speed()}", file=sys.stderr, flush=True)
     for name, function in benchmarks.items():
         value, unit = function()
         print(f"BENCH {name} {value:.6g} {unit}", flush=True)
-    print(f"# machine speed after: 10^7 Python additions in {machine_speed():.2f} s", file=sys.stderr, flush=True)
+    print(f"# machine speed after: {machine_speed()}", file=sys.stderr, flush=True)
     return 0
 
 
