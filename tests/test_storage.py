@@ -210,3 +210,22 @@ def test_netcdf_image_is_the_file_xarray_writes():
     written = dataset.to_netcdf(engine="h5netcdf", encoding={name: {"_FillValue": None} for name in dataset.variables
                                                              if dataset[name].dtype.kind in "fiub"})
     assert objects(worker) == objects(written)
+
+
+def test_the_writer_prefetch_imports_the_writer_libraries_once_in_the_background():
+    """``storage.prefetch_writer`` (called by a worker before it simulates): in a fresh process it starts one
+    background thread that imports h5py and h5netcdf, and a second call starts none."""
+    import subprocess
+    import sys
+
+    probe = ("import sys, threading\n"
+             "from shiftmass.simulation import storage\n"
+             "assert 'h5netcdf' not in sys.modules\n"
+             "storage.prefetch_writer(); storage.prefetch_writer()\n"
+             "threads = [t for t in threading.enumerate() if t.name == 'shiftmass-prefetch-writer']\n"
+             "assert len(threads) <= 1, threads\n"
+             "for t in threads: t.join(60)\n"
+             "print(all(name in sys.modules for name in storage.WRITER_MODULES))\n")
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "True"

@@ -525,9 +525,10 @@ def prefetch_writer() -> None:
     import sys
     import threading
 
-    if all(name in sys.modules for name in WRITER_MODULES) or _PREFETCH:
+    global _prefetch_started
+    if _prefetch_started or all(name in sys.modules for name in WRITER_MODULES):
         return
-    _PREFETCH.append(True)
+    _prefetch_started = True
 
     def load() -> None:
         for name in WRITER_MODULES:
@@ -539,7 +540,7 @@ def prefetch_writer() -> None:
     threading.Thread(target=load, name="shiftmass-prefetch-writer", daemon=True).start()
 
 
-_PREFETCH: list = []
+_prefetch_started = False
 
 
 def netcdf_image_of(variables: dict, attrs: dict | None = None) -> bytes:
