@@ -5,12 +5,15 @@ For each altitude and sample of ``examples/adaptive_sphere.toml`` (same draws fo
 estimate at the start and its last-orbit mean over the truth's last-orbit mean, what the law can identify
 (I_controller/I_truth, transverse mean: the estimate converges to r × that, tests/test_adaptive.py), and the
 RMS attitude error
-(roll, pitch, yaw, °) over the last orbit. ``--without`` switches one disturbance of the profile off to see
-what it does to the estimate (gravity_gradient, solar_pressure, residual_dipole). Every sample is printed,
-none dropped. Run from the repository root:
+(roll, pitch, yaw, °) over the last orbit. ``--without`` switches sources of error or disturbance of the profile
+off (comma-separated) to see what each does to the estimate: gravity_gradient, solar_pressure, residual_dipole
+(the disturbances), sensors (every sensor and driver error zero), com_offset (the host CoM known exactly), wind
+(co-rotation only) and density_error (the truth density scale 1). ``--per-orbit`` prints, per sample, the
+estimate's mean over each orbit over the truth's and over the identifiable factor, and the fraction of the
+time some mass is at its travel limit. Every sample is printed, none dropped. Run from the repository root:
 
     .venv/bin/python examples/controllers/adaptive_accuracy.py [--altitudes 250,350,450] [--samples 4]
-        [--orbits 6] [--without residual_dipole]
+        [--orbits 6] [--without residual_dipole] [--without sensors,com_offset,wind --per-orbit]
 """
 
 from __future__ import annotations
@@ -30,16 +33,31 @@ FEEDBACK = {"kind": "quaternion_feedback", "rate_hz": 1.0, "bandwidth_factor": 2
 """Quaternion feedback with the same gains, masses and magnetorquers (the mean-density estimate)."""
 
 
+SENSOR_KEYS = ("attitude_noise_arcsec", "attitude_bias_arcsec", "rate_noise_deg_s", "rate_bias_deg_h",
+               "magnetometer_noise_nt", "magnetometer_bias_nt", "travel_resolution_m", "driver_lag_s")
+WITHOUT = ("gravity_gradient", "solar_pressure", "residual_dipole", "sensors", "com_offset", "wind", "density_error")
+
+
 def documents(altitude_km: float, orbits: float, without: str | None) -> tuple[dict, dict]:
-    """The adaptive scenario at ``altitude_km`` and its quaternion-feedback twin."""
+    """The adaptive scenario at ``altitude_km`` and its quaternion-feedback twin, with the comma-separated
+    sources of ``without`` switched off (:data:`WITHOUT`)."""
     given = copy.deepcopy(dict(load_scenario(EXAMPLE).given))
     given["orbit"].update(altitude_km=altitude_km, duration_orbits=orbits)
-    if without in ("gravity_gradient", "solar_pressure"):
-        given.setdefault("disturbances", {})[without] = False
-    elif without == "residual_dipole":
-        given.setdefault("dispersions", {})["residual_dipole_am2"] = 0.0
-    elif without is not None:
-        raise SystemExit(f"--without {without}: expected gravity_gradient, solar_pressure or residual_dipole")
+    for source in ([] if without is None else [name.strip() for name in without.split(",")]):
+        if source in ("gravity_gradient", "solar_pressure"):
+            given.setdefault("disturbances", {})[source] = False
+        elif source == "residual_dipole":
+            given.setdefault("dispersions", {})["residual_dipole_am2"] = 0.0
+        elif source == "sensors":
+            given["sensors"] = {key: 0.0 for key in SENSOR_KEYS}
+        elif source == "com_offset":
+            given.setdefault("dispersions", {})["com_offset_m"] = 0.0
+        elif source == "wind":
+            given.setdefault("environment", {})["wind"] = "corotation"
+        elif source == "density_error":
+            given.setdefault("dispersions", {})["density_scale"] = 1.0
+        else:
+            raise SystemExit(f"--without {source}: expected one or more of {', '.join(WITHOUT)}, comma-separated")
     feedback = copy.deepcopy(given)
     feedback["controller"] = dict(FEEDBACK)
     return given, feedback
@@ -69,8 +87,30 @@ def measure(altitudes, samples: int, orbits: float, without: str | None = None):
             estimate, truth = data.rho_cd_estimate.values, data.rho_cd_truth.values
             rows.append((altitude, index, data.attrs["status"], reference.attrs["status"],
                          estimate[0] / truth[last].mean(), estimate[last].mean() / truth[last].mean(),
-                         identifiable, last_orbit_rms(data, period), last_orbit_rms(reference, period)))
+                         identifiable, last_orbit_rms(data, period), last_orbit_rms(reference, period),
+                         per_orbit(data, period), at_travel_limit(data, run.plant.system)))
     return rows
+
+
+def per_orbit(data, period: float) -> np.ndarray:
+    """The estimate's mean over each orbit over the truth's mean over the same orbit (the last one up to the
+    last output row)."""
+    time, estimate, truth = data.time.values, data.rho_cd_estimate.values, data.rho_cd_truth.values
+    orbits = int(np.ceil(time[-1] / period - 1e-3))
+    ratios = []
+    for orbit in range(orbits):
+        inside = (time >= orbit * period) & ((time < (orbit + 1) * period) | (orbit == orbits - 1))
+        ratios.append(estimate[inside].mean() / truth[inside].mean())
+    return np.array(ratios)
+
+
+def at_travel_limit(data, system, margin: float = 0.01) -> float:
+    """Fraction of the output rows in which some mass is within ``margin`` of its travel range of a limit."""
+    travel = data.travel.values
+    low = np.array([mass.s_min for mass in system.masses])
+    high = np.array([mass.s_max for mass in system.masses])
+    span = margin * (high - low)
+    return float(np.mean(np.any((travel <= low + span) | (travel >= high - span), axis=1)))
 
 
 def main() -> None:
@@ -78,17 +118,24 @@ def main() -> None:
     parser.add_argument("--altitudes", default="250,300,350,400,450", help="km, comma-separated")
     parser.add_argument("--samples", type=int, default=4)
     parser.add_argument("--orbits", type=float, default=6.0)
-    parser.add_argument("--without", default=None)
+    parser.add_argument("--without", default=None, help="comma-separated: " + ", ".join(WITHOUT))
+    parser.add_argument("--per-orbit", action="store_true", help="per-orbit estimate and time at a travel limit")
     args = parser.parse_args()
     altitudes = [float(a) for a in args.altitudes.split(",")]
     print("| altitude | sample | start | ρ̂ Ĉ_D / ρ C_D | identifiable | adaptive RMS (°) "
           "| quaternion feedback, mean density (°) |")
     print("|---|---|---|---|---|---|---|")
-    for altitude, index, status, status_qf, start, ratio, identifiable, rms, rms_qf in measure(altitudes, args.samples,
-                                                                                args.orbits, args.without):
+    rows = measure(altitudes, args.samples, args.orbits, args.without)
+    for altitude, index, status, status_qf, start, ratio, identifiable, rms, rms_qf, _, _ in rows:
         flag = "" if status == status_qf == 0 else f" (status {status}/{status_qf})"
         print(f"| {altitude:.0f} km | {index} | {start:.2f} | {ratio:.2f}{flag} | {identifiable:.2f} | "
               f"{', '.join(f'{v:.2f}' for v in rms)} | {', '.join(f'{v:.2f}' for v in rms_qf)} |")
+    if args.per_orbit:
+        print("\n| altitude | sample | per-orbit ρ̂ Ĉ_D / ρ C_D | over identifiable | time at a travel limit |")
+        print("|---|---|---|---|---|")
+        for altitude, index, *_, identifiable, _, _, ratios, limit in rows:
+            print(f"| {altitude:.0f} km | {index} | {', '.join(f'{v:.2f}' for v in ratios)} | "
+                  f"{', '.join(f'{v / identifiable:.2f}' for v in ratios)} | {100 * limit:.1f} % |")
 
 
 if __name__ == "__main__":
