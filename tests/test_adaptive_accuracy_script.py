@@ -29,14 +29,15 @@ def test_without_switches_off_each_named_source_in_both_scenarios(script):
     adaptive, feedback = script.documents(450.0, 2.0, "sensors, com_offset,wind,density_error,solar_pressure")
     for document in (adaptive, feedback):
         scenario = parse_scenario(document)
-        assert scenario.sensors.perfect
+        assert scenario.sensors.perfect and scenario.sensors.driver_lag == 0.0
         assert scenario.environment.wind == "corotation"
         assert document["dispersions"]["com_offset_m"] == 0.0
         assert document["dispersions"]["density_scale"] == 1.0
         assert document["disturbances"]["solar_pressure"] is False
     assert adaptive["controller"]["kind"] == "adaptive" and feedback["controller"]["kind"] == "quaternion_feedback"
     untouched, _ = script.documents(450.0, 2.0, None)
-    assert not parse_scenario(untouched).sensors.perfect  # the realistic profile's sensors
+    assert not parse_scenario(untouched).sensors.perfect  # the realistic profile's sensors and driver lag
+    assert parse_scenario(untouched).sensors.driver_lag > 0.0
     assert parse_scenario(untouched).environment.wind == "hwm14"
 
 

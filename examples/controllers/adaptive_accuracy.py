@@ -26,6 +26,7 @@ import numpy as np
 
 from shiftmass.simulation.engine import build_sample, prepare, simulate_sample
 from shiftmass.simulation.scenario import load_scenario, parse_scenario
+from shiftmass.simulation.scenario.schema import SECTIONS
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "adaptive_sphere.toml"
 FEEDBACK = {"kind": "quaternion_feedback", "rate_hz": 1.0, "bandwidth_factor": 2.0, "damping": 0.7,
@@ -33,8 +34,8 @@ FEEDBACK = {"kind": "quaternion_feedback", "rate_hz": 1.0, "bandwidth_factor": 2
 """Quaternion feedback with the same gains, masses and magnetorquers (the mean-density estimate)."""
 
 
-SENSOR_KEYS = ("attitude_noise_arcsec", "attitude_bias_arcsec", "rate_noise_deg_s", "rate_bias_deg_h",
-               "magnetometer_noise_nt", "magnetometer_bias_nt", "travel_resolution_m", "driver_lag_s")
+SENSOR_KEYS = tuple(key.name for key in SECTIONS["sensors"].keys)
+"""Every key of ``[sensors]`` (errors and the driver lag): ``--without sensors`` sets them all to zero."""
 WITHOUT = ("gravity_gradient", "solar_pressure", "residual_dipole", "sensors", "com_offset", "wind", "density_error")
 
 
