@@ -89,9 +89,15 @@ def _lyapunov(run, result, data, factor: float) -> np.ndarray:
 def test_lyapunov_function_does_not_increase_along_the_exact_model():
     """(A7′), gradient form of the update (instrument off): with the model structure exact and nothing
     saturating, V is non-increasing up to the error of the discrete controller, the mass driver and RK4 and
-    the estimate learns the truth (measured: r̂ 1 → 1.94, truth 2)."""
+    the estimate learns the truth (measured: r̂ 1 → 1.94, truth 2).
+
+    The dither (A12) is a known torque outside (A4): its attitude excursion keeps s and q_v from falling below
+    its own level, so V cannot fall to zero with it. The law's dither (0.4 of the travel) moves V by up to
+    0.5 % of V₀ and leaves it at 6 % of V₀ after the orbit; the check flies 0.1 of the travel, whose torque is
+    below the error of the discrete controller (max step 2.4e-6 V₀)."""
     factor = 2.0
     scenario, run = _exact_run(factor, 1.0)
+    run = dataclasses.replace(run, controller=dataclasses.replace(run.controller, dither=run.controller.dither / 4.0))
     result = run.simulate()
     assert result.status == 0
     data = result_dataset(run.plant, result)
@@ -171,9 +177,24 @@ def test_projection_keeps_rho_cd_positive_under_a_violent_error():
 
 
 # --------------------------------------------------------------------------- known disturbances (A16)
+def _inertia_about_com(system, travels) -> np.ndarray:
+    """Inertia (kg·m²) of the host and point masses about the system CoM at ``travels``, written here from the
+    parallel-axis theorem: I = Σ_k (I_k + m_k (|r_k|² 1 − r_k r_kᵀ)) − M (|c|² 1 − c cᵀ), c = Σ m_k r_k / M,
+    the host's CoM at the body origin."""
+    host = system.host
+    parts = [(host.mass, np.zeros(3), np.asarray(host.inertia, dtype=float))]
+    for mass, s in zip(system.masses, travels):
+        own = np.zeros((3, 3)) if mass.inertia is None else np.asarray(mass.inertia, dtype=float)
+        parts.append((mass.mass, np.asarray(mass.home, dtype=float) + s * np.asarray(mass.axis, dtype=float), own))
+    total = sum(m for m, _, _ in parts)
+    centre = sum(m * r for m, r, _ in parts) / total
+    about = sum(own + m * (r @ r * np.eye(3) - np.outer(r, r)) for m, r, own in parts)
+    return about - total * (centre @ centre * np.eye(3) - np.outer(centre, centre))
+
+
 def test_known_disturbance_torque_is_the_nominal_gravity_gradient_plus_solar_pressure():
-    """(A16) against closed forms written here: 3μ/|r|⁵ r_B × (I r_B) with the controller's nominal inertia
-    and the ECI position of the ephemeris, plus (c₀ − S/M) × F☉ with F☉ = −(S☉/c)(1 AU/d)² C_R π R² ŝ in
+    """(A16) against closed forms written here: 3μ/|r|⁵ r_B × (J r_B) with the controller's nominal inertia about
+    the system CoM at the measured travels (:func:`_inertia_about_com`) and the ECI position of the ephemeris, plus (c₀ − S/M) × F☉ with F☉ = −(S☉/c)(1 AU/d)² C_R π R² ŝ in
     sunlight and 0 in eclipse, at a tilted attitude and displaced masses; to 1e-9 relative (the Sun comes
     from the splined navigation channels)."""
     from shiftmass.models.environment.constants import ASTRONOMICAL_UNIT, MU_EARTH, SOLAR_IRRADIANCE_1AU, SPEED_OF_LIGHT
@@ -196,11 +217,13 @@ def test_known_disturbance_torque_is_the_nominal_gravity_gradient_plus_solar_pre
         y[:4] = (q[3], q[0], q[1], q[2])
         travels = rng.uniform(-0.05, 0.05, run.plant.n_masses)
         y[7:7 + run.plant.n_masses] = travels
+        y[4:7] = rng.normal(0.0, 1e-3, 3)  # a tumble, so the gyroscopic torque is not negligible
         state = controller.state()
         controller.kernel(t, y, nav, controller.parameters(), state, np.zeros(run.plant.input_size()))
         r_bi = Rotation.from_quat(q).as_matrix().T  # ECI → body
         r_b = r_bi @ samples.r_eci[index]
-        inertia = controller.inertia
+        inertia = _inertia_about_com(controller.system, travels)
+        assert np.abs(inertia - controller.inertia).max() > 1e-4 * np.abs(inertia).max()  # the travels count
         expected = 3.0 * MU_EARTH / np.linalg.norm(r_b) ** 5 * np.cross(r_b, inertia @ r_b)
         if sunlit:
             to_sun = samples.sun_eci[index] - samples.r_eci[index]
@@ -212,6 +235,14 @@ def test_known_disturbance_torque_is_the_nominal_gravity_gradient_plus_solar_pre
             assert np.linalg.norm(np.cross(lever, force)) > 0.1 * np.linalg.norm(expected)  # both parts count
         known = state[kernel.KNOWN:kernel.KNOWN + 3]
         np.testing.assert_allclose(known, expected, rtol=1e-9, atol=1e-9 * np.linalg.norm(expected))
+        # (A10) on the first update: the momentum filter starts at J(s) ω and the known-torque filter takes
+        # α (ω × J(s) ω − τ_known) (no complement torque held yet), with J(s) the same inertia at the travels
+        omega = y[4:7]
+        np.testing.assert_allclose(state[kernel.FILTERS:kernel.FILTERS + 3], inertia @ omega, rtol=1e-12)
+        alpha = controller.parameters()[27]
+        gyroscopic = np.cross(omega, inertia @ omega) - known
+        np.testing.assert_allclose(state[kernel.FILTERS + 3:kernel.FILTERS + 6], alpha * gyroscopic, rtol=1e-9,
+                                   atol=1e-12 * np.linalg.norm(gyroscopic))
 
 
 # ------------------------------------------------------------------------------------------ validation
@@ -274,7 +305,7 @@ def _last_orbit(data, period):
     return data.time.values >= data.time.values[-1] - period
 
 
-@pytest.mark.parametrize("altitude", ALTITUDES[:3])
+@pytest.mark.parametrize("altitude", ALTITUDES)
 def test_rho_cd_estimate_converges_within_ten_percent(realistic_runs, altitude):
     """The estimate starts from the mean-density value, off by the sample's solar-activity, atmosphere-model
     and density-scale draws (0.38–0.69 of the truth here); over the last of 6 orbits its mean, over the truth's

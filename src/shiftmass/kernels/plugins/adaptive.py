@@ -35,14 +35,17 @@ from the prediction error and μ̂ × B fed forward; (A16) the nominal gravity g
 Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
 s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
 share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta, instrument,
-dipole_rate, dipole_max, mu, solar_area, steering workspace)``: ``drag_scale`` k₀
+dipole_rate, dipole_max, mu, solar_area, steering workspace, I0, M0, m, axis, home, In)``: ``drag_scale`` k₀
 (kg/m), ``influence`` (3, N) = [m_n u_n] (kg), ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the
 ideal roll actuator's limit (N·m, 0 = none), ``max_dipole`` > 0 (A·m² per rod) replaces it by
 magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3)) are scratch; ``weight`` ϖ, ``alpha`` T/τ_f,
 ``dither`` (m) and ``dither_rate`` (rad/s) of (A12), ``beta`` = T/τ_b of (A13) (0: no gyro-bias estimate),
 ``instrument`` (1: A14, 0: the gradient of A11), ``dipole_rate`` ρ_μ (1/s, 0: no dipole estimate) and
 ``dipole_max`` (A·m²) of (A15), ``mu`` (m³/s², 0: no gravity-gradient feed-forward) and ``solar_area`` (m², 0:
-no solar-pressure feed-forward; else nav carries p☉ and the shadow margin from :data:`SUN`) of (A16).
+no solar-pressure feed-forward; else nav carries p☉ and the shadow margin from :data:`SUN`) of (A16);
+``I0, M0, m, axis, home, In`` the controller's nominal mass model (``MassSystem.kernel_arrays``), from which
+the inertia about the system CoM at the measured travels J(s) is formed (``kernels/disturbances.py``, the
+plants' copy) for the angular momentum and gyroscopic torque of (A10) and the gravity gradient of (A16).
 State: :data:`HEADER` entries, then the log: every ``log_every``-th update appends (r̂, η̂) after the
 update while it has room. Command ``[s_ref (N), τ_act (3)]``.
 """
@@ -53,7 +56,8 @@ import math
 
 from numba import njit
 
-from shiftmass.kernels.disturbances import dipole_torque, gravity_gradient, solar_pressure_force
+from shiftmass.kernels.disturbances import (dipole_torque, gravity_gradient, solar_pressure_force,
+                                            system_inertia_about_com)
 from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 from shiftmass.kernels.steering import steer_with_complement
@@ -95,6 +99,11 @@ def step(t, y, nav, p, state, command):
         p[17], p[18], p[19], p[20], p[21], p[22], p[23], p[24], p[25])
     weight, alpha, dither, dither_rate, beta, instrument, dipole_rate, dipole_max, mu, solar_area = (
         p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33], p[34], p[35])
+    # J(s): the inertia about the system CoM with the masses at the measured travels (nominal mass model); the
+    # masses' motion changes it (a mass m at travel s̄ dithered by δs changes it by ~2 m s̄ δs), and the
+    # measured torque d(Jω)/dt + ω × Jω (A10) would otherwise carry J̇ω as an unmodelled torque at the dither
+    # frequency, of the order of the dither's own aerodynamic torque at 450 km
+    j00, j01, j02, j11, j12, j22 = system_inertia_about_com(p[37], p[38], p[39], p[40], p[41], p[42], y, 7)
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])
     w0, w1, w2 = y[4], y[5], y[6]
@@ -143,13 +152,12 @@ def step(t, y, nav, p, state, command):
     lx, ly, lz = inv_mass * lx - centre[0], inv_mass * ly - centre[1], inv_mass * lz - centre[2]
     ux, uy, uz = fy * lz - fz * ly, fz * lx - fx * lz, fx * ly - fy * lx
     # (A16) known disturbance torques from the nominal models (kernels/disturbances.py, the plants' copy):
-    # gravity gradient of the controller's inertia at the ephemeris position, solar pressure on the nominal
+    # gravity gradient of the controller's inertia J(s) at the ephemeris position, solar pressure on the nominal
     # cross-section through the nominal CoP c₀ (the sphere centre), its torque (c₀ − S/M) × F☉ = F☉ × l
     kx = ky = kz = 0.0
     if mu > 0.0:
         rx, ry, rz = quat_rotate_xyz(conj, nav[0], nav[1], nav[2])
-        kx, ky, kz = gravity_gradient(rx, ry, rz, inertia[0, 0], inertia[0, 1], inertia[0, 2], inertia[1, 1],
-                                      inertia[1, 2], inertia[2, 2], mu)
+        kx, ky, kz = gravity_gradient(rx, ry, rz, j00, j01, j02, j11, j12, j22, mu)
     if solar_area > 0.0 and nav.shape[0] > SUN + 3:  # the Sun channels are there (navigation_track)
         qx, qy, qz = quat_rotate_xyz(conj, nav[SUN], nav[SUN + 1], nav[SUN + 2])
         qx, qy, qz = solar_pressure_force(qx, qy, qz, solar_area, nav[SUN + 3])
@@ -167,15 +175,16 @@ def step(t, y, nav, p, state, command):
         jy += influence[1, n] * wobble
         jz += influence[2, n] * wobble
     zx, zy, zz = fy * jz - fz * jy, fz * jx - fx * jz, fx * jy - fy * jx
-    # (A10): first-order filters (time constant τ_f, α = T/τ_f) of I ω, of the known torques ω × Iω − τ_c and
-    # of the regressor columns u and f; the filtered aerodynamic torque is (Iω − [Iω]_f)/τ_f + [ω × Iω − τ_c]_f
-    gyro_x = inertia[0, 0] * w0 + inertia[0, 1] * w1 + inertia[0, 2] * w2
-    gyro_y = inertia[1, 0] * w0 + inertia[1, 1] * w1 + inertia[1, 2] * w2
-    gyro_z = inertia[2, 0] * w0 + inertia[2, 1] * w1 + inertia[2, 2] * w2
+    # (A10): first-order filters (time constant τ_f, α = T/τ_f) of J ω, of the known torques ω × Jω − τ_c and
+    # of the regressor columns u and f; the filtered aerodynamic torque is (Jω − [Jω]_f)/τ_f + [ω × Jω − τ_c]_f
+    # (J = J(s); the gyroscopic term ω × Jω of the request (A3) uses it too)
+    gyro_x = j00 * w0 + j01 * w1 + j02 * w2
+    gyro_y = j01 * w0 + j11 * w1 + j12 * w2
+    gyro_z = j02 * w0 + j12 * w1 + j22 * w2
     f0 = FILTERS
-    h0 = inertia[0, 0] * a0 + inertia[0, 1] * a1 + inertia[0, 2] * a2
-    h1 = inertia[1, 0] * a0 + inertia[1, 1] * a1 + inertia[1, 2] * a2
-    h2 = inertia[2, 0] * a0 + inertia[2, 1] * a1 + inertia[2, 2] * a2
+    h0 = j00 * a0 + j01 * a1 + j02 * a2
+    h1 = j01 * a0 + j11 * a1 + j12 * a2
+    h2 = j02 * a0 + j12 * a1 + j22 * a2
     known_x = (w1 * gyro_z - w2 * gyro_y) - state[f0 + 12] - kx
     known_y = (w2 * gyro_x - w0 * gyro_z) - state[f0 + 13] - ky
     known_z = (w0 * gyro_y - w1 * gyro_x) - state[f0 + 14] - kz

@@ -27,8 +27,11 @@ Derivation (body axes; I the controller's inertia, constant; the masses' own mot
   to a torque error e: γ_η = 2 J ω_cl²/(λ k₀ |f₀|² T_a) (CoP-offset error decays with T_a), γ_r = γ_η/ℓ²
   (ratio error with T_a when the regressor lever |u|/|f| is ℓ);
 * (A10) prediction error (composite adaptation): first-order filters [·]_f of time constant τ_f give the
-  filtered aerodynamic torque [τ_aero]_f = (I ω_a − [I ω_a]_f)/τ_f + [ω × Iω − τ_c]_f (no differentiation)
-  and W = [[u]_f, −[[f]_f]×]; ε = [τ_aero]_f/k₀ − W θ̂ = W θ̃ when the model is exact;
+  filtered aerodynamic torque [τ_aero]_f = (J ω_a − [J ω_a]_f)/τ_f + [ω × Jω − τ_c]_f (no differentiation)
+  and W = [[u]_f, −[[f]_f]×]; ε = [τ_aero]_f/k₀ − W θ̂ = W θ̃ when the model is exact; J = J(s) is the
+  inertia about the system CoM at the measured travels (nominal mass model): the masses change it, a mass m
+  at a steady travel s̄ dithered by δs by ~2 m s̄ δs, and with the inertia at home J̇ω, at the dither frequency and
+  as large as the dither's aerodynamic torque at 450 km, would enter ε as an unmodelled torque;
 * (A11) composite update dθ̂/dt = Γ (Yᵀ s + ϖ Wᵀ ε): (A7′) V̇ = −κ sᵀ I s − λ k_q |q_v|² − k₀ ϖ |W θ̃|² ≤ 0;
   on station the tracking term alone drags r̂ down (an error the masses correct gives u · s < 0 whatever
   the truth); the prediction term measures the torque the masses actually make;
@@ -88,8 +91,13 @@ DIPOLE_RATE = 1.0
 """ρ_μ of (A15), the rate of the residual-dipole estimate, relative to the prediction term's rate."""
 DIPOLE_BOUND = 0.05
 """(A15) projection bound of each component of the residual-dipole estimate, × the magnetorquer dipole."""
-DITHER, DITHER_RATE = 0.1, 6.0
-"""Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl."""
+DITHER, DITHER_RATE = 0.4, 6.0
+"""Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl. The
+amplitude sets the dither's aerodynamic torque against the torques the model leaves out (density-independent:
+the errors of the residual-dipole estimate and of the nominal gravity-gradient and solar models): at 400–450 km
+0.1 of the travel left the estimate of the low-activity sample 10–50 % off (docs/controllers.md). Its cost is a
+larger attitude excursion (~ k₀ |f| m a/(M I ω_d²), constant with altitude while ω_d = 6 ω_cl) and the share
+of the travel spent on it."""
 DITHER_ORBIT_RATES = 8.0
 """(A12) floor of the dither frequency in orbit rates: ω_d = max(DITHER_RATE ω_cl, DITHER_ORBIT_RATES ω_o)."""
 
@@ -104,8 +112,9 @@ def dither_design(closed_loop_frequency: float, orbit_rate: float, travel: float
     ~360 km for the 25 cm sphere (450 km: 8 instead of 3.7 ω_o). Cost in pointing: above the loop bandwidth
     the dither's attitude excursion ~ k₀ |f| m a/(M I ω_d²) falls with ω_d² (measured RMS error at 400–450 km
     within −0.2°/+0.1° of the unfloored law's, below quaternion feedback's). Tried and not kept
-    (docs/controllers.md): an amplitude growing as (ω_d/(DITHER_RATE ω_cl))² (dither torque held constant as
-    the density falls) biased r̂ high at 450 km (samples 2, 3: 1.39, 1.52 against 1.23, 1.26)."""
+    (docs/controllers.md): an amplitude growing as (ω_d/(DITHER_RATE ω_cl))² from 0.1 to at most 0.4 of the
+    travel (the dither torque held as the density falls); with J(s) in (A10) it left the low-activity sample 3
+    at 400 km at 0.53–0.89 of its identifiable value per orbit, against 0.82–0.95 with 0.4 at every altitude."""
     return DITHER * travel, max(DITHER_RATE * closed_loop_frequency, DITHER_ORBIT_RATES * orbit_rate)
 
 
@@ -251,7 +260,7 @@ class AdaptiveFeedback:
                 1.0 if self.instrument else 0.0,
                 float(gains["dipole_rate"]) if self.dipole_estimate and self.max_dipole > 0.0 else 0.0,
                 float(DIPOLE_BOUND * self.max_dipole), float(self.gravity_parameter), float(self.solar_area),
-                steering.workspace(n))
+                steering.workspace(n), *self.system.kernel_arrays())
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
