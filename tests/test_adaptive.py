@@ -311,13 +311,13 @@ def test_rho_cd_estimate_converges_within_ten_percent(realistic_runs, altitude):
     and density-scale draws (0.38–0.69 of the truth here); over the last of 6 orbits its mean, over the truth's
     mean times what the law can identify (r I_controller/I_truth, :func:`_identifiable`: physics, the attitude
     motion measures torque/inertia), is within 10 % (the truth varies along the orbit; 4 orbits are not
-    always enough from 0.4). Measured estimate/truth 0.99, 0.95 at 250 km, 0.95, 0.94 at 350 km and 0.94, 0.90
-    at 400 km (identifiable 1.008, 0.990; 400 km needs the dither floor of 8 orbit rates, A12: 0.90, 0.90
-    without it).
+    always enough from 0.4). Measured estimate/truth 1.00, 0.96 at 250 km, 1.00, 0.97 at 350 km, 1.01, 0.96 at
+    400 km and 1.00, 0.94 at 450 km (identifiable 1.008, 0.990), with the inertia at the measured travels in
+    (A10) and the dither of 0.4 of the travel (A12); before them 450 km read 0.95, 0.88.
 
-    Not at 450 km (0.95, 0.88 for these samples; samples 2–3 1.23, 1.26, docs/controllers.md): there what is
-    left unmodelled (winds, the lateral CoM offset's closed-loop effect, sensor noise) moves the converged
-    estimate by 10–40 % from orbit to orbit, and longer runs do not average it out (12 orbits: 0.95, 0.80)."""
+    Samples 0–1 only: sample 3 of the example (low solar activity, F10.7a 112) is still outside 10 % at 400 and
+    450 km (0.83, 1.03 of its identifiable value in the last orbit, up to 17 % off per orbit; within 5 % with
+    perfect sensors), docs/controllers.md ("The inertia at the measured travels")."""
     period = load_scenario(EXAMPLE).orbit.period
     for adaptive, _, identifiable in realistic_runs[altitude]:
         assert adaptive.attrs["status"] == 0
