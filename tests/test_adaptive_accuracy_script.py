@@ -41,6 +41,14 @@ def test_without_switches_off_each_named_source_in_both_scenarios(script):
     assert parse_scenario(untouched).environment.wind == "hwm14"
 
 
+def test_one_sensor_key_can_be_switched_off_alone(script):
+    adaptive, feedback = script.documents(400.0, 2.0, "rate_noise_deg_s")
+    for document in (adaptive, feedback):
+        sensors = parse_scenario(document).sensors
+        assert sensors.rate_noise == 0.0
+        assert sensors.rate_bias > 0.0 and sensors.attitude_noise > 0.0  # the others as the profile has them
+
+
 def test_an_unknown_source_is_refused_with_the_choices(script):
     with pytest.raises(SystemExit, match="--without gyro: expected one or more of .*com_offset"):
         script.documents(450.0, 2.0, "wind,gyro")

@@ -8,7 +8,8 @@ RMS attitude error
 (roll, pitch, yaw, °) over the last orbit. ``--without`` switches sources of error or disturbance of the profile
 off (comma-separated) to see what each does to the estimate: gravity_gradient, solar_pressure, residual_dipole
 (the disturbances), sensors (every sensor and driver error zero), com_offset (the host CoM known exactly), wind
-(co-rotation only) and density_error (the truth density scale 1). ``--per-orbit`` prints, per sample, the
+(co-rotation only) and density_error (the truth density scale 1), or a single ``[sensors]`` key (e.g.
+rate_noise_deg_s) set to zero. ``--per-orbit`` prints, per sample, the
 estimate's mean over each orbit over the truth's and over the identifiable factor, and the fraction of the
 time some mass is at its travel limit. Every sample is printed, none dropped. Run from the repository root:
 
@@ -57,8 +58,11 @@ def documents(altitude_km: float, orbits: float, without: str | None) -> tuple[d
             given.setdefault("environment", {})["wind"] = "corotation"
         elif source == "density_error":
             given.setdefault("dispersions", {})["density_scale"] = 1.0
+        elif source in SENSOR_KEYS:  # one [sensors] key zero, the others as the profile has them
+            given.setdefault("sensors", {})[source] = 0.0
         else:
-            raise SystemExit(f"--without {source}: expected one or more of {', '.join(WITHOUT)}, comma-separated")
+            raise SystemExit(f"--without {source}: expected one or more of {', '.join(WITHOUT)} or a [sensors] key "
+                             f"({', '.join(SENSOR_KEYS)}), comma-separated")
     feedback = copy.deepcopy(given)
     feedback["controller"] = dict(FEEDBACK)
     return given, feedback
@@ -119,7 +123,8 @@ def main() -> None:
     parser.add_argument("--altitudes", default="250,300,350,400,450", help="km, comma-separated")
     parser.add_argument("--samples", type=int, default=4)
     parser.add_argument("--orbits", type=float, default=6.0)
-    parser.add_argument("--without", default=None, help="comma-separated: " + ", ".join(WITHOUT))
+    parser.add_argument("--without", default=None, help="comma-separated: " + ", ".join(WITHOUT)
+                        + ", or one [sensors] key: " + ", ".join(SENSOR_KEYS))
     parser.add_argument("--per-orbit", action="store_true", help="per-orbit estimate and time at a travel limit")
     args = parser.parse_args()
     altitudes = [float(a) for a in args.altitudes.split(",")]
