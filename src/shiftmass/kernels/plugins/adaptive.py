@@ -16,7 +16,7 @@ k = ½ ρ C_D A_ref unknown, acting through the torque-wise CoP c = c₀ + δc; 
 θ = (r, η): r = k/k₀ (k₀ = ½ ρ̂ Ĉ_D A_ref, the mean-density estimate), η = r δc (m).
 
 Per update (period T): (A13) the gyro bias b̂ (gyro minus the star tracker's mean rate ω_a over the last
-period, low-passed) is removed from the gyro; (A2) s = ω_e + λ q_v with q_OB (scalar part ≥ 0) and
+period, low-passed) is removed from the gyro, and the rate low-passed (τ_w ≪ 1/ω_cl); (A2) s = ω_e + λ q_v with q_OB (scalar part ≥ 0) and
 ω_e = ω − R_BI ω_O; (A10) first-order filters (α = T/τ_f) of I ω_a, ω × Iω − τ_c and of the regressor
 columns u and f give the prediction error ε = [τ_aero]_f/k₀ − W θ̂; (A11) the composite update
 θ̂ ← Π(θ̂ + T Γ (Yᵀ s + ϖ Wᵀ ε)) projected onto the box Θ = [r_min, r_max] × [−η_max, η_max]³ (A8), the
@@ -35,7 +35,8 @@ from the prediction error and μ̂ × B fed forward; (A16) the nominal gravity g
 Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
 s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
 share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta, instrument,
-dipole_rate, dipole_max, mu, solar_area, steering workspace, I0, M0, m, axis, home, In)``: ``drag_scale`` k₀
+dipole_rate, dipole_max, mu, solar_area, steering workspace, I0, M0, m, axis, home, In, rate_alpha)``:
+``drag_scale`` k₀
 (kg/m), ``influence`` (3, N) = [m_n u_n] (kg), ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the
 ideal roll actuator's limit (N·m, 0 = none), ``max_dipole`` > 0 (A·m² per rod) replaces it by
 magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3)) are scratch; ``weight`` ϖ, ``alpha`` T/τ_f,
@@ -45,7 +46,8 @@ magnetorquers; r_ib, r_ob, q_err, scratch (5, max(N, 3)) are scratch; ``weight``
 no solar-pressure feed-forward; else nav carries p☉ and the shadow margin from :data:`SUN`) of (A16);
 ``I0, M0, m, axis, home, In`` the controller's nominal mass model (``MassSystem.kernel_arrays``), from which
 the inertia about the system CoM at the measured travels J(s) is formed (``kernels/disturbances.py``, the
-plants' copy) for the angular momentum and gyroscopic torque of (A10) and the gravity gradient of (A16).
+plants' copy) for the angular momentum and gyroscopic torque of (A10) and the gravity gradient of (A16);
+``rate_alpha`` = T/τ_w of the gyro-rate low-pass of (A13) (0: none).
 State: :data:`HEADER` entries, then the log: every ``log_every``-th update appends (r̂, η̂) after the
 update while it has room. Command ``[s_ref (N), τ_act (3)]``.
 """
@@ -62,16 +64,17 @@ from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 from shiftmass.kernels.steering import steer_with_complement
 
-HEADER = 40
+HEADER = 43
 """Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
 (1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0), then the filter
 states of the prediction error (A10): I ω_a (3), ω × I ω − τ_c (3), u (3), f (3), the complement torque
 τ_c held since the last update (3), the previous measured attitude q_IB (4) and the gyro-bias estimate b̂
 (3, rad/s); the filtered instrument [z]_f (3, A14), the residual-dipole estimate μ̂ (3, A·m², A15) and the
-filtered field [B]_f (3, T), the known disturbance torque of the last update (3, N·m, A16)."""
+filtered field [B]_f (3, T), the known disturbance torque of the last update (3, N·m, A16), the low-passed
+gyro rate [ω]_w (3, rad/s, A13)."""
 FILTERS = 6
 """Index of the first filter state."""
-INSTRUMENT, DIPOLE, FIELD, KNOWN = FILTERS + 22, FILTERS + 25, FILTERS + 28, FILTERS + 31
+INSTRUMENT, DIPOLE, FIELD, KNOWN, RATE = FILTERS + 22, FILTERS + 25, FILTERS + 28, FILTERS + 31, FILTERS + 34
 SUN = 9
 """First navigation channel of the solar pressure vector p☉ (3, N/m², ECI), then the shadow margin (m), present
 when the solar pressure is fed forward (``simulation/tracks.navigation_track``)."""
@@ -128,6 +131,16 @@ def step(t, y, nav, p, state, command):
     for c in range(4):
         state[FILTERS + 15 + c] = y[c]
     w0, w1, w2 = w0 - state[FILTERS + 19], w1 - state[FILTERS + 20], w2 - state[FILTERS + 21]
+    # (A13) the rate the law uses is the gyro's, bias removed, low-passed (α_w = T/τ_w, τ_w ≪ 1/ω_cl): its white
+    # noise would otherwise move the masses through κ I s by a travel ∝ 1/ρ every period (tens of mm at 400 km)
+    rate_alpha = p[43]
+    if rate_alpha > 0.0:
+        if state[4] == 0.0:
+            state[RATE], state[RATE + 1], state[RATE + 2] = w0, w1, w2
+        state[RATE] += rate_alpha * (w0 - state[RATE])
+        state[RATE + 1] += rate_alpha * (w1 - state[RATE + 1])
+        state[RATE + 2] += rate_alpha * (w2 - state[RATE + 2])
+        w0, w1, w2 = state[RATE], state[RATE + 1], state[RATE + 2]
     # errors: q_OB (scalar part ≥ 0) and ω_e = ω − ω_t, the composite error s (A2)
     hx, hy, hz = attitude_in_orbit_frame(y, nav, r_ib, r_ob)
     dcm_to_quat(r_ob, q_err)
@@ -230,8 +243,12 @@ def step(t, y, nav, p, state, command):
     # tracking term Yᵀ s is skipped after an allocation that fell short of the request ⟂ F̂ (saturated masses
     # or complement): the error it leaves in s is not a parameter error (an unmet request looks like a
     # smaller ρ C_D); the prediction term sees the torque that was applied and stays
+    # With the instrument (A14) r̂ follows the prediction term alone: its tracking term u · s is biased by anything
+    # that makes s correlate with u (the masses correcting an unmodelled torque, the gyro low-pass's lag of A13:
+    # −2.5 % on the exact model), the instrument is not
     track = 1.0 if state[5] == 0.0 else 0.0
-    grad_r = track * (ux * sx + uy * sy + uz * sz) + weight * (izx * px + izy * py + izz * pz)
+    grad_r = (0.0 if instrument > 0.0 else track * (ux * sx + uy * sy + uz * sz)) + weight * (
+        izx * px + izy * py + izz * pz)
     grad_0 = track * (fy * sz - fz * sy) + weight * (ffy * pz - ffz * py)
     grad_1 = track * (fz * sx - fx * sz) + weight * (ffz * px - ffx * pz)
     grad_2 = track * (fx * sy - fy * sx) + weight * (ffx * py - ffy * px)

@@ -39,12 +39,16 @@ Derivation (body axes; I the controller's inertia, constant; the masses' own mot
   CoM on the flow line through the CoP, where any ρ C_D gives zero torque;
 * (A13) ω_a is the star tracker's mean rate over the last period (its noise is independent of the gyro noise
   that moves the masses through s: a gyro-based torque would correlate with the noise-driven regressor and
-  bias r̂ high) and the gyro bias b̂ = [ω_gyro − ω_a] low-passed with τ_b is removed from the gyro.
+  bias r̂ high) and the gyro bias b̂ = [ω_gyro − ω_a] low-passed with τ_b is removed from the gyro; the rate the
+  law uses, [ω_gyro − b̂]_w, is low-passed with τ_w = :data:`RATE_FILTER_TIME`/ω_cl ≪ 1/ω_cl (``rate_filter``).
 
 * (A14) instrument: the ratio's prediction term correlates ε with the filtered lever of the known dither
   alone, z = f × Σ m_n a_n δs_n/M, not with u: u also carries the masses' response to unmodelled torques (a
   lateral CoM offset, winds, the residual dipole), which biases r̂ in closed loop; (A7′) then holds for the
-  gradient form only (``instrument=False``); the prediction rate is at most ω_d/:data:`SEPARATION`;
+  gradient form only (``instrument=False``); the prediction rate is at most ω_d/:data:`SEPARATION`; with the
+  instrument r̂ drops its tracking term γ_r u · s (η̂ keeps its own): u · s is biased by whatever makes s
+  correlate with u — the masses correcting an unmodelled torque, the lag of the gyro low-pass (A13), which
+  alone read the exact model 2.5 % low (1.95 for a truth of 2 after 3 orbits, 1.99 without the tracking term);
 * (A15) residual dipole μ̂ (with magnetorquers, the magnetometer measures B): normalised gradient of the
   torque error, dμ̂/dt = ρ_μ [B]_f × ε_τ/|[B]_f|², fed forward as μ̂ × B;
 * (A16) known disturbances from nominal models (``gravity_parameter``, ``solar_area``): the gravity gradient
@@ -80,6 +84,12 @@ FILTER_TIME = 1.0
 """τ_f of (A10) × the larger of ω_cl and the dither frequency, inverted: τ_f = FILTER_TIME / max(ω_cl, ω_d)."""
 BIAS_TIME = 2.0
 """τ_b of (A13) in units of 1/ω_cl."""
+RATE_FILTER_TIME = 0.1
+"""τ_w of (A13), the low-pass of the gyro rate the law uses, in units of 1/ω_cl (phase lost at ω_cl: atan 0.1 =
+5.7°). Without it the gyro's white noise (realistic: 0.0025°/s per 1 s sample) moves the masses through κ I s
+by a travel ∝ 1/ρ every update, tens of mm at 400 km for a low-activity density, and that jitter biased r̂ low
+by up to 17 % (400 km, sample 3 of examples/adaptive_sphere.toml: orbits 2–6 at 0.83–0.95 of the identifiable
+value without the filter, 0.96–1.01 with it)."""
 ADAPTATION_LEVER = 0.1
 """ℓ of (A9) as a fraction of the CoM–CoP distance d_c (at least R/100)."""
 SEPARATION = 3.0
@@ -91,13 +101,14 @@ DIPOLE_RATE = 1.0
 """ρ_μ of (A15), the rate of the residual-dipole estimate, relative to the prediction term's rate."""
 DIPOLE_BOUND = 0.05
 """(A15) projection bound of each component of the residual-dipole estimate, × the magnetorquer dipole."""
-DITHER, DITHER_RATE = 0.4, 6.0
+DITHER, DITHER_RATE = 0.25, 6.0
 """Excitation (A12): travel amplitude as a fraction of the smallest travel limit; frequency × ω_cl. The
 amplitude sets the dither's aerodynamic torque against the torques the model leaves out (density-independent:
-the errors of the residual-dipole estimate and of the nominal gravity-gradient and solar models): at 400–450 km
-0.1 of the travel left the estimate of the low-activity sample 10–50 % off (docs/controllers.md). Its cost is a
-larger attitude excursion (~ k₀ |f| m a/(M I ω_d²), constant with altitude while ω_d = 6 ω_cl) and the share
-of the travel spent on it."""
+the errors of the residual-dipole estimate and of the nominal gravity-gradient and solar models): at 450 km 0.1
+of the travel left the estimates 4–53 % off their identifiable values (docs/controllers.md); 0.4 identified no
+better than 0.25 once the gyro rate is low-passed (A13) and pointed worse. Its cost is the dither's attitude
+excursion (~ k₀ |f| m a/(M I ω_d²), constant with altitude while ω_d = 6 ω_cl) and the share of the travel spent
+on it."""
 DITHER_ORBIT_RATES = 8.0
 """(A12) floor of the dither frequency in orbit rates: ω_d = max(DITHER_RATE ω_cl, DITHER_ORBIT_RATES ω_o)."""
 
@@ -114,7 +125,8 @@ def dither_design(closed_loop_frequency: float, orbit_rate: float, travel: float
     within −0.2°/+0.1° of the unfloored law's, below quaternion feedback's). Tried and not kept
     (docs/controllers.md): an amplitude growing as (ω_d/(DITHER_RATE ω_cl))² from 0.1 to at most 0.4 of the
     travel (the dither torque held as the density falls); with J(s) in (A10) it left the low-activity sample 3
-    at 400 km at 0.53–0.89 of its identifiable value per orbit, against 0.82–0.95 with 0.4 at every altitude."""
+    at 400 km at 0.53–0.89 of its identifiable value per orbit, against 0.82–0.95 with 0.4 at every altitude
+    (both before the gyro-rate low-pass of (A13))."""
     return DITHER * travel, max(DITHER_RATE * closed_loop_frequency, DITHER_ORBIT_RATES * orbit_rate)
 
 
@@ -140,7 +152,8 @@ class AdaptiveFeedback:
     (A·m² per rod, magnetorquers); ``period`` (s) of the controller; the estimate is logged every
     ``log_every`` updates into ``log_rows`` rows; ``share_floor`` φ of the steering's complement share;
     ``earth_rate`` Ω (rad/s, ECI) of the co-rotating atmosphere of the flow model (zeros: inertial flow);
-    ``instrument`` the dither instrument of (A14) (False: the gradient of (A11)); ``dipole_estimate`` (A15)
+    ``rate_filter`` the gyro-rate low-pass of (A13); ``instrument`` the dither instrument of (A14) (False: the
+    gradient of (A11)); ``dipole_estimate`` (A15)
     (with magnetorquers only); ``gravity_parameter`` μ (m³/s², 0: off) and ``solar_area`` (m², 0: off) of the
     known-disturbance feed-forward (A16).
     """
@@ -165,6 +178,7 @@ class AdaptiveFeedback:
     dither: float = 0.0
     dither_rate: float = 0.0
     gyro_bias: bool = True
+    rate_filter: bool = True
     instrument: bool = True
     dipole_estimate: bool = True
     gravity_parameter: float = 0.0
@@ -260,7 +274,8 @@ class AdaptiveFeedback:
                 1.0 if self.instrument else 0.0,
                 float(gains["dipole_rate"]) if self.dipole_estimate and self.max_dipole > 0.0 else 0.0,
                 float(DIPOLE_BOUND * self.max_dipole), float(self.gravity_parameter), float(self.solar_area),
-                steering.workspace(n), *self.system.kernel_arrays())
+                steering.workspace(n), *self.system.kernel_arrays(),
+                float(self.period / (RATE_FILTER_TIME / self.closed_loop_frequency)) if self.rate_filter else 0.0)
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
