@@ -317,13 +317,12 @@ def test_rho_cd_estimate_converges_within_ten_percent(realistic_runs, altitude):
     and density-scale draws (0.38–0.69 of the truth here); over the last of 6 orbits its mean, over the truth's
     mean times what the law can identify (r I_controller/I_truth, :func:`_identifiable`: physics, the attitude
     motion measures torque/inertia), is within 10 % (the truth varies along the orbit; 4 orbits are not
-    always enough from 0.4). Measured estimate/truth 1.00, 0.96 at 250 km, 1.00, 0.97 at 350 km, 1.01, 0.96 at
-    400 km and 1.00, 0.94 at 450 km (identifiable 1.008, 0.990), with the inertia at the measured travels in
-    (A10) and the dither of 0.4 of the travel (A12); before them 450 km read 0.95, 0.88.
-
-    Samples 0–1 only: sample 3 of the example (low solar activity, F10.7a 112) is still outside 10 % at 400 and
-    450 km (0.83, 1.03 of its identifiable value in the last orbit, up to 17 % off per orbit; within 5 % with
-    perfect sensors), docs/controllers.md ("The inertia at the measured travels")."""
+    always enough from 0.4). Measured over the identifiable value, samples 0–3: 0.99, 0.97, 1.01, 0.98 at
+    250 km, 0.98, 0.97, 1.00, 0.99 at 350 km, 0.99, 0.97, 1.02, 0.99 at 400 km and 0.99, 0.94, 1.07, 1.03 at
+    450 km (identifiable 1.008, 0.990, 1.08, 0.99), with J(s) in (A10), the gyro low-pass of (A13), r̂ by the
+    prediction term alone (A14) and the dither of 0.25 of the travel (A12). Before them 450 km read 0.94,
+    0.89, 1.14, 1.27 and sample 3 at 350 km 1.13; without the gyro low-pass sample 3 (low solar activity,
+    F10.7a 112) read 0.83 at 400 km (docs/controllers.md, "The inertia at the measured travels")."""
     period = load_scenario(EXAMPLE).orbit.period
     for adaptive, _, identifiable in realistic_runs[altitude]:
         assert adaptive.attrs["status"] == 0
