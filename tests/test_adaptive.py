@@ -199,9 +199,9 @@ def _inertia_about_com(system, travels) -> np.ndarray:
 
 def test_known_disturbance_torque_is_the_nominal_gravity_gradient_plus_solar_pressure():
     """(A16) against closed forms written here: 3μ/|r|⁵ r_B × (J r_B) with the controller's nominal inertia about
-    the system CoM at the measured travels (:func:`_inertia_about_com`) and the ECI position of the ephemeris, plus (c₀ − S/M) × F☉ with F☉ = −(S☉/c)(1 AU/d)² C_R π R² ŝ in
-    sunlight and 0 in eclipse, at a tilted attitude and displaced masses; to 1e-9 relative (the Sun comes
-    from the splined navigation channels)."""
+    the system CoM at the measured travels (:func:`_inertia_about_com`) and the ECI position of the ephemeris,
+    plus (c₀ − S/M) × F☉ with F☉ = −(S☉/c)(1 AU/d)² C_R π R² ŝ in sunlight and 0 in eclipse, at a tilted
+    attitude and displaced masses; to 1e-9 relative (the Sun comes from the splined navigation channels)."""
     from shiftmass.models.environment.constants import ASTRONOMICAL_UNIT, MU_EARTH, SOLAR_IRRADIANCE_1AU, SPEED_OF_LIGHT
 
     given = _given()

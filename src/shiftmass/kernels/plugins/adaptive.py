@@ -16,11 +16,13 @@ k = ½ ρ C_D A_ref unknown, acting through the torque-wise CoP c = c₀ + δc; 
 θ = (r, η): r = k/k₀ (k₀ = ½ ρ̂ Ĉ_D A_ref, the mean-density estimate), η = r δc (m).
 
 Per update (period T): (A13) the gyro bias b̂ (gyro minus the star tracker's mean rate ω_a over the last
-period, low-passed) is removed from the gyro, and the rate low-passed (τ_w ≪ 1/ω_cl); (A2) s = ω_e + λ q_v with q_OB (scalar part ≥ 0) and
-ω_e = ω − R_BI ω_O; (A10) first-order filters (α = T/τ_f) of I ω_a, ω × Iω − τ_c and of the regressor
-columns u and f give the prediction error ε = [τ_aero]_f/k₀ − W θ̂; (A11) the composite update
+period, low-passed) is removed from the gyro, and the rate low-passed (τ_w ≪ 1/ω_cl); (A2) s = ω_e + λ q_v
+with q_OB (scalar part ≥ 0) and ω_e = ω − R_BI ω_O; (A10) first-order filters (α = T/τ_f) of J ω_a,
+ω × Jω − τ_c (J = J(s), the inertia at the measured travels) and of the regressor columns u and f give the
+prediction error ε = [τ_aero]_f/k₀ − W θ̂; (A11) the composite update
 θ̂ ← Π(θ̂ + T Γ (Yᵀ s + ϖ Wᵀ ε)) projected onto the box Θ = [r_min, r_max] × [−η_max, η_max]³ (A8), the
-tracking term skipped after an allocation shortfall ⟂ F̂; (A3) the request
+tracking term skipped after an allocation shortfall ⟂ F̂ and, with the instrument (A14), left out of r̂'s
+update; (A3) the request
 
     τ_req = ω × I ω + I ω̇_t − λ I q̇_v − κ I s − k_q q_v,   ω̇_t = −ω × ω_t,   q̇_v = ½ (q₀ ω_e + q_v × ω_e)
 
