@@ -106,7 +106,7 @@ def step(t, y, nav, p, state, command):
         p[26], p[27], p[28], p[29], p[30], p[31], p[32], p[33], p[34], p[35])
     # J(s): the inertia about the system CoM with the masses at the measured travels (nominal mass model). The
     # estimate measures torque/inertia, so with the inertia at home r̂ carries J(0)/J(s̄) ≈ 1 − m s̄²/J for masses
-    # held at s̄ (~1 % at 100 mm on the 25 cm sphere); J̇ω itself is ~1e-11 N·m, negligible
+    # held at s̄ (~1 % at 100 mm on the 25 cm sphere); J̇ω itself is ~5e-11 N·m, negligible
     j00, j01, j02, j11, j12, j22 = system_inertia_about_com(p[37], p[38], p[39], p[40], p[41], p[42], y, 7)
     n_masses = s_min.shape[0]
     conj = (y[0], -y[1], -y[2], -y[3])

@@ -31,7 +31,7 @@ Derivation (body axes; I the controller's inertia, constant; the masses' own mot
   and W = [[u]_f, −[[f]_f]×]; ε = [τ_aero]_f/k₀ − W θ̂ = W θ̃ when the model is exact; J = J(s) is the
   inertia about the system CoM at the measured travels (nominal mass model): the estimate measures
   torque/inertia, so with the inertia at home r̂ would carry J(0)/J(s̄) ≈ 1 − m s̄²/J for masses held at s̄ (~1 %
-  at 100 mm on the 25 cm sphere; J̇ω of the dither is ~1e-11 N·m, negligible);
+  at 100 mm on the 25 cm sphere; J̇ω of the dither is ~5e-11 N·m, negligible);
 * (A11) composite update dθ̂/dt = Γ (Yᵀ s + ϖ Wᵀ ε): (A7′) V̇ = −κ sᵀ I s − λ k_q |q_v|² − k₀ ϖ |W θ̃|² ≤ 0;
   on station the tracking term alone drags r̂ down (an error the masses correct gives u · s < 0 whatever
   the truth); the prediction term measures the torque the masses actually make;
