@@ -399,14 +399,10 @@ def test_gyro_low_pass_stops_the_noise_from_jittering_the_masses():
     (measured 11.4, 9.4 mm), 30 times the dither's own ~0.3 mm/s, and biased ρ̂ C_D low by up to 17 %. The
     low-pass τ_w = 0.1/ω_cl passes √(T/(2 τ_w)) ≈ 1/16 of a white noise's standard deviation (T = 1 s,
     ω_cl ≈ 8e-4 rad/s); measured 0.8, 1.0 mm. The check: at least 5× smaller, on the same sample and noise."""
-    import sys
-
-    sys.path.insert(0, str(EXAMPLE.parent / "controllers"))
-    import adaptive_accuracy
-
     from shiftmass.simulation.closed_loop import output_arrays
 
-    given, _ = adaptive_accuracy.documents(400.0, 0.2, None)
+    given = _given()
+    given["orbit"].update(altitude_km=400.0, duration_orbits=0.2)
     given["outputs"] = {"interval_s": 1.0}
     scenario = parse_scenario(given)
     context = prepare(scenario)
