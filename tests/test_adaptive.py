@@ -17,7 +17,8 @@ from shiftmass.kernels.plugins import adaptive as kernel
 from shiftmass.models.control import adaptive as law
 from shiftmass.simulation.closed_loop import result_dataset
 from shiftmass.simulation.campaign import assemble_batch, simulate_batch
-from shiftmass.simulation.engine import build_sample, prepare, simulate_sample
+from shiftmass.simulation.dispersions import draw_sample
+from shiftmass.simulation.engine import build_sample, prepare, simulate_sample, truth_system
 from shiftmass.simulation.scenario import ScenarioError, load_scenario, parse_scenario
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "adaptive_sphere.toml"
@@ -28,25 +29,33 @@ def _given():
 
 
 # ------------------------------------------------------------------------------------------- Lyapunov
-def _exact_run(factor: float, orbits: float, instrument: bool = False, inertia_error: float = 0.0, **controller):
+def _exact_run(factor: float, orbits: float, instrument: bool = False, inertia_error: float = 0.0,
+               com_offset=None, altitude_km=None, rails: bool = True, **controller):
     """A run whose truth is the controller's model structure: constant density (``factor`` × the estimate),
     air at rest in inertial space (the controller's flow: the inertial velocity), fixed C_D = Ĉ_D, no
     disturbances, perfect sensors and mass properties, ideal roll actuator; start 2° off the orbit frame.
     ``instrument``: the ratio's prediction term with the dither instrument (A14, the default law) instead of
     the gradient (A11) whose Lyapunov function (A5) the tests check; ``inertia_error``: the truth host's second
-    moments of mass that much off the controller's (``engine.truth_system``), the only other difference."""
+    moments of mass that much off the controller's (``engine.truth_system``), the only other difference;
+    ``com_offset`` (m, B0): the truth host CoM that far from where the controller puts it (the structure and
+    the rails −δ from it, ``engine.truth_system``); ``altitude_km`` replaces the example's; ``rails``: the
+    rail-offset estimate of (A17)."""
     given = _given()
     given["scenario"]["profile"] = "none"
     given["environment"] = {"wind": "corotation"}
     given["aerodynamics"] = {"model": "fixed_cd", "cd": 2.2}
     given["orbit"]["duration_orbits"] = orbits
+    if altitude_km is not None:
+        given["orbit"]["altitude_km"] = altitude_km
     given["controller"].update(roll_actuator="ideal", corotation=False, **controller)
     given["controller"].pop("magnetorquer_dipole_am2")
     given["outputs"] = {"interval_s": 10.0}
     given["dispersions"] = {"inertia_error": inertia_error} if inertia_error else {}
     scenario = parse_scenario(given)
     context = prepare(scenario)
-    run = build_sample(scenario, 0, context)
+    draw = None if com_offset is None else dataclasses.replace(draw_sample(scenario, 0),
+                                                                com_offset_m=tuple(float(c) for c in com_offset))
+    run = build_sample(scenario, 0, context, draw=draw)
     samples = run.truth_samples
     exact = dataclasses.replace(samples, density=np.full_like(samples.density, factor * context.density_estimate),
                                 air_velocity_eci=np.zeros_like(samples.air_velocity_eci))
@@ -55,7 +64,8 @@ def _exact_run(factor: float, orbits: float, instrument: bool = False, inertia_e
     start = run.initial_state.copy()
     start[:4] = (w, x, y, z)
     # φ small: the roll actuator's share makes the rest exactly achievable by the masses (kernels/steering.py)
-    controller = dataclasses.replace(run.controller, share_floor=0.01, instrument=instrument)
+    controller = dataclasses.replace(run.controller, share_floor=0.01, instrument=instrument,
+                                     rail_offset_estimate=rails)
     run = dataclasses.replace(run, truth=run.plant.truth_track(exact, 2.2), truth_samples=exact, initial_state=start,
                               controller=controller)
     return scenario, run
@@ -87,7 +97,7 @@ def _lyapunov(run, result, data, factor: float) -> np.ndarray:
     return np.array(values)
 
 
-def test_lyapunov_function_does_not_increase_along_the_exact_model():
+def test_lyapunov_function_does_not_increase_along_the_exact_model(monkeypatch):
     """(A7′), gradient form of the update (instrument off): with the model structure exact and nothing
     saturating, V is non-increasing up to the error of the discrete controller, the mass driver and RK4 and
     the estimate learns the truth (measured: r̂ 1 → 1.94, truth 2).
@@ -97,11 +107,17 @@ def test_lyapunov_function_does_not_increase_along_the_exact_model():
     0.26 % of V₀ and leaves it at 3 % of V₀ after the orbit; the check flies 0.1 of the travel, whose
     torque is below the error of the discrete controller (max step 2.4e-6 V₀). The gyro low-pass of (A13), for
     a noisy gyro, is a lag outside (A5)–(A7′) (with it the largest step is 3e-5 V₀); the check, with perfect
-    sensors, flies without it."""
+    sensors, flies without it, and without the rail-offset estimate of (A17) and its second dither tone (a
+    prediction-error gradient of a parameter V does not hold, with a torque of its own: max step 1.5e-12 against
+    the 1.5e-13 allowed). It flies the prediction rate ω_d/3 (``SEPARATION`` 3, the law's before the noise
+    averaging of docs/controllers.md; (A7′) holds for any rate): with the law's ω_d/6 the orbit ends at r̂ 1.81
+    and V at 3 % of V₀, still falling."""
+    monkeypatch.setattr(law, "SEPARATION", 3.0)
     factor = 2.0
     scenario, run = _exact_run(factor, 1.0)
     small = run.controller.dither * 0.1 / law.DITHER  # 0.1 of the travel
-    run = dataclasses.replace(run, controller=dataclasses.replace(run.controller, dither=small, rate_filter=False))
+    run = dataclasses.replace(run, controller=dataclasses.replace(run.controller, dither=small, rate_filter=False,
+                                                                   rail_offset_estimate=False))
     result = run.simulate()
     assert result.status == 0
     data = result_dataset(run.plant, result)
@@ -118,8 +134,8 @@ def test_lyapunov_function_does_not_increase_along_the_exact_model():
 def test_instrument_form_learns_the_truth_of_the_exact_model():
     """The default law (A14: the ratio's prediction term correlates the error with the known dither lever
     instead of the measured one) gives up the strict V̇ ≤ 0 of (A7′) but on the exact model still learns
-    r = 2 from 1 within one orbit (measured 1.995; 1.88 while r̂ kept its tracking term, A14) with the CoP offset
-    at zero (truth 0)."""
+    r = 2 from 1 within one orbit (measured 1.984 with the second dither tone and the rail-offset estimate of
+    A17, 1.995 without them; 1.88 while r̂ kept its tracking term, A14) with the CoP offset at zero (truth 0)."""
     scenario, run = _exact_run(2.0, 1.0, instrument=True)
     result = run.simulate()
     assert result.status == 0
@@ -133,7 +149,7 @@ def test_instrument_form_learns_the_truth_of_the_exact_model():
 def test_the_estimate_carries_the_inertia_error(error):
     """Observability: the attitude motion measures torque/inertia, so on the exact model with the truth host's
     second moments (1 + e) times the controller's the estimate converges to r I_controller/I_truth, not to r
-    (3 orbits; measured 2.217 for e = −0.1, 1.814 for e = +0.1 against 2.222 and 1.818; 1.995 for e = 0).
+    (3 orbits; measured 2.214 for e = −0.1, 1.811 for e = +0.1 against 2.222 and 1.818).
     With the realistic 5 % 1σ per second moment (≈ 3.5 % 1σ on a transverse inertia) this alone puts about
     one sample in 200 outside 10 % at any altitude (sample 2 of examples/adaptive_sphere.toml: −9.7 %)."""
     scenario, run = _exact_run(2.0, 3.0, instrument=True, inertia_error=error)
@@ -146,6 +162,64 @@ def test_the_estimate_carries_the_inertia_error(error):
     assert ratio[-1] == pytest.approx(2.0 * scale.mean(), rel=0.01)
     assert ratio[-1] == pytest.approx(2.0 * run.controller.identifiable(run.plant.system), rel=0.01)
     assert abs(ratio[-1] / 2.0 - 1.0) > 0.07  # the bias is the inertia's, not hidden by the tolerance
+
+
+# ------------------------------------------------------------------------------- reaction of the rails (A17)
+def _relative_momentum(system, travels, rates) -> np.ndarray:
+    """Σ_i m_i (r_i − c) × (ṙ_i − ċ) over the host (CoM at the body origin, at rest in B0) and the point masses
+    at ``travels`` moving at ``rates`` along their rails, written here from the definition (kg·m²/s)."""
+    parts = [(system.host.mass, np.zeros(3), np.zeros(3))]
+    for mass, s, v in zip(system.masses, travels, rates):
+        axis = np.asarray(mass.axis, dtype=float)
+        parts.append((mass.mass, np.asarray(mass.home, dtype=float) + s * axis, v * axis))
+    total = sum(m for m, _, _ in parts)
+    centre = sum(m * r for m, r, _ in parts) / total
+    drift = sum(m * v for m, _, v in parts) / total
+    return sum(m * np.cross(r - centre, v - drift) for m, r, v in parts)
+
+
+def test_rail_reaction_is_the_offset_cross_the_push():
+    """(A17)'s closed form against the definition of the relative angular momentum: for the truth host CoM
+    δ from where the controller puts it (``engine.truth_system``: structure and rails −δ), the relative
+    momentum of the masses moving on their rails differs from the nominal one by −(M_h/M) δ × P,
+    P = Σ m_n a_n ṡ_n, whatever the travels and rates (1e-12 relative)."""
+    given = _given()
+    given["scenario"]["profile"] = "none"
+    given["dispersions"] = {}
+    scenario = parse_scenario(given)
+    offset = np.array([2e-3, -1.2e-3, 0.7e-3])
+    truth = truth_system(scenario, dataclasses.replace(draw_sample(scenario, 0), com_offset_m=tuple(offset)))
+    nominal = build_sample(scenario, 0).controller.system
+    host_fraction = (nominal.total_mass - sum(mass.mass for mass in nominal.masses)) / nominal.total_mass
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        travels = rng.uniform(-0.05, 0.05, len(nominal.masses))
+        rates = rng.uniform(-2e-3, 2e-3, len(nominal.masses))
+        push = sum(mass.mass * np.asarray(mass.axis) * v for mass, v in zip(nominal.masses, rates))
+        difference = _relative_momentum(truth, travels, rates) - _relative_momentum(nominal, travels, rates)
+        expected = -host_fraction * np.cross(offset, push)
+        assert np.abs(expected).max() > 1e-9  # a real reaction: ~1e-7 kg·m²/s
+        np.testing.assert_allclose(difference, expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
+
+
+def test_rail_offset_along_the_flow_biases_rho_cd_unless_estimated():
+    """The exact model (truth r = 2) with the truth host CoM 2 mm along the flow from where the controller puts
+    it: masses accelerating on rails that miss the CoM make the host rotate, a torque the one-tone dither cannot
+    tell from a larger ρ C_D (it adds ω_d² M_h δ_x/(k₀|f|) to the apparent r at 450 km). Without the rail-offset
+    estimate r̂ reads ≥ 15 % high after 3 orbits (measured 1.207 of the truth; 1.279 for a truth of 1.5); with
+    (A17) it is within 1 % (measured 1.004) and δ̂ along the flow within 5 % of the 2 mm (measured 2.035 mm)."""
+    readings = {}
+    for estimate in (False, True):
+        scenario, run = _exact_run(2.0, 3.0, instrument=True, com_offset=(2e-3, 0.0, 0.0), altitude_km=450.0,
+                                   rails=estimate)
+        result = run.simulate()
+        assert result.status == 0
+        ratio, _ = run.controller.estimates_at(result.controller_state, result.times)
+        readings[estimate] = (ratio[-1] / 2.0, run.controller.rail_offset(result.controller_state))
+    assert readings[False][0] >= 1.15, readings
+    assert readings[True][0] == pytest.approx(1.0, abs=0.01), readings
+    assert readings[True][1][0] == pytest.approx(2e-3, rel=0.05), readings
+    np.testing.assert_array_equal(readings[False][1], 0.0)  # no estimate without (A17)
 
 
 # ------------------------------------------------------------------------------------------ projection
@@ -317,20 +391,44 @@ def test_rho_cd_estimate_converges_within_ten_percent(realistic_runs, altitude):
     and density-scale draws (0.38–0.69 of the truth here); over the last of 6 orbits its mean, over the truth's
     mean times what the law can identify (r I_controller/I_truth, :func:`_identifiable`: physics, the attitude
     motion measures torque/inertia), is within 10 % (the truth varies along the orbit; 4 orbits are not
-    always enough from 0.4). Measured over the identifiable value, samples 0–3: 0.99, 0.97, 1.01, 0.98 at
-    250 km, 0.98, 0.97, 1.00, 0.99 at 350 km, 0.99, 0.97, 1.02, 0.99 at 400 km and 0.99, 0.94, 1.07, 1.03 at
-    450 km (identifiable 1.008, 0.990, 1.08, 0.99), with J(s) in (A10), the gyro low-pass of (A13), r̂ by the
-    prediction term alone (A14) and the dither of 0.25 of the travel (A12). Before them 450 km read 0.94,
-    0.89, 1.14, 1.27 and sample 3 at 350 km 1.13; without the gyro low-pass sample 3 (low solar activity,
-    F10.7a 112) read 0.83 at 400 km (docs/controllers.md, "The inertia at the measured travels")."""
+    always enough from 0.4) within 10 % of the truth itself, and within 5 % of what it can identify. Measured
+    over the identifiable value, samples 0–3: 0.98, 0.98, 0.98, 0.98 at 250 km, 0.99, 0.99, 0.98, 1.01 at
+    350 km, 0.99, 0.99, 0.99, 1.02 at 400 km and 0.99, 0.98, 1.00, 0.97 at 450 km (identifiable 1.008, 0.990,
+    1.08, 0.99; over the truth 0.96–1.08), with the rail-offset estimate of (A17) and the prediction rate
+    ω_d/6 (A11). Before them 450 km read 0.99, 0.94, 1.07, 1.03; before J(s) in (A10), the gyro low-pass of
+    (A13), r̂ by the prediction term alone (A14) and the 0.25 dither (A12) it read 0.94, 0.89, 1.14, 1.27
+    (docs/controllers.md)."""
     period = load_scenario(EXAMPLE).orbit.period
     for adaptive, _, identifiable in realistic_runs[altitude]:
-        assert adaptive.attrs["status"] == 0
-        last = _last_orbit(adaptive, period)
-        estimate, truth = adaptive.rho_cd_estimate.values, adaptive.rho_cd_truth.values
-        assert abs(estimate[0] / truth[last].mean() - 1.0) > 0.25  # a real test: far off at the start
-        assert abs(estimate[last].mean() / (identifiable * truth[last].mean()) - 1.0) <= 0.10, (
-            estimate[0] / truth[last].mean(), estimate[last].mean() / truth[last].mean(), identifiable)
+        _assert_converged(adaptive, identifiable, period)
+
+
+def _assert_converged(adaptive, identifiable, period, far: bool = True) -> float:
+    """Last-orbit mean estimate within 10 % of the truth and 5 % of the identifiable value; ``far``: from more
+    than 25 % off at the start. Returns the start over the truth."""
+    assert adaptive.attrs["status"] == 0
+    last = _last_orbit(adaptive, period)
+    estimate, truth = adaptive.rho_cd_estimate.values, adaptive.rho_cd_truth.values
+    reading = (estimate[0] / truth[last].mean(), estimate[last].mean() / truth[last].mean(), identifiable)
+    assert not far or abs(reading[0] - 1.0) > 0.25, reading  # a real test: far off at the start
+    assert abs(reading[1] - 1.0) <= 0.10, reading
+    assert abs(reading[1] / identifiable - 1.0) <= 0.05, reading
+    return reading[0]
+
+
+def test_rho_cd_estimate_converges_in_twelve_samples_at_450_km():
+    """Samples 4–11 at 450 km (0–3 are above), where the dither's torque is smallest against the torques the
+    model leaves out: each within 10 % of the truth and 5 % of its identifiable value over the last of 6 orbits
+    (measured 0.97–1.03 of the identifiable value; before the rail-offset estimate of (A17) sample 6, whose
+    host CoM sits −0.47 mm along the roll axis from the controller's (δ̂_x −0.53 mm), read 0.88, and before the prediction rate ω_d/6
+    sample 11, a density 0.28 of the estimate with the profile's 10″ star-tracker noise, read 1.26–1.43)."""
+    given = _given()
+    given["orbit"].update(altitude_km=450.0, duration_orbits=ORBITS)
+    scenario = parse_scenario(given)
+    context = prepare(scenario)
+    starts = [_assert_converged(simulate_sample(scenario, index, context), _identifiable(scenario, index, context),
+                                scenario.orbit.period, far=False) for index in range(SAMPLES, 12)]
+    assert sum(abs(start - 1.0) > 0.25 for start in starts) >= 4, starts  # half start far off: 0.55, 0.64, 0.32, 3.58
 
 
 @pytest.mark.parametrize("altitude", ALTITUDES)

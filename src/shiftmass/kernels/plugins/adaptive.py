@@ -32,12 +32,15 @@ known travel dither for excitation. u is evaluated at the measured travels. (A14
 uses the instrument z = f × (the known dither's lever) instead of u (closed-loop identification: u carries
 the masses' response to unmodelled torques); (A15) with magnetorquers the residual dipole μ̂ is estimated
 from the prediction error and μ̂ × B fed forward; (A16) the nominal gravity gradient and solar pressure
-(kernels/disturbances.py) are removed from the measured torque and fed forward.
+(kernels/disturbances.py) are removed from the measured torque and fed forward; (A17) the reaction of masses
+accelerating on rails that miss the true CoM by δ, (M_h/M) δ × D with D the filtered push of the known dither,
+is modelled in ε and δ̂ estimated from it (a second dither tone separates it from r).
 
 Parameters ``p = (inertia, k_q, kappa, lam, centre, drag_scale, total_mass, influence, home_moment, s_min,
 s_max, roll_limit, r_ib, r_ob, q_err, scratch, max_dipole, gamma_r, gamma_eta, r_min, r_max, eta_max,
 share_floor, period, log_every, earth_rate, weight, alpha, dither, dither_rate, beta, instrument,
-dipole_rate, dipole_max, mu, solar_area, steering workspace, I0, M0, m, axis, home, In, rate_alpha)``:
+dipole_rate, dipole_max, mu, solar_area, steering workspace, I0, M0, m, axis, home, In, rate_alpha, dither_2,
+dither_rate_2, gamma_rails, rails_max, host_fraction)``:
 ``drag_scale`` k₀
 (kg/m), ``influence`` (3, N) = [m_n u_n] (kg), ``home_moment`` Σ m_n home_n (kg·m), ``roll_limit`` the
 ideal roll actuator's limit (N·m, 0 = none), ``max_dipole`` > 0 (A·m² per rod) replaces it by
@@ -49,7 +52,9 @@ no solar-pressure feed-forward; else nav carries p☉ and the shadow margin from
 ``I0, M0, m, axis, home, In`` the controller's nominal mass model (``MassSystem.kernel_arrays``), from which
 the inertia about the system CoM at the measured travels J(s) is formed (``kernels/disturbances.py``, the
 plants' copy) for the angular momentum and gyroscopic torque of (A10) and the gravity gradient of (A16);
-``rate_alpha`` = T/τ_w of the gyro-rate low-pass of (A13) (0: none).
+``rate_alpha`` = T/τ_w of the gyro-rate low-pass of (A13) (0: none); (A17) ``dither_2, dither_rate_2`` the
+dither's second tone (m, rad/s), ``gamma_rails`` γ_δ (0: no rail-offset estimate), ``rails_max`` the bound of
+each component of δ̂ (m) and ``host_fraction`` M_h/M.
 State: :data:`HEADER` entries, then the log: every ``log_every``-th update appends (r̂, η̂) after the
 update while it has room. Command ``[s_ref (N), τ_act (3)]``.
 """
@@ -66,21 +71,24 @@ from shiftmass.kernels.orbit_frame import attitude_in_orbit_frame
 from shiftmass.kernels.rotations import dcm_to_quat, quat_rotate_xyz
 from shiftmass.kernels.steering import steer_with_complement
 
-HEADER = 43
+HEADER = 49
 """Entries of the controller state before the log: r̂, η̂ (3), update count, the last allocation's shortfall
 (1 when the masses or the complement did not deliver the requested torque ⟂ F̂, else 0), then the filter
 states of the prediction error (A10): I ω_a (3), ω × I ω − τ_c (3), u (3), f (3), the complement torque
 τ_c held since the last update (3), the previous measured attitude q_IB (4) and the gyro-bias estimate b̂
 (3, rad/s); the filtered instrument [z]_f (3, A14), the residual-dipole estimate μ̂ (3, A·m², A15) and the
 filtered field [B]_f (3, T), the known disturbance torque of the last update (3, N·m, A16), the low-passed
-gyro rate [ω]_w (3, rad/s, A13)."""
+gyro rate [ω]_w (3, rad/s, A13), the rail-offset estimate δ̂ (3, m) and the filtered dither push [P]_f (3, kg·m/s)
+of (A17)."""
 FILTERS = 6
 """Index of the first filter state."""
 INSTRUMENT, DIPOLE, FIELD, KNOWN, RATE = FILTERS + 22, FILTERS + 25, FILTERS + 28, FILTERS + 31, FILTERS + 34
+"""Indices of [z]_f (A14), μ̂ (A15), [B]_f, the known disturbance torque (A16) and [ω]_w (A13) in the state."""
+RAILS, PUSH = FILTERS + 37, FILTERS + 40
+"""Indices of the rail-offset estimate δ̂ (3, m) and of the filtered dither push [P]_f (3, kg·m/s) of (A17)."""
 SUN = 9
 """First navigation channel of the solar pressure vector p☉ (3, N/m², ECI), then the shadow margin (m), present
 when the solar pressure is fed forward (``simulation/tracks.navigation_track``)."""
-"""Indices of [z]_f (A14), μ̂ (A15), [B]_f and the known disturbance torque (A16) in the controller state."""
 SHORTFALL = 1e-3
 """Relative shortfall |P⊥(τ_delivered − τ_req)| / |P⊥ τ_req| above which the next update is skipped."""
 LOG_WIDTH = 4
@@ -91,6 +99,12 @@ LOG_WIDTH = 4
 def _dither(amplitude, rate, t, n):
     """Travel dither of mass ``n`` at time ``t`` (A12): amplitude × sin(rate t + n π/2) (m)."""
     return amplitude * math.sin(rate * t + 0.5 * math.pi * n) if amplitude > 0.0 else 0.0
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _dither_speed(amplitude, rate, t, n):
+    """d/dt of :func:`_dither` (m/s)."""
+    return amplitude * rate * math.cos(rate * t + 0.5 * math.pi * n) if amplitude > 0.0 else 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -183,8 +197,9 @@ def step(t, y, nav, p, state, command):
     # (A14) instrument of the ratio: the lever of the known dither (A12) alone, z = f × Σ m_n a_n δs_n(t)/M;
     # unlike u it does not carry the masses' response to unmodelled torques (closed-loop identification)
     jx = jy = jz = 0.0
+    dither_2, dither_rate_2, gamma_rails, rails_max, host_fraction = p[44], p[45], p[46], p[47], p[48]
     for n in range(n_masses):
-        wobble = inv_mass * _dither(dither, dither_rate, t, n)
+        wobble = inv_mass * (_dither(dither, dither_rate, t, n) + _dither(dither_2, dither_rate_2, t, n))
         jx += influence[0, n] * wobble
         jy += influence[1, n] * wobble
         jz += influence[2, n] * wobble
@@ -220,6 +235,19 @@ def step(t, y, nav, p, state, command):
     else:
         izx, izy, izz = state[f0 + 6], state[f0 + 7], state[f0 + 8]
     bfx, bfy, bfz = state[FIELD], state[FIELD + 1], state[FIELD + 2]
+    # (A17) the dither's push P = Σ m_n a_n ḋ_n(t) (from the known dither's rate), filtered like J ω so that
+    # D = (P − [P]_f)/τ_f is the filtered Ṗ = M × the acceleration of the system CoM the rails' reaction follows
+    qpx = qpy = qpz = 0.0
+    for n in range(n_masses):
+        speed = _dither_speed(dither, dither_rate, t, n) + _dither_speed(dither_2, dither_rate_2, t, n)
+        qpx += influence[0, n] * speed
+        qpy += influence[1, n] * speed
+        qpz += influence[2, n] * speed
+    if state[4] == 0.0:
+        state[PUSH], state[PUSH + 1], state[PUSH + 2] = qpx, qpy, qpz
+    state[PUSH] += alpha * (qpx - state[PUSH])
+    state[PUSH + 1] += alpha * (qpy - state[PUSH + 1])
+    state[PUSH + 2] += alpha * (qpz - state[PUSH + 2])
     dpx, dpy, dpz = dipole_torque(state[DIPOLE], state[DIPOLE + 1], state[DIPOLE + 2], bfx, bfy, bfz)
     rate = alpha / period  # 1/τ_f
     measured_x = (h0 - state[f0]) * rate + state[f0 + 3]
@@ -232,6 +260,21 @@ def step(t, y, nav, p, state, command):
     px = (measured_x - dpx) / drag_scale - (ratio * ufx - (ffy * e2 - ffz * e1))
     py = (measured_y - dpy) / drag_scale - (ratio * ufy - (ffz * e0 - ffx * e2))
     pz = (measured_z - dpz) / drag_scale - (ratio * ufz - (ffx * e1 - ffy * e0))
+    # (A17) the reaction of masses accelerating on rails that miss the true CoM by δ: the host's momentum misses
+    # −(M_h/M) δ × P, so the measured torque carries (M_h/M) δ × D; the rail offset δ̂ is estimated by the
+    # normalised gradient of ½|ε|² with the known D (δ along the flow looks like a ρ C_D change at one dither
+    # frequency; the dither's second tone separates them: the reaction grows with ω², the lever torque does not)
+    dqx, dqy, dqz = ((qpx - state[PUSH]) * rate, (qpy - state[PUSH + 1]) * rate, (qpz - state[PUSH + 2]) * rate)
+    reaction = host_fraction / drag_scale
+    ox, oy, oz = state[RAILS], state[RAILS + 1], state[RAILS + 2]
+    px -= reaction * (oy * dqz - oz * dqy)
+    py -= reaction * (oz * dqx - ox * dqz)
+    pz -= reaction * (ox * dqy - oy * dqx)
+    if gamma_rails > 0.0:
+        g = period * gamma_rails * reaction
+        grads = (dqy * pz - dqz * py, dqz * px - dqx * pz, dqx * py - dqy * px)
+        for c in range(3):
+            state[RAILS + c] = min(max(state[RAILS + c] + g * grads[c], -rails_max), rails_max)
     b2 = bfx * bfx + bfy * bfy + bfz * bfz
     if dipole_rate > 0.0 and b2 > 0.0:
         # (A15) residual dipole μ̂: normalised gradient of ½|ε_τ|² (ε_τ = k₀ ε, the torque error; μ̃ × [B]_f
@@ -294,7 +337,8 @@ def step(t, y, nav, p, state, command):
     # observable on station, where the masses otherwise just hold the CoM on the flow line through the CoP
     # (there any ρ C_D gives zero torque); the regressor sees it through the measured travels
     for n in range(n_masses):
-        command[n] = min(max(travel[n] + _dither(dither, dither_rate, t, n), s_min[n]), s_max[n])
+        command[n] = min(max(travel[n] + _dither(dither, dither_rate, t, n) + _dither(dither_2, dither_rate_2, t, n),
+                             s_min[n]), s_max[n])
     # shortfall ⟂ F̂: the request τ_req (= tau + τ̂_aero) minus the masses' torque (tau − rest) and the
     # complement's command, projected off the flow
     f2 = gx * gx + gy * gy + gz * gz

@@ -53,7 +53,18 @@ Derivation (body axes; I the controller's inertia, constant; the masses' own mot
   torque error, dμ̂/dt = ρ_μ [B]_f × ε_τ/|[B]_f|², fed forward as μ̂ × B;
 * (A16) known disturbances from nominal models (``gravity_parameter``, ``solar_area``): the gravity gradient
   of the controller's inertia and the solar pressure on the nominal cross-section through c₀, removed from
-  the measured torque and fed forward.
+  the measured torque and fed forward;
+* (A17) reaction of the rails: masses accelerating on rails that miss the true host CoM by δ (the CoM offset
+  of the truth: the structure, rails included, sits −δ from where the controller puts it) make the host
+  rotate. The system's angular momentum about its CoM is J ω + h_rel with h_rel = Σ_i m_i (r_i − c) × (ṙ_i − ċ);
+  translating the host's CoM by δ against the rails changes it by −M_h δ × ċ = −(M_h/M) δ × P,
+  P = Σ m_n a_n ṡ_n, so the torque measured from J ω (A10) carries (M_h/M) δ × [Ṗ]_f. For the dither (A12)
+  Ṗ = −ω_d² M Δc_d: along the flow, δ_x adds ω_d² M_h δ_x/(k₀ |f|) to the apparent r (exact model, 450 km,
+  δ = 2 mm along the flow: r̂ 1.279 of the truth; 1.015 and 1.001 for 2 mm across the flow). The law estimates
+  δ̂ (3, |δ̂_i| ≤ the CoP-offset bound) by the normalised gradient of ½|ε|² with the known filtered push of the
+  dither D = (P − [P]_f)/τ_f (P from the dither's rate: noise-free, the measured travels are quantised), and a
+  second dither tone (:data:`SECOND_TONE` at :data:`SECOND_TONE_RATIO` ω_d) separates δ from r (the reaction
+  grows with ω², the lever torque does not). With it the same run reads 0.999.
 
 Observability: attitude motion measures torque/inertia, so r̂ carries the error of the inertia the
 controller assumes (a host 10 % lighter in inertia than assumed reads ρ C_D ~10 % high).
@@ -92,11 +103,16 @@ by up to 17 % (400 km, sample 3 of examples/adaptive_sphere.toml: orbits 2–6 a
 value without the filter, 0.96–1.01 with it)."""
 ADAPTATION_LEVER = 0.1
 """ℓ of (A9) as a fraction of the CoM–CoP distance d_c (at least R/100)."""
-SEPARATION = 3.0
+SEPARATION = 6.0
 """(A11) rule: the rate ϖ γ_η |f₀|² of the prediction term is at most ω_d / SEPARATION (and at most
 PREDICTION_WEIGHT / T_a): an adaptation as fast as the dither (A12) absorbs the dither's torque into η̂ (a
 CoP offset oscillating with it) and leaves r̂ unidentified; this binds above ~300 km for the sphere, where ω_cl
-(∝ √ρ) and with it ω_d fall while T_a is fixed in orbits."""
+(∝ √ρ) and with it ω_d fall while T_a is fixed in orbits. It also sets how much star-tracker noise the estimate
+averages: the torque measured from attitude differences carries that noise independently of ρ, while the
+dither's torque falls with ρ, and a fast estimate wanders and comes out biased high, growing with the square
+of the noise (450 km, sample 11 of examples/adaptive_sphere.toml, density 0.28 of the estimate, SEPARATION 3:
+orbits 1–6 at 0.78–1.05 of the identifiable value with 0″, 1.00–1.20 with 5″, 1.30–1.49 with the profile's 10″
+and 2.04–2.40 with 20″ of attitude noise; with 6: 0.95–1.09 at 10″; 10 drifted low, 0.90)."""
 DIPOLE_RATE = 1.0
 """ρ_μ of (A15), the rate of the residual-dipole estimate, relative to the prediction term's rate."""
 DIPOLE_BOUND = 0.05
@@ -111,6 +127,15 @@ excursion (~ k₀ |f| m a/(M I ω_d²), constant with altitude while ω_d = 6 ω
 on it."""
 DITHER_ORBIT_RATES = 8.0
 """(A12) floor of the dither frequency in orbit rates: ω_d = max(DITHER_RATE ω_cl, DITHER_ORBIT_RATES ω_o)."""
+SECOND_TONE, SECOND_TONE_RATIO = 0.4, 3.0
+"""(A17) the dither's second tone: amplitude × the first's, frequency × the first's (same phases n π/2). At one
+frequency the reaction of the rails (∝ ω² δ along the flow) and the lever torque of ρ C_D have the same shape;
+the second tone separates them. Tried on the exact model with δ = 2 mm along the flow (r̂/r per orbit): 0.4 at
+2 ω_d left the estimate at 1.975 of the truth 2 after one orbit, 0.4 at 3 ω_d at 1.995; 0.6 at 2 ω_d and 0.4 at
+2.5 ω_d identified alike on the realistic profile, 0.25 at 3 ω_d converged slower."""
+RAILS_RATE = 1.0
+"""(A17) rate of the rail-offset estimate δ̂, relative to the prediction term's rate (0.3 and 3 converged no
+better on the exact model)."""
 
 
 def dither_design(closed_loop_frequency: float, orbit_rate: float, travel: float) -> tuple[float, float]:
@@ -153,7 +178,8 @@ class AdaptiveFeedback:
     ``log_every`` updates into ``log_rows`` rows; ``share_floor`` φ of the steering's complement share;
     ``earth_rate`` Ω (rad/s, ECI) of the co-rotating atmosphere of the flow model (zeros: inertial flow);
     ``rate_filter`` the gyro-rate low-pass of (A13); ``instrument`` the dither instrument of (A14) (False: the
-    gradient of (A11)); ``dipole_estimate`` (A15)
+    gradient of (A11)); ``rail_offset_estimate`` the rail-offset estimate and the second dither tone of (A17);
+    ``dipole_estimate`` (A15)
     (with magnetorquers only); ``gravity_parameter`` μ (m³/s², 0: off) and ``solar_area`` (m², 0: off) of the
     known-disturbance feed-forward (A16).
     """
@@ -177,6 +203,7 @@ class AdaptiveFeedback:
     earth_rate: tuple[float, float, float] = (0.0, 0.0, 0.0)
     dither: float = 0.0
     dither_rate: float = 0.0
+    rail_offset_estimate: bool = True
     gyro_bias: bool = True
     rate_filter: bool = True
     instrument: bool = True
@@ -253,7 +280,8 @@ class AdaptiveFeedback:
             rate = min(rate, self.dither_rate / SEPARATION)
         weight = rate / (gamma_eta * f2)
         return {"kappa": kappa, "lam": lam, "k_q": k_q, "gamma_r": gamma_eta / self.lever**2, "gamma_eta": gamma_eta,
-                "weight": weight, "dipole_rate": DIPOLE_RATE * rate, "filter_time": FILTER_TIME / max(self.closed_loop_frequency, self.dither_rate)}
+                "weight": weight, "prediction_rate": rate, "dipole_rate": DIPOLE_RATE * rate,
+                "filter_time": FILTER_TIME / max(self.closed_loop_frequency, self.dither_rate)}
 
     def parameters(self) -> tuple:
         masses = self.system.masses
@@ -275,7 +303,36 @@ class AdaptiveFeedback:
                 float(gains["dipole_rate"]) if self.dipole_estimate and self.max_dipole > 0.0 else 0.0,
                 float(DIPOLE_BOUND * self.max_dipole), float(self.gravity_parameter), float(self.solar_area),
                 steering.workspace(n), *self.system.kernel_arrays(),
-                float(self.period / (RATE_FILTER_TIME / self.closed_loop_frequency)) if self.rate_filter else 0.0)
+                float(self.period / (RATE_FILTER_TIME / self.closed_loop_frequency)) if self.rate_filter else 0.0,
+                *self._rails(gains))
+
+    def rail_tone(self) -> tuple[float, float]:
+        """(A17) the dither's second tone: (amplitude (m), frequency (rad/s)); zeros without the rail-offset
+        estimate or without a dither."""
+        if not (self.rail_offset_estimate and self.dither > 0.0 and self.dither_rate > 0.0):
+            return 0.0, 0.0
+        return SECOND_TONE * self.dither, SECOND_TONE_RATIO * self.dither_rate
+
+    def _rails(self, gains) -> tuple:
+        """(A17) kernel parameters: second-tone amplitude (m) and frequency (rad/s), γ_δ, δ_max (m), M_h/M.
+
+        γ_δ normalises the gradient: δ̂ moves at :data:`RAILS_RATE` × the prediction rate for the mean power
+        E|D|² of the filtered dither push D (both tones through the first-order filter τ_f; masses n, n' in phase
+        quadrature (n − n') π/2 contribute ½ m_n m_n' a_n·a_n' cos((n − n') π/2) per unit amplitude²)."""
+        amplitude_2, rate_2 = self.rail_tone()
+        if amplitude_2 == 0.0:
+            return 0.0, 0.0, 0.0, 0.0, 0.0
+        masses = self.system.masses
+        total = float(self.system.total_mass)
+        fraction = (total - sum(mass.mass for mass in masses)) / total  # M_h / M
+        tau = gains["filter_time"]
+        spread = sum(masses[i].mass * masses[j].mass * float(np.dot(masses[i].axis, masses[j].axis))
+                     * math.cos(0.5 * math.pi * (i - j)) for i in range(len(masses)) for j in range(len(masses))) / 2.0
+        power = spread * sum(a * a * w**4 / (1.0 + (w * tau) ** 2)
+                             for a, w in ((self.dither, self.dither_rate), (amplitude_2, rate_2)))
+        scale = fraction / self.drag_scale
+        gamma = RAILS_RATE * gains["prediction_rate"] / (scale * scale * power) if power > 0.0 else 0.0
+        return amplitude_2, rate_2, gamma, float(self.max_offset), fraction
 
     def state(self) -> np.ndarray:
         """[r̂ = 1, η̂ = 0, updates = 0, no shortfall, log (NaN)]: the estimate starts from the mean-density one."""
@@ -283,6 +340,12 @@ class AdaptiveFeedback:
         state[:kernel.HEADER] = 0.0
         state[0] = 1.0
         return state
+
+    @staticmethod
+    def rail_offset(state: np.ndarray) -> np.ndarray:
+        """The rail-offset estimate δ̂ (m, B0) of (A17) in a controller state: the truth host CoM's offset from
+        where the controller puts it, as seen by the reaction of the dithering masses."""
+        return np.array(state[kernel.RAILS:kernel.RAILS + 3], dtype=float)
 
     def estimates_at(self, state: np.ndarray, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """From a final controller state: the ρ C_D ratio r̂ and the CoP-offset estimate δĉ = η̂/r̂ ((n, 3), m)
