@@ -130,9 +130,10 @@ DITHER_ORBIT_RATES = 8.0
 SECOND_TONE, SECOND_TONE_RATIO = 0.4, 3.0
 """(A17) the dither's second tone: amplitude × the first's, frequency × the first's (same phases n π/2). At one
 frequency the reaction of the rails (∝ ω² δ along the flow) and the lever torque of ρ C_D have the same shape;
-the second tone separates them. Tried on the exact model with δ = 2 mm along the flow (r̂/r per orbit): 0.4 at
-2 ω_d left the estimate at 1.975 of the truth 2 after one orbit, 0.4 at 3 ω_d at 1.995; 0.6 at 2 ω_d and 0.4 at
-2.5 ω_d identified alike on the realistic profile, 0.25 at 3 ω_d converged slower."""
+the second tone separates them. Tried on the exact model (truth 2, one orbit from 1): 0.4 at 2 ω_d ended at
+1.975, 0.4 at 3 ω_d at 1.995 (prediction rate ω_d/3; 1.984 at the law's ω_d/6); with δ = 2 mm along the flow
+0.25 at 3 ω_d converged slower than 0.4; 0.6 at 2 ω_d and 0.4 at 2.5 ω_d identified alike on the realistic
+profile (samples 0–11 at 400–450 km)."""
 RAILS_RATE = 1.0
 """(A17) rate of the rail-offset estimate δ̂, relative to the prediction term's rate (0.3 and 3 converged no
 better on the exact model)."""
