@@ -96,15 +96,27 @@ LOG_WIDTH = 4
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _dither(amplitude, rate, t, n):
-    """Travel dither of mass ``n`` at time ``t`` (A12): amplitude × sin(rate t + n π/2) (m)."""
-    return amplitude * math.sin(rate * t + 0.5 * math.pi * n) if amplitude > 0.0 else 0.0
+def _quarter(n, sine, cosine):
+    """sin(θ + n π/2) from sin θ and cos θ (the phase of mass ``n`` in the dither, A12)."""
+    k = n % 4
+    if k == 0:
+        return sine
+    if k == 1:
+        return cosine
+    return -sine if k == 2 else -cosine
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _dither_speed(amplitude, rate, t, n):
-    """d/dt of :func:`_dither` (m/s)."""
-    return amplitude * rate * math.cos(rate * t + 0.5 * math.pi * n) if amplitude > 0.0 else 0.0
+def _tones(t, dither, dither_rate, dither_2, dither_rate_2):
+    """Sines and cosines of the dither's two tones at ``t``, times their amplitudes: (a₁ sin θ₁, a₁ cos θ₁,
+    a₂ sin θ₂, a₂ cos θ₂), θ_k = ω_k t (A12, A17). Mass n travels Σ_k a_k sin(θ_k + n π/2) at the speed
+    Σ_k a_k ω_k cos(θ_k + n π/2)."""
+    s1 = c1 = s2 = c2 = 0.0
+    if dither > 0.0:
+        s1, c1 = dither * math.sin(dither_rate * t), dither * math.cos(dither_rate * t)
+    if dither_2 > 0.0:
+        s2, c2 = dither_2 * math.sin(dither_rate_2 * t), dither_2 * math.cos(dither_rate_2 * t)
+    return s1, c1, s2, c2
 
 
 @njit(cache=True, error_model="numpy")
@@ -198,8 +210,9 @@ def step(t, y, nav, p, state, command):
     # unlike u it does not carry the masses' response to unmodelled torques (closed-loop identification)
     jx = jy = jz = 0.0
     dither_2, dither_rate_2, gamma_rails, rails_max, host_fraction = p[44], p[45], p[46], p[47], p[48]
+    s1, c1, s2, c2 = _tones(t, dither, dither_rate, dither_2, dither_rate_2)
     for n in range(n_masses):
-        wobble = inv_mass * (_dither(dither, dither_rate, t, n) + _dither(dither_2, dither_rate_2, t, n))
+        wobble = inv_mass * (_quarter(n, s1, c1) + _quarter(n, s2, c2))
         jx += influence[0, n] * wobble
         jy += influence[1, n] * wobble
         jz += influence[2, n] * wobble
@@ -239,7 +252,7 @@ def step(t, y, nav, p, state, command):
     # D = (P − [P]_f)/τ_f is the filtered Ṗ = M × the acceleration of the system CoM the rails' reaction follows
     qpx = qpy = qpz = 0.0
     for n in range(n_masses):
-        speed = _dither_speed(dither, dither_rate, t, n) + _dither_speed(dither_2, dither_rate_2, t, n)
+        speed = dither_rate * _quarter(n, c1, -s1) + dither_rate_2 * _quarter(n, c2, -s2)
         qpx += influence[0, n] * speed
         qpy += influence[1, n] * speed
         qpz += influence[2, n] * speed
@@ -337,8 +350,7 @@ def step(t, y, nav, p, state, command):
     # observable on station, where the masses otherwise just hold the CoM on the flow line through the CoP
     # (there any ρ C_D gives zero torque); the regressor sees it through the measured travels
     for n in range(n_masses):
-        command[n] = min(max(travel[n] + _dither(dither, dither_rate, t, n) + _dither(dither_2, dither_rate_2, t, n),
-                             s_min[n]), s_max[n])
+        command[n] = min(max(travel[n] + _quarter(n, s1, c1) + _quarter(n, s2, c2), s_min[n]), s_max[n])
     # shortfall ⟂ F̂: the request τ_req (= tau + τ̂_aero) minus the masses' torque (tau − rest) and the
     # complement's command, projected off the flow
     f2 = gx * gx + gy * gy + gz * gz
