@@ -69,8 +69,8 @@ def sweep(parameter: str, values, fixed: dict, quick: bool, altitudes=None, samp
     default_samples, orbits = (8, 1.0) if quick else (SAMPLES, 4.0)
     samples = default_samples if samples is None else samples
     points = design_points(parameter, values, fixed)
-    travel, error, failed = (np.stack([result[n] for result in _per_altitude(points, tuple(altitudes), samples, orbits,
-                                                                             profile)], axis=1) for n in range(3))
+    results = _per_altitude(points, tuple(altitudes), samples, orbits, profile)  # once: the runs of every altitude
+    travel, error, failed = (np.stack([result[n] for result in results], axis=1) for n in range(3))
     travel_bound = 100.0 * TRAVEL_OVER_RADIUS
     dims = (parameter, "altitude")
     data = {"shifting_range": ((*dims, "sample"), travel, {"units": "percent of R", "long_name": "max |travel|",
