@@ -150,3 +150,18 @@ def test_joint_sweeps_give_each_sweep_its_own_bits_and_run_a_shared_point_once(f
     assert len(calls) == 3 * 2  # 3 distinct points × 2 samples
     for mine, theirs in zip(together, alone):
         xr.testing.assert_identical(mine, theirs)
+
+
+def test_a_sweep_alone_flies_each_run_once(fresh_tracks, monkeypatch):
+    """Outside a joint block (the size study, ``shiftmass figure fig5`` alone) a sweep flies every design point ×
+    sample once: 2 points × 2 altitudes × 2 samples = 8 runs (the sweep once flew them three times, once per
+    output array)."""
+    from shiftmass.analyses import pid_study
+
+    calls = []
+    original = pid_study.run_sample
+    monkeypatch.setattr(pid_study, "run_sample", lambda *args: calls.append(args[1]) or original(*args))
+    data = pid_study.sweep("mass_fraction", (0.02, 0.05), {"d_p_over_radius": 0.03}, quick=True,
+                           altitudes=(300.0, 400.0), samples=2, profile="realistic")
+    assert len(calls) == 2 * 2 * 2
+    assert np.isfinite(data.shifting_range.values).all()
