@@ -235,6 +235,57 @@ def test_inlined_derivative_with_one_rk4_call_site_gives_the_bits_of_the_called_
     assert moved > 1e-3  # the attitude moved: the comparison is not of a resting state
 
 
+CALLED_WHEEL_DERIVATIVE = '''
+from numba import njit
+
+from shiftmass.kernels.plugins import reaction_wheels
+
+
+@njit(cache=False, error_model="numpy")
+def sphere_derivative(t, y, u, env, p, dy):
+    reaction_wheels.sphere_derivative(t, y, u, env, p, dy)
+'''
+
+
+def test_inlined_wheel_plant_derivative_gives_the_bits_of_the_called_one(tmp_path, monkeypatch):
+    """The sphere-with-wheels derivative is compiled into the loop too (reaction_wheels.INLINE_IN_LOOP): the
+    savings study's sphere, its wheels under the wheel attitude loop with mass unloading, under the realistic
+    profile (disturbances, sensor errors) flies the same trajectory, bit for bit, as the same plant called
+    through a wrapper that does not ask for inlining."""
+    from shiftmass.analyses import savings
+    from shiftmass.kernels import closed_loop as kernel_loop
+    from shiftmass.kernels.plugins import reaction_wheels
+    from shiftmass.simulation.engine import prepare
+    from shiftmass.simulation.scenario import parse_scenario
+
+    assert "sphere_derivative" in reaction_wheels.INLINE_IN_LOOP
+    (tmp_path / "called_wheel_derivative.py").write_text(CALLED_WHEEL_DERIVATIVE)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    import called_wheel_derivative
+
+    references = [("shiftmass.kernels.plugins.reaction_wheels", "sphere_derivative"),
+                  ("called_wheel_derivative", "sphere_derivative")]
+    assert [kernel_loop._inlined(reference) for reference in references] == [True, False]
+    scenario = parse_scenario(savings.scenario_document("sphere_25cm", 300.0, 1, 0.2), source="test_loop_cache")
+    context = prepare(scenario)
+    drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
+    run = savings.configurations(build_sample(scenario, 0, context), "sphere_25cm", drag_scale)["wheels_masses"]
+
+    @dataclasses.dataclass(frozen=True)
+    class CalledPlant(type(run.plant)):
+        derivative = staticmethod(called_wheel_derivative.sphere_derivative)
+
+    assert run.plant.derivative is reaction_wheels.sphere_derivative
+    called = dataclasses.replace(run, plant=CalledPlant(**{f.name: getattr(run.plant, f.name)
+                                                           for f in dataclasses.fields(run.plant)}))
+    inlined_result, called_result = run.simulate(), called.simulate()
+    assert inlined_result.status == called_result.status == 0
+    assert np.array_equal(inlined_result.rows, called_result.rows, equal_nan=True)
+    assert np.array_equal(inlined_result.final_state, called_result.final_state)
+    wheel_momentum = inlined_result.final_state[-3:]
+    assert np.abs(wheel_momentum).max() > 1e-6  # the wheels worked: the comparison is not of idle wheels
+
+
 def test_the_compiled_loop_releases_the_gil_and_runs_one_at_a_time(monkeypatch):
     """The loop is compiled ``nogil`` (kernels/closed_loop.py, ``Loop``): a Python thread keeps running while a
     chunk runs — with the GIL held it would get no time slice at all for the chunk's whole duration — and the

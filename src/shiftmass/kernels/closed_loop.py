@@ -194,7 +194,7 @@ INLINE_ATTRIBUTE = "INLINE_IN_LOOP"
 """Name of a plugin module's tuple of the kernels it wants compiled into the loop (numba IR inlining) rather
 than called. A called plugin takes its parameter tuple as some hundred flattened arguments per call;
 inlined, the loop also keeps the parameters' loads out of the step. It pays for the small kernels run every
-step: the sphere and yaw plants' derivatives (measured, interleaved, same machine, trajectories bit-identical:
+step: the sphere, yaw and sphere-with-wheels plants' derivatives (measured, interleaved, same machine, trajectories bit-identical:
 4-orbit sphere detumbling at dt = 0.1 s 0.116 → 0.056 s, ``engine.closed_loop_4orbit`` 0.014–0.016 →
 0.010 s). The price is compile time, paid once per plugin combination (the loop is cached on disk): the
 box plant's derivative, whose Sentman panel sum inlined four times took the CubeSat loop's first

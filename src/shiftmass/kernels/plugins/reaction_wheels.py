@@ -40,6 +40,13 @@ from numba import njit
 from shiftmass.kernels.plugins import box_plant, sphere_plant
 from shiftmass.kernels.rotations import quat_rotate_xyz
 
+INLINE_IN_LOOP = ("sphere_derivative",)
+"""Kernels the closed loop compiles into itself instead of calling them (``kernels/closed_loop.py``): the sphere's,
+whose call handed the nested parameter tuple (the sphere plant's and the limits) over at every stage; inlined, the
+savings study's 4-orbit sphere runs take 18–19 ms instead of 24–27 ms (same machine, interleaved, the same bits).
+The box's stays a call: its Sentman sum dominates and inlining it doubled the first compilation for no
+measurable gain."""
+
 WHEELS = 3
 """Wheel states appended to the base plant state (and wheel torques appended to its input)."""
 
@@ -67,7 +74,7 @@ def wheel_reaction(y, u, limits, first_h, first_u):
     return (t0, t1, t2), (-t0 - (w1 * h2 - w2 * h1), -t1 - (w2 * h0 - w0 * h2), -t2 - (w0 * h1 - w1 * h0))
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def sphere_derivative(t, y, u, env, p, dy):
     """ẏ of the sphere plant (``sphere_plant.derivative_disturbed``: the disturbances when their channels are
     present) with the wheels' reaction added to the actuator torque, and ḣ_w = τ_w."""
@@ -85,7 +92,7 @@ def sphere_derivative(t, y, u, env, p, dy):
         dy[first_h + c] = torque[c]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", _nrt=False)
 def box_derivative(t, y, u, env, p, dy):
     """ẏ of the box plant (Sentman panels, gravity gradient, magnetorquers, disturbances) with the wheels'
     reaction added to the aerodynamic torque before the rest of the load, and ḣ_w = τ_w."""
