@@ -144,3 +144,9 @@ def test_driver_lag_is_a_first_order_lag_of_the_reference():
     for k in range(1, 61):
         driver.kernel(1.0, y, command, p, state, u)
         assert state[2] == pytest.approx(0.01 * (1.0 - math.exp(-k / 20.0)), rel=1e-12)
+    # the factor 1 − e^(−h/τ) is kept with its h (state[4], state[5]) and taken again when h changes
+    assert (state[4], state[5]) == (1.0, 1.0 - math.exp(-1.0 / 20.0))
+    before = state[2]
+    driver.kernel(2.0, y, command, p, state, u)
+    assert (state[4], state[5]) == (2.0, 1.0 - math.exp(-2.0 / 20.0))
+    assert state[2] == pytest.approx(before + (1.0 - math.exp(-0.1)) * (0.01 - before), rel=1e-14)

@@ -9,8 +9,10 @@ stay well below the travel time √(range / a_max), or the mass can still overru
 (the plant then flags the sample). Parameters ``p = (omega, damping, integral_gain, a_max, v_max, s_min,
 s_max, first, lag)`` with ``first`` the index of s_1 in the plant state (travels then rates follow) and
 ``lag`` the time constant (s, 0 = none) of a first-order lag between the commanded and the followed
-reference, s_f ← s_f + (1 − e^(−h/lag)) (s_ref − s_f); ``state`` (2N,) holds the error integrals then the
-lagged references. The other actuator commands are passed through.
+reference, s_f ← s_f + (1 − e^(−h/lag)) (s_ref − s_f); ``state`` (2N + 2,) holds the error integrals, the
+lagged references, and the h of the last update with its 1 − e^(−h/lag) (the exponential is taken again only
+when h changes: it was half the update's cost, and the update runs at every step of a 1 Hz loop). The other
+actuator commands are passed through.
 """
 
 from __future__ import annotations
@@ -25,7 +27,14 @@ def step(h, y, command, p, state, u):
     """Update the held input ``u = [s̈ (N), τ_act (3), …]`` from the command ``[s_ref (N), τ_act (3), …]``."""
     omega, damping, integral_gain, a_max, v_max, s_min, s_max, first, lag = p
     n_masses = s_min.shape[0]
-    follow = 1.0 if lag == 0.0 else 1.0 - math.exp(-h / lag)
+    cache = 2 * n_masses  # state[cache]: the h of the last update, state[cache + 1]: its 1 - e^(-h/lag)
+    if lag == 0.0:
+        follow = 1.0
+    elif h == state[cache]:
+        follow = state[cache + 1]
+    else:
+        follow = 1.0 - math.exp(-h / lag)
+        state[cache], state[cache + 1] = h, follow
     for n in range(n_masses):
         s = y[first + n]
         v = y[first + n_masses + n]

@@ -46,4 +46,4 @@ class MassDriver:
                 np.array([mass.s_max for mass in masses], dtype=float), int(first_travel_index), float(self.lag))
 
     def state(self) -> np.ndarray:
-        return np.zeros(2 * len(self.system.masses))
+        return np.zeros(2 * len(self.system.masses) + 2)
