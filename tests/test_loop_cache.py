@@ -193,6 +193,23 @@ def test_a_plugin_that_allocates_is_named_with_what_to_do(tmp_path, monkeypatch)
     assert "zeros" in message  # numba's own account follows
 
 
+def _same_bits_inlined_and_called(run, called_derivative):
+    """Fly ``run`` (its plant's derivative compiled into the loop) and the same run with the plant's derivative
+    replaced by ``called_derivative`` (a wrapper that is called); assert the same status 0, rows and final state,
+    bit for bit, and return the first result."""
+    @dataclasses.dataclass(frozen=True)
+    class CalledPlant(type(run.plant)):
+        derivative = staticmethod(called_derivative)
+
+    called = dataclasses.replace(run, plant=CalledPlant(**{f.name: getattr(run.plant, f.name)
+                                                           for f in dataclasses.fields(run.plant)}))
+    inlined_result, called_result = run.simulate(), called.simulate()
+    assert inlined_result.status == called_result.status == 0
+    assert np.array_equal(inlined_result.rows, called_result.rows, equal_nan=True)
+    assert np.array_equal(inlined_result.final_state, called_result.final_state)
+    return inlined_result
+
+
 CALLED_SPHERE_DERIVATIVE = '''
 from numba import njit
 
@@ -221,16 +238,7 @@ def test_inlined_derivative_with_one_rk4_call_site_gives_the_bits_of_the_called_
     references = [("shiftmass.kernels.plugins.sphere_plant", "derivative"), ("called_sphere_derivative", "derivative")]
     assert [kernel_loop._inlined(reference) for reference in references] == [True, False]
 
-    @dataclasses.dataclass(frozen=True)
-    class CalledPlant(type(run.plant)):
-        derivative = staticmethod(called_sphere_derivative.derivative)
-
-    called = dataclasses.replace(run, plant=CalledPlant(**{f.name: getattr(run.plant, f.name)
-                                                           for f in dataclasses.fields(run.plant)}))
-    inlined_result, called_result = run.simulate(), called.simulate()
-    assert inlined_result.status == called_result.status == 0
-    assert np.array_equal(inlined_result.rows, called_result.rows, equal_nan=True)
-    assert np.array_equal(inlined_result.final_state, called_result.final_state)
+    inlined_result = _same_bits_inlined_and_called(run, called_sphere_derivative.derivative)
     moved = np.abs(inlined_result.rows[-1, :3] - inlined_result.rows[0, :3]).max()
     assert moved > 1e-3  # the attitude moved: the comparison is not of a resting state
 
@@ -271,17 +279,8 @@ def test_inlined_wheel_plant_derivative_gives_the_bits_of_the_called_one(tmp_pat
     drag_scale = 0.5 * context.density_estimate * scenario.estimate.cd
     run = savings.configurations(build_sample(scenario, 0, context), "sphere_25cm", drag_scale)["wheels_masses"]
 
-    @dataclasses.dataclass(frozen=True)
-    class CalledPlant(type(run.plant)):
-        derivative = staticmethod(called_wheel_derivative.sphere_derivative)
-
     assert run.plant.derivative is reaction_wheels.sphere_derivative
-    called = dataclasses.replace(run, plant=CalledPlant(**{f.name: getattr(run.plant, f.name)
-                                                           for f in dataclasses.fields(run.plant)}))
-    inlined_result, called_result = run.simulate(), called.simulate()
-    assert inlined_result.status == called_result.status == 0
-    assert np.array_equal(inlined_result.rows, called_result.rows, equal_nan=True)
-    assert np.array_equal(inlined_result.final_state, called_result.final_state)
+    inlined_result = _same_bits_inlined_and_called(run, called_wheel_derivative.sphere_derivative)
     wheel_momentum = inlined_result.final_state[-3:]
     assert np.abs(wheel_momentum).max() > 1e-6  # the wheels worked: the comparison is not of idle wheels
 
