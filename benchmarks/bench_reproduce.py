@@ -8,11 +8,15 @@ numba caches warm).
   throughput work).
 - ``reproduce.figures``: ``shiftmass reproduce --parts paper`` (the paper's Figs. 2–9 only, at its counts),
   the name the throughput issue uses. Target ≤ 60 s.
-Each prints its wall time; the parts run on all cores.
+Each prints its wall time; the parts run on all cores. Beside it, on stderr, the machine's busy CPU seconds over
+the run (all cores, /proc/stat where there is one): the wall time follows that CPU over the core count while
+the pool is full, and the CPU drifts less than the wall time with the other tenants' load, so the two together
+tell a slower window from slower code.
 """
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import tempfile
@@ -22,12 +26,27 @@ from pathlib import Path
 SHIFTMASS = [sys.executable, "-m", "shiftmass.cli.main"]
 
 
+def _busy_cpu_seconds() -> float | None:
+    """Busy CPU time of the whole machine so far (s; user, nice, system, irq, softirq and steal of every core from
+    the first line of /proc/stat), None where there is no /proc/stat."""
+    try:
+        fields = Path("/proc/stat").read_text().split("\n", 1)[0].split()[1:]
+    except OSError:
+        return None
+    user, nice, system, _idle, _iowait, irq, softirq, steal = (int(value) for value in fields[:8])
+    return (user + nice + system + irq + softirq + steal) / os.sysconf("SC_CLK_TCK")
+
+
 def _reproduce(*options: str) -> float:
     with tempfile.TemporaryDirectory() as folder:
-        start = time.perf_counter()
+        busy, start = _busy_cpu_seconds(), time.perf_counter()
         subprocess.run([*SHIFTMASS, "reproduce", *options, "--quiet", "--out", str(Path(folder) / "r")], check=True,
                        stdout=subprocess.DEVNULL)
-        return time.perf_counter() - start
+        wall, after = time.perf_counter() - start, _busy_cpu_seconds()
+        if busy is not None and after is not None:
+            print(f"# shiftmass reproduce {' '.join(options)}: {wall:.1f} s wall, {after - busy:.1f} s busy CPU of "
+                  f"the machine ({os.cpu_count()} cores)", file=sys.stderr, flush=True)
+        return wall
 
 
 def quick() -> tuple[float, str]:
