@@ -44,7 +44,7 @@ def _reproduce(*options: str) -> float:
                        stdout=subprocess.DEVNULL)
         wall, after = time.perf_counter() - start, _busy_cpu_seconds()
         if busy is not None and after is not None:
-            print(f"# shiftmass reproduce {' '.join(options)}: {wall:.1f} s wall, {after - busy:.1f} s busy CPU of "
+            print(f"# {' '.join(['shiftmass reproduce', *options])}: {wall:.1f} s wall, {after - busy:.1f} s busy CPU of "
                   f"the machine ({os.cpu_count()} cores)", file=sys.stderr, flush=True)
         return wall
 
