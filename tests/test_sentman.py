@@ -183,15 +183,14 @@ def test_the_two_pass_pair_terms_are_the_bits_of_the_pair_kernel():
     ``drag_and_lift_pair`` (500 random 8-term mixtures with offsets into a packed array), and the panel sum of a
     box with the pair scratch equals the one without (one pass per term) bit for bit."""
     rng = np.random.default_rng(11)
-    scratch = np.full(sentman.PAIR_SCRATCH_SIZE, np.nan)
-    rows = scratch.reshape(8, sentman.PAIR_SCRATCH_TERMS)
+    scratch = np.full((sentman.PAIR_SCRATCH_ROWS, 8), np.nan)
     for _ in range(500):
         gamma = rng.uniform(-1.0, 1.0)
         packed = np.concatenate([rng.uniform(0.1, 40.0, 3), rng.uniform(0.2, 30.0, 8), rng.uniform(0.0, 2.0, 8)])
         sentman.pair_terms(gamma, packed, 3, packed, 11, 8, scratch)
         for k in range(8):
             expected = sentman.drag_and_lift_pair(gamma, packed[3 + k], packed[11 + k])
-            assert tuple(rows[4:, k]) == expected
+            assert tuple(scratch[2:, k]) == expected
     body = box((0.34, 0.1, 0.2), centre=(0.01, -0.02, 0.005))
     speed, vr_ratio = rng.uniform(0.5, 12.0, 8), rng.uniform(0.0, 1.5, 8)
     weight = rng.dirichlet(np.ones(8))
@@ -201,7 +200,7 @@ def test_the_two_pass_pair_terms_are_the_bits_of_the_pair_kernel():
         ix, iy, iz = flow
         args = (ix, iy, iz, body.normals, body.areas, body.centroids, 0.0, 0.0, 0.0, 3.0e-3, speed, 0, vr_ratio, 0,
                 weight, 0, 8)
-        two_pass = sentman.panel_loads(*args, np.zeros(sentman.PAIR_SCRATCH_SIZE))
-        one_pass = sentman.panel_loads(*args, np.zeros(0))
+        two_pass = sentman.panel_loads(*args, np.zeros((sentman.PAIR_SCRATCH_ROWS, 8)))
+        one_pass = sentman.panel_loads(*args, np.zeros((sentman.PAIR_SCRATCH_ROWS, 0)))
         assert two_pass == one_pass
         assert max(abs(value) for value in two_pass) > 0.0

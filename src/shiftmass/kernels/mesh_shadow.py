@@ -37,7 +37,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from shiftmass.kernels.sentman import PAIR_SCRATCH_SIZE, panel_loads
+from shiftmass.kernels.sentman import PAIR_SCRATCH_ROWS, PAIR_SCRATCH_TERMS, panel_loads
 
 
 SWEEP_BLOCK = 8
@@ -267,7 +267,7 @@ def evaluation_scratch(geometry):
         n_bodies = max(n_bodies, bodies[f] + 1)
     n, n_panels = faces.shape[0], panel_normals.shape[0]
     return (raster_scratch(resolution, vertices.shape[0], n, n_bodies), np.empty(n), np.empty(n), np.empty((n, 3)),
-            np.empty(n_panels), np.empty((n_panels, 3)), np.empty(PAIR_SCRATCH_SIZE))
+            np.empty(n_panels), np.empty((n_panels, 3)), np.empty((PAIR_SCRATCH_ROWS, PAIR_SCRATCH_TERMS)))
 
 
 @njit(cache=True)
@@ -392,7 +392,7 @@ def sweep_loads(flows, geometry, lit_areas, lit_centroid, about, speed_ratios, v
     for d in prange(flows.shape[0]):
         panel_areas = np.empty(n_panels)
         panel_centroids = np.empty((n_panels, 3))
-        pair_scratch = np.empty(PAIR_SCRATCH_SIZE)
+        pair_scratch = np.empty((PAIR_SCRATCH_ROWS, speed_ratios.shape[1]))
         merge_panels(geometry[11], lit_areas[d], lit_centroid[d], panel_areas, panel_centroids)
         for c in range(speed_ratios.shape[0]):
             loads = group_loads(flows[d, 0], flows[d, 1], flows[d, 2], geometry[12], panel_areas, panel_centroids,

@@ -38,7 +38,7 @@ r_ob, normals, areas, centroids, dipole, centre, pair_scratch)``: entries 0–5 
 ``post_step`` is reused); ``mu`` the gravitational parameter (m³/s², 0 disables the gravity gradient);
 ``normals`` (F, 3), ``areas`` (F,), ``centroids`` (F, 3, m from the host CoM) the faces in B0; ``dipole``
 the residual dipole (A·m², B0); ``centre`` the box centre (m, B0); rva … r_ob and ``pair_scratch``
-(``sentman.PAIR_SCRATCH_SIZE``) are scratch.
+(``sentman.PAIR_SCRATCH_ROWS``, ≥ the mixture terms) are scratch.
 """
 
 from __future__ import annotations
