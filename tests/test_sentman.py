@@ -175,32 +175,3 @@ def test_opposite_faces_share_one_exponential_and_error_function_to_the_bit():
         # the face order changes the order of the sums (rounding) but not the loads
         np.testing.assert_allclose(loads[0][0], loads[1][0], rtol=1e-14, atol=1e-18)
         np.testing.assert_allclose(loads[0][1], loads[1][1], rtol=1e-13, atol=1e-19)
-
-
-def test_the_two_pass_pair_terms_are_the_bits_of_the_pair_kernel():
-    """``pair_terms`` (the exponentials and error functions of every mixture term first, then the arithmetic)
-    gives each term's C_d and C_l / l at ±γ bit for bit as
-    ``drag_and_lift_pair`` (500 random 8-term mixtures with offsets into a packed array), and the panel sum of a
-    box with the pair scratch equals the one without (one pass per term) bit for bit."""
-    rng = np.random.default_rng(11)
-    scratch = np.full((sentman.PAIR_SCRATCH_ROWS, 8), np.nan)
-    for _ in range(500):
-        gamma = rng.uniform(-1.0, 1.0)
-        packed = np.concatenate([rng.uniform(0.1, 40.0, 3), rng.uniform(0.2, 30.0, 8), rng.uniform(0.0, 2.0, 8)])
-        sentman.pair_terms(gamma, packed, 3, packed, 11, 8, scratch)
-        for k in range(8):
-            expected = sentman.drag_and_lift_pair(gamma, packed[3 + k], packed[11 + k])
-            assert tuple(scratch[2:, k]) == expected
-    body = box((0.34, 0.1, 0.2), centre=(0.01, -0.02, 0.005))
-    speed, vr_ratio = rng.uniform(0.5, 12.0, 8), rng.uniform(0.0, 1.5, 8)
-    weight = rng.dirichlet(np.ones(8))
-    for _ in range(200):
-        flow = rng.normal(size=3)
-        flow /= np.linalg.norm(flow)
-        ix, iy, iz = flow
-        args = (ix, iy, iz, body.normals, body.areas, body.centroids, 0.0, 0.0, 0.0, 3.0e-3, speed, 0, vr_ratio, 0,
-                weight, 0, 8)
-        two_pass = sentman.panel_loads(*args, np.zeros((sentman.PAIR_SCRATCH_ROWS, 8)))
-        one_pass = sentman.panel_loads(*args, np.zeros((sentman.PAIR_SCRATCH_ROWS, 0)))
-        assert two_pass == one_pass
-        assert max(abs(value) for value in two_pass) > 0.0

@@ -37,7 +37,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from shiftmass.kernels.sentman import PAIR_SCRATCH_ROWS, PAIR_SCRATCH_TERMS, panel_loads
+from shiftmass.kernels.sentman import panel_loads
 
 
 SWEEP_BLOCK = 8
@@ -260,14 +260,14 @@ coefficients once per panel instead of once per facet."""
 @njit(cache=True)
 def evaluation_scratch(geometry):
     """Scratch of :func:`shadowed_force_torque_scratch` for ``geometry``: (raster scratch, fraction (F,),
-    lit areas (F,), lit centroids (F, 3), panel areas (P,), panel centroids (P, 3), the Sentman pair scratch)."""
+    lit areas (F,), lit centroids (F, 3), panel areas (P,), panel centroids (P, 3))."""
     vertices, faces, bodies, resolution, panel_normals = geometry[0], geometry[1], geometry[2], geometry[8], geometry[12]
     n_bodies = 1
     for f in range(bodies.shape[0]):
         n_bodies = max(n_bodies, bodies[f] + 1)
     n, n_panels = faces.shape[0], panel_normals.shape[0]
     return (raster_scratch(resolution, vertices.shape[0], n, n_bodies), np.empty(n), np.empty(n), np.empty((n, 3)),
-            np.empty(n_panels), np.empty((n_panels, 3)), np.empty((PAIR_SCRATCH_ROWS, PAIR_SCRATCH_TERMS)))
+            np.empty(n_panels), np.empty((n_panels, 3)))
 
 
 @njit(cache=True)
@@ -325,21 +325,20 @@ def merge_panels(facet_panel, lit_areas, lit_centroid, panel_areas, panel_centro
 
 @njit(cache=True, error_model="numpy")
 def group_loads(ix, iy, iz, normals, lit_areas, lit_centroid, group_start, ax, ay, az, dynamic_pressure,
-                speed_ratios, vr_ratios, weights, pair_scratch):
+                speed_ratios, vr_ratios, weights):
     """Force and torque (fx, fy, fz, tx, ty, tz) summed over material groups, each through the shared
     Sentman panel sum ``kernels.sentman.panel_loads`` on the lit areas and lit centroids.
 
     Panels ``group_start[g] : group_start[g + 1]`` form material group g; ``vr_ratios`` (G, K) holds the
     re-emission ratio of mixture term k on group g (its accommodation and wall temperature);
-    ``speed_ratios`` (K,) and ``weights`` (K,) are shared by all groups; ``pair_scratch`` the scratch of
-    ``sentman.panel_loads`` for panels in ± pairs.
+    ``speed_ratios`` (K,) and ``weights`` (K,) are shared by all groups.
     """
     fx = fy = fz = tx = ty = tz = 0.0
     n_terms = speed_ratios.shape[0]
     for g in range(group_start.shape[0] - 1):
         lo, hi = group_start[g], group_start[g + 1]
         loads = panel_loads(ix, iy, iz, normals[lo:hi], lit_areas[lo:hi], lit_centroid[lo:hi], ax, ay, az,
-                            dynamic_pressure, speed_ratios, 0, vr_ratios[g], 0, weights, 0, n_terms, pair_scratch)
+                            dynamic_pressure, speed_ratios, 0, vr_ratios[g], 0, weights, 0, n_terms)
         fx += loads[0]
         fy += loads[1]
         fz += loads[2]
@@ -354,11 +353,11 @@ def shadowed_force_torque_scratch(flow, geometry, shadowing, about, dynamic_pres
                                   weights, force_out, torque_out, scratch):
     """:func:`shadowed_force_torque` with caller-owned ``scratch`` (:func:`evaluation_scratch`; no allocation
     per call)."""
-    raster, fraction, lit_areas, lit, panel_areas, panel_centroids, pair_scratch = scratch
+    raster, fraction, lit_areas, lit, panel_areas, panel_centroids = scratch
     lit_geometry(flow, geometry, shadowing, raster, fraction, lit_areas, lit)
     merge_panels(geometry[11], lit_areas, lit, panel_areas, panel_centroids)
     loads = group_loads(flow[0], flow[1], flow[2], geometry[12], panel_areas, panel_centroids, geometry[13],
-                        about[0], about[1], about[2], dynamic_pressure, speed_ratios, vr_ratios, weights, pair_scratch)
+                        about[0], about[1], about[2], dynamic_pressure, speed_ratios, vr_ratios, weights)
     for c in range(3):
         force_out[c] = loads[c]
         torque_out[c] = loads[3 + c]
@@ -392,11 +391,10 @@ def sweep_loads(flows, geometry, lit_areas, lit_centroid, about, speed_ratios, v
     for d in prange(flows.shape[0]):
         panel_areas = np.empty(n_panels)
         panel_centroids = np.empty((n_panels, 3))
-        pair_scratch = np.empty((PAIR_SCRATCH_ROWS, speed_ratios.shape[1]))
         merge_panels(geometry[11], lit_areas[d], lit_centroid[d], panel_areas, panel_centroids)
         for c in range(speed_ratios.shape[0]):
             loads = group_loads(flows[d, 0], flows[d, 1], flows[d, 2], geometry[12], panel_areas, panel_centroids,
                                 geometry[13], about[0], about[1], about[2], 1.0, speed_ratios[c], vr_ratios[c],
-                                weights[c], pair_scratch)
+                                weights[c])
             for j in range(6):
                 out[d, c, j] = loads[j]

@@ -22,17 +22,11 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit, vectorize
 
 _UFUNCS: dict[str, object] = {}  # ufuncs built on first use (see __getattr__)
 
 SQRT_PI = math.sqrt(math.pi)
-
-PAIR_SCRATCH_ROWS = 6
-"""Rows of the scratch of :func:`pair_terms` (and of :func:`panel_loads`)."""
-PAIR_SCRATCH_TERMS = 16
-"""Mixture terms of the scratch the callers without their own count keep (more terms take the one-pass sum)."""
 
 KOPPENWALLNER = 0
 """Re-emission law code: Koppenwallner, Eq. (28), ``vr^2 = [1 + sigma (4 R_g T_w / v^2 - 1)] / 2``."""
@@ -76,28 +70,6 @@ def drag_and_lift_pair(gamma, s, vr):
     c_d, c_l_per_sine = _drag_and_lift_from(gamma, g, p, 1.0 + e, vr)
     c_d_back, c_l_per_sine_back = _drag_and_lift_from(-gamma, g, p, 1.0 - e, vr)
     return c_d, c_l_per_sine, c_d_back, c_l_per_sine_back
-
-
-@njit(cache=True, error_model="numpy", inline="always")
-def pair_terms(gamma, speed_ratios, s_first, vr_ratios, vr_first, n_terms, scratch):
-    """:func:`drag_and_lift_pair` of every mixture term k < ``n_terms`` (speed ratio ``speed_ratios[s_first + k]``,
-    re-emission ratio ``vr_ratios[vr_first + k]``) into ``scratch`` (6, ≥ n_terms): rows 2–5 get C_d and C_l / l
-    at ``gamma`` and at ``-gamma`` (rows 0–1 are work). Two passes: the exponentials and error functions of all
-    terms first (back-to-back library calls), then the arithmetic of all terms, free of calls. The code stays
-    scalar (no packed arithmetic in the machine code), but the calls no longer wait on the arithmetic between
-    them: the box plant's derivative (8 terms, 3 face pairs) 0.564 → 0.499 µs, best of 8 interleaved. The same
-    operations as :func:`drag_and_lift_pair`, so the same bits (tests/test_sentman.py)."""
-    for k in range(n_terms):
-        s = speed_ratios[s_first + k]
-        scratch[0, k] = math.exp(-gamma * gamma * s * s) / s  # Eq. (26)
-        scratch[1, k] = math.erf(gamma * s)  # Eq. (27)
-    for k in range(n_terms):
-        s = speed_ratios[s_first + k]
-        vr = vr_ratios[vr_first + k]
-        g = 0.5 / (s * s)  # Eq. (26)
-        p, e = scratch[0, k], scratch[1, k]
-        scratch[2, k], scratch[3, k] = _drag_and_lift_from(gamma, g, p, 1.0 + e, vr)
-        scratch[4, k], scratch[5, k] = _drag_and_lift_from(-gamma, g, p, 1.0 - e, vr)
 
 
 @njit(cache=True)
@@ -173,7 +145,7 @@ def __getattr__(name):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def panel_loads(ix, iy, iz, normals, areas, centroids, ax, ay, az, dynamic_pressure,
-                speed_ratios, s_first, vr_ratios, vr_first, weights, w_first, n_terms, scratch):
+                speed_ratios, s_first, vr_ratios, vr_first, weights, w_first, n_terms):
     """Force and torque (fx, fy, fz, tx, ty, tz) on a convex flat-faced body, as a tuple (no allocation).
 
     ``(ix, iy, iz)``: unit ``i_F`` in body axes; ``normals`` (n, 3) unit outward normals, ``areas`` (n,) m^2,
@@ -188,9 +160,8 @@ def panel_loads(ix, iy, iz, normals, areas, centroids, ax, ay, az, dynamic_press
     No shadowing: on a convex body no face hides another from the free stream.
 
     A face followed by its exact opposite (normal −n, as the faces of a box) takes the opposite face's
-    coefficients from the same exponential and error function (:func:`drag_and_lift_pair`; with a ``scratch``
-    of (:data:`PAIR_SCRATCH_ROWS`, ≥ ``n_terms``) all terms at once in two passes, :func:`pair_terms`, the same
-    bits); the sums run in the same order, so the loads are the same bits either way.
+    coefficients from the same exponential and error function (:func:`drag_and_lift_pair`); the sums run in
+    the same order, so the loads are the same bits either way.
     """
     fx = fy = fz = tx = ty = tz = 0.0
     n_faces = areas.shape[0]
@@ -201,17 +172,10 @@ def panel_loads(ix, iy, iz, normals, areas, centroids, ax, ay, az, dynamic_press
         paired = (i + 1 < n_faces and normals[i + 1, 0] == -nx and normals[i + 1, 1] == -ny
                   and normals[i + 1, 2] == -nz)
         c_d = c_l_per_sine = c_d_back = c_l_per_sine_back = 0.0
-        two_pass = paired and scratch.shape[0] >= PAIR_SCRATCH_ROWS and scratch.shape[1] >= n_terms
-        if two_pass:
-            pair_terms(gamma, speed_ratios, s_first, vr_ratios, vr_first, n_terms, scratch)
         for k in range(n_terms):
             w = weights[w_first + k]
             if paired:
-                if two_pass:
-                    d, l, d_back, l_back = scratch[2, k], scratch[3, k], scratch[4, k], scratch[5, k]
-                else:
-                    d, l, d_back, l_back = drag_and_lift_pair(gamma, speed_ratios[s_first + k],
-                                                              vr_ratios[vr_first + k])
+                d, l, d_back, l_back = drag_and_lift_pair(gamma, speed_ratios[s_first + k], vr_ratios[vr_first + k])
                 c_d_back += w * d_back
                 c_l_per_sine_back += w * l_back
             else:
@@ -248,8 +212,7 @@ def panel_force_torque(flow_dir, normals, areas, centroids, about, dynamic_press
     ``speed_ratios``, ``vr_ratios``, ``weights`` (mass fractions summing to 1); writes ``force_out`` (N)
     and ``torque_out`` (N m), body axes."""
     loads = panel_loads(flow_dir[0], flow_dir[1], flow_dir[2], normals, areas, centroids, about[0], about[1],
-                        about[2], dynamic_pressure, speed_ratios, 0, vr_ratios, 0, weights, 0, weights.shape[0],
-                        np.empty((PAIR_SCRATCH_ROWS, weights.shape[0])))
+                        about[2], dynamic_pressure, speed_ratios, 0, vr_ratios, 0, weights, 0, weights.shape[0])
     force_out[0], force_out[1], force_out[2] = loads[0], loads[1], loads[2]
     torque_out[0], torque_out[1], torque_out[2] = loads[3], loads[4], loads[5]
 

@@ -33,7 +33,6 @@ from shiftmass.models import validation as check
 from shiftmass.models.aero.gas import FlowTerms, SurfaceInteraction, flow_terms
 from shiftmass.models.aero.panels import PanelBody, box
 from shiftmass.models.control.mass_driver import MassDriver
-from shiftmass.models.environment.atmosphere import SPECIES
 from shiftmass.models.environment.constants import MU_EARTH
 from shiftmass.models.environment.track import EnvironmentSamples
 from shiftmass.models.mass import MassSystem, RigidHost, ShiftingMass
@@ -118,8 +117,7 @@ class BoxPlant:
                 np.array([mass.s_max for mass in masses], dtype=float), float(self.omega_max),
                 np.zeros((3, n, 3)), np.zeros((2, n, 3)), np.zeros(3), np.zeros(3), np.zeros((3, 3)),
                 np.zeros((3, 3)), np.ascontiguousarray(body.normals), np.ascontiguousarray(body.areas),
-                np.ascontiguousarray(body.centroids), np.array(self.disturbances.residual_dipole), self.centre.copy(),
-                np.zeros((sentman.PAIR_SCRATCH_ROWS, len(SPECIES))))
+                np.ascontiguousarray(body.centroids), np.array(self.disturbances.residual_dipole), self.centre.copy())
 
     def initial_state(self, q_ib: np.ndarray, omega: np.ndarray) -> np.ndarray:
         """State with the masses at rest at their home positions."""

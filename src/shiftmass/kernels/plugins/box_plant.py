@@ -34,11 +34,10 @@ torque of the per-face loads about the centre vanishes exactly, since every face
 The disturbance physics is ``kernels/disturbances.py``.
 
 Parameters ``p = (I0, M0, m, axis, home, In, mu, s_min, s_max, omega_max, rva, spin, tau, force, r_ib,
-r_ob, normals, areas, centroids, dipole, centre, pair_scratch)``: entries 0–5 and 7–15 have the layout of ``sphere_plant`` (so its
+r_ob, normals, areas, centroids, dipole, centre)``: entries 0–5 and 7–15 have the layout of ``sphere_plant`` (so its
 ``post_step`` is reused); ``mu`` the gravitational parameter (m³/s², 0 disables the gravity gradient);
 ``normals`` (F, 3), ``areas`` (F,), ``centroids`` (F, 3, m from the host CoM) the faces in B0; ``dipole``
-the residual dipole (A·m², B0); ``centre`` the box centre (m, B0); rva … r_ob and ``pair_scratch``
-(``sentman.PAIR_SCRATCH_ROWS``, ≥ the mixture terms) are scratch.
+the residual dipole (A·m², B0); ``centre`` the box centre (m, B0); rva … r_ob are scratch.
 """
 
 from __future__ import annotations
@@ -72,7 +71,7 @@ def aero_load(y, env, p):
     ix, iy, iz = vx / speed, vy / speed, vz / speed  # i_F in B0
     fx, fy, fz, tx, ty, tz = panel_loads(  # Eqs. (21)-(27), centroids relative to the host CoM
         ix, iy, iz, normals, areas, centroids, 0.0, 0.0, 0.0, env[DYNAMIC_PRESSURE],
-        env, TERMS, env, TERMS + n_terms, env, TERMS + 2 * n_terms, n_terms, p[21])
+        env, TERMS, env, TERMS + n_terms, env, TERMS + 2 * n_terms, n_terms)
     force[0], force[1], force[2] = fx, fy, fz
     tau[0], tau[1], tau[2] = tx, ty, tz
 
